@@ -26,20 +26,40 @@ static_assert(wiiarm::bp32::kButtonShoulderR == BUTTON_SHOULDER_R, "uni_gamepad.
 static_assert(wiiarm::bp32::kMiscSystem == MISC_BUTTON_SYSTEM, "uni_gamepad.h MISC_BUTTON_SYSTEM");
 static_assert(wiiarm::bp32::kMiscSelect == MISC_BUTTON_SELECT, "uni_gamepad.h MISC_BUTTON_SELECT");
 static_assert(wiiarm::bp32::kMiscStart == MISC_BUTTON_START, "uni_gamepad.h MISC_BUTTON_START");
+static_assert(wiiarm::bp32::kSubtypeNone == CONTROLLER_SUBTYPE_NONE, "uni_controller.h");
+static_assert(wiiarm::bp32::kSubtypeWiimoteHorizontal == CONTROLLER_SUBTYPE_WIIMOTE_HORIZONTAL, "uni_controller.h");
+static_assert(wiiarm::bp32::kSubtypeWiimoteVertical == CONTROLLER_SUBTYPE_WIIMOTE_VERTICAL, "uni_controller.h");
+static_assert(wiiarm::bp32::kSubtypeWiimoteAccel == CONTROLLER_SUBTYPE_WIIMOTE_ACCEL, "uni_controller.h");
+static_assert(wiiarm::bp32::kSubtypeWiimoteNunchuk == CONTROLLER_SUBTYPE_WIIMOTE_NUNCHUK, "uni_controller.h");
+static_assert(wiiarm::bp32::kSubtypeWiimoteNunchukAccel == CONTROLLER_SUBTYPE_WIIMOTE_NUNCHUK_ACCEL,
+              "uni_controller.h");
+static_assert(wiiarm::bp32::kReportCore == WII_REPORT_TYPE_K, "uni_hid_parser_wii.h");
+static_assert(wiiarm::bp32::kReportCoreAccel == WII_REPORT_TYPE_KA, "uni_hid_parser_wii.h");
+static_assert(wiiarm::bp32::kReportCoreExt8 == WII_REPORT_TYPE_KE, "uni_hid_parser_wii.h");
+static_assert(wiiarm::bp32::kReportCoreAccelExt16 == WII_REPORT_TYPE_KAE, "uni_hid_parser_wii.h");
 
 namespace {
 
 // ---------------------------------------------------------------------------
-// Accelerometer-mode probe, on the BTstack thread (CPU0).
+// Report-mode probe, on the BTstack thread (CPU0).
 //
 // Bluepad32 picks the Wii Remote's report mode once, from the buttons held
 // while it connects (A: accel, report 0x31; +: vertical; none: sideways,
-// 0x30 without accelerometer). There is no Arduino API to change it, but the
-// C parser exports uni_hid_parser_wii_set_mode() and
-// uni_hid_parser_wii_request_report_type() (uni_hid_parser_wii.h). The
-// uni_hid_device_t may only be touched from the BTstack thread
-// (arduino_platform.h), hence btstack_run_loop_execute_on_main_thread(), the
-// mechanism Bluepad32's own *_safe functions use (bt/uni_bt.c).
+// 0x30 without accelerometer; a Nunchuk: 0x32, or 0x35 with A held). There
+// is no Arduino API to change it, but the C parser exports
+// uni_hid_parser_wii_set_mode() and uni_hid_parser_wii_request_report_type()
+// (uni_hid_parser_wii.h). The uni_hid_device_t may only be touched from the
+// BTstack thread (arduino_platform.h), hence
+// btstack_run_loop_execute_on_main_thread(), the mechanism Bluepad32's own
+// *_safe functions use (bt/uni_bt.c).
+//
+// The probe reads the subtype Bluepad32 chose, forces accelerometer reports
+// where wanted (WIIARM_BP32_FORCE_ACCEL), and requests the report mode that
+// is then in use (bp32::reportToRequest: the same again, or 0x31 instead of
+// the undecodable 0x35). It runs at each connection and again whenever a
+// connected remote goes silent (bp32::reprobeDue): Bluepad32 ignores
+// unrequested status reports and never re-sends the mode, after which a
+// remote stops reporting.
 //
 // UNVERIFIED on hardware: set_mode(WII_MODE_ACCEL)'s own comment says "TODO:
 // request Accel report. As it is, it doesn't work."; we request report 0x31
@@ -48,10 +68,11 @@ namespace {
 // accelerometer data, connect it holding A (docs/hardware.md).
 // ---------------------------------------------------------------------------
 
-std::atomic<int> g_probe_idx{-1};       // Controller::index() to probe
-std::atomic<bool> g_probe_done{false};  // the probe ran for the current connection
-std::atomic<int> g_probe_subtype{-1};   // uni_controller_subtype_t seen, -1: unknown
-std::atomic<bool> g_accel_mode{false};  // accel mode (forced here or chosen by holding A)
+std::atomic<int> g_probe_idx{-1};        // Controller::index() to probe
+std::atomic<bool> g_probe_done{false};   // the probe ran for the current connection
+std::atomic<int> g_probe_subtype{-1};    // uni_controller_subtype_t seen, -1: unknown
+std::atomic<int> g_report{-1};           // report mode in use (bp32::kReport*), -1: unknown
+std::atomic<uint32_t> g_probes{0};       // probes run since boot
 btstack_context_callback_registration_t g_probe_cb;
 
 bool isWiiRemoteSubtype(int sub) {
@@ -72,28 +93,31 @@ void probeOnBtThread(void* /*context*/) {
   uni_hid_device_t* d = arduino_get_internal_hid_device(g_probe_idx.load());
   if (d != nullptr && d->controller_type == CONTROLLER_TYPE_WiiController) {
     const int sub = static_cast<int>(d->controller_subtype);
-    bool accel = sub == CONTROLLER_SUBTYPE_WIIMOTE_ACCEL;
+    bool accel_requested = false;
+    if (isWiiRemoteSubtype(sub)) {
 #if WIIARM_BP32_FORCE_ACCEL
-    if (!accel && isWiiRemoteSubtype(sub)) {
-      uni_hid_parser_wii_set_mode(d, WII_MODE_ACCEL);  // also makes the parser light LED3
-      uni_hid_parser_wii_request_report_type(d, WII_REPORT_TYPE_KA);  // DRM 0x31
-      accel = true;
-    }
+      if (sub != CONTROLLER_SUBTYPE_WIIMOTE_ACCEL) {
+        uni_hid_parser_wii_set_mode(d, WII_MODE_ACCEL);  // also makes the parser light LED3
+        accel_requested = true;
+      }
 #endif
-    g_accel_mode.store(accel);
+      const uint8_t in_use = wiiarm::bp32::reportInUse(sub, accel_requested);
+      const uint8_t want = wiiarm::bp32::reportToRequest(in_use);  // 0x35 -> 0x31 (parser already in accel mode)
+      uni_hid_parser_wii_request_report_type(d, static_cast<wii_report_type_t>(want));
+      g_report.store(want);
+    }
     g_probe_subtype.store(sub);
   }
+  g_probes.fetch_add(1);
   g_probe_done.store(true);
 }
 
 void startProbe(int idx) {
   g_probe_done.store(false);
-  g_probe_subtype.store(-1);
-  g_accel_mode.store(false);
   g_probe_idx.store(idx);
   g_probe_cb.callback = &probeOnBtThread;
   g_probe_cb.context = nullptr;
-  // Ignored by BTstack if still registered from a previous connection; the
+  // Ignored by BTstack if still registered (a probe not run yet); the
   // callback reads the index from the atomic, so it then probes this one.
   btstack_run_loop_execute_on_main_thread(&g_probe_cb);
 }
@@ -129,9 +153,12 @@ void Bluepad32RemoteLink::onConnected(ControllerPtr ctl) {
   ctl_ = ctl;
   connect_pending_ = true;
   connected_ms_ = clock_.millis();
-  memory_ = bp32::LinkMemory{};
+  memory_ = bp32::LinkMemory{};  // the Controller's data is the previous connection's until it reports
   leds_sent_ = -1;
   rumble_until_ms_ = connected_ms_;
+  g_probe_subtype.store(-1);
+  g_report.store(-1);
+  last_probe_ms_ = connected_ms_;
   startProbe(ctl->index());
 }
 
@@ -145,7 +172,7 @@ void Bluepad32RemoteLink::drop(uint32_t /*now_ms*/) {
   memory_ = bp32::LinkMemory{};
   leds_sent_ = -1;
   g_probe_subtype.store(-1);
-  g_accel_mode.store(false);
+  g_report.store(-1);
 }
 
 RemoteSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
@@ -171,11 +198,18 @@ RemoteSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
     g.accel[1] = ctl_->accelY();
     g.accel[2] = ctl_->accelZ();
   }
-  // Accel and sideways modes share one layout; only the unforced vertical
-  // mode (connected holding +) differs.
-  const bool vertical = !g_accel_mode.load() && g_probe_subtype.load() == CONTROLLER_SUBTYPE_WIIMOTE_VERTICAL;
-  const RemoteSample s = bp32::makeRemoteSample(
-      g, memory_, now_ms, vertical ? bp32::WiiLayout::kVertical : bp32::WiiLayout::kSidewaysOrAccel);
+  // The layout of the report mode in use (until the probe has run: the
+  // subtype Bluepad32 chose, i.e. what it requested at connection).
+  const int sub = g_probe_subtype.load();
+  const int report = g_report.load();
+  const uint8_t in_use = report >= 0 ? static_cast<uint8_t>(report) : bp32::reportInUse(sub, false);
+  const RemoteSample s = bp32::makeRemoteSample(g, memory_, now_ms, bp32::layoutOf(in_use, sub));
+
+  // Silent remote: request its report mode again (at most once a second).
+  if (ctl_ != nullptr && g_probe_done.load() && bp32::reprobeDue(now_ms, memory_, connected_ms_, last_probe_ms_)) {
+    last_probe_ms_ = now_ms;
+    startProbe(ctl_->index());
+  }
 
   if (ctl_ != nullptr && connect_pending_ &&
       (g_probe_done.load() || timeReached(now_ms, connected_ms_ + kProbeWaitMs)))

@@ -16,7 +16,12 @@
 //   dropped when full) and sends them with the remote's next report.
 // - Accelerometer mode: the probe forces it (WIIARM_BP32_FORCE_ACCEL, default
 //   on, UNVERIFIED on hardware); holding A while the remote connects does the
-//   same through Bluepad32 itself.
+//   same through Bluepad32 itself. Buttons are decoded with the layout of the
+//   report mode actually in use (0x30 sideways or vertical, 0x31, 0x32 with a
+//   Nunchuk: bp32::layoutOf).
+// - The snapshot is ignored until the first report of each connection
+//   (Bluepad32 keeps the previous connection's buttons), and a remote that
+//   goes silent gets its report mode requested again (bp32::reprobeDue).
 // - Never forgets Bluetooth keys.
 #pragma once
 
@@ -61,6 +66,8 @@ class Bluepad32RemoteLink : public RemoteLink {
   bool connect_pending_ = false;  // ctl_ just connected: probe and LEDs not settled yet
   uint32_t connected_ms_ = 0;
   bp32::LinkMemory memory_{};
+
+  uint32_t last_probe_ms_ = 0;  // previous report-mode request on this connection
 
   uint8_t leds_wanted_ = 0;
   int16_t leds_sent_ = -1;  // -1: nothing sent on this connection
