@@ -2,7 +2,7 @@
 
 #include <Arduino.h>
 #include <HardwareSerial.h>
-#include <Preferences.h>
+#include <esp_timer.h>
 
 #if __has_include(<esp_arduino_version.h>)
 #include <esp_arduino_version.h>
@@ -21,37 +21,44 @@
 namespace wiiarm {
 namespace esp32 {
 
-uint32_t ArduinoClock::millis() { return static_cast<uint32_t>(::millis()); }
+uint32_t EspClock::millis() { return static_cast<uint32_t>(esp_timer_get_time() / 1000); }
+uint32_t EspClock::micros() { return static_cast<uint32_t>(esp_timer_get_time()); }
 
 // ---------------------------------------------------------------- console
 
 void SerialTextPort::begin(uint32_t baud) {
   // Buffer sizes must be set before begin() (HardwareSerial.h, 2.0.x and 3.x).
   Serial.setRxBufferSize(512);
-  Serial.setTxBufferSize(2048);
+  Serial.setTxBufferSize(kTxRing);
   Serial.begin(baud);
+  budget_.start(baud, static_cast<uint64_t>(esp_timer_get_time()));
+  // End whatever the boot loader, ESP-IDF or Bluepad32 left half-written on
+  // this UART, so the first protocol line starts on a line of its own.
+  write("\r\n", 2);
 }
+
+size_t SerialTextPort::writable() { return budget_.room(static_cast<uint64_t>(esp_timer_get_time())); }
 
 int SerialTextPort::read() { return Serial.available() > 0 ? Serial.read() : -1; }
 
 void SerialTextPort::write(const char* data, size_t len) {
+  if (data == nullptr || len == 0) return;
   const size_t room = writable();
   if (len > room) {
     dropped_ += static_cast<uint32_t>(len - room);
     len = room;
   }
-  if (len > 0) Serial.write(reinterpret_cast<const uint8_t*>(data), len);
-}
-
-size_t SerialTextPort::writable() {
-  const int n = Serial.availableForWrite();
-  return n > 0 ? static_cast<size_t>(n) : 0u;
+  if (len == 0) return;
+  Serial.write(reinterpret_cast<const uint8_t*>(data), len);
+  budget_.spend(len);
 }
 
 // ---------------------------------------------------------------- servo UART
 
 void UartServoSerial::begin(uint32_t baud, int8_t tx_pin, bool invert) {
-  Serial2.setTxBufferSize(256);
+  // 0: no ring buffer, the driver writes into the hardware FIFO only
+  // (HardwareSerial::setTxBufferSize: sizes <= SOC_UART_FIFO_LEN mean 0).
+  Serial2.setTxBufferSize(0);
   // begin(baud, config, rxPin, txPin, invert): explicit pins, the defaults
   // differ between cores (2.x: UART2 on 16/17; 3.x: RX2=4, TX2=25).
   Serial2.begin(baud, SERIAL_8N1, kServoRxPin, tx_pin, invert);
@@ -61,16 +68,18 @@ void UartServoSerial::begin(uint32_t baud, int8_t tx_pin, bool invert) {
 
 void UartServoSerial::setBaud(uint32_t baud) {
   if (!started_ || baud == 0 || baud == baud_) return;
-  Serial2.flush();  // let the bytes already queued go out at the old rate
+  Serial2.flush();  // the FIFO's bytes leave at the old rate first
   Serial2.updateBaudRate(baud);
   baud_ = baud;
 }
 
 void UartServoSerial::write(const uint8_t* data, size_t len) {
   if (!started_ || data == nullptr || len == 0) return;
+  // Without a ring buffer this is the FIFO's exact free space
+  // (uartAvailableForWrite: uart_ll_get_txfifo_len when the ring is 0).
   const int room = Serial2.availableForWrite();
   if (room < 0 || static_cast<size_t>(room) < len) {
-    ++dropped_;
+    dropped_ += static_cast<uint32_t>(len);
     return;
   }
   Serial2.write(data, len);
@@ -97,33 +106,6 @@ void LedcServoPwm::writePulse(uint8_t output, uint16_t pulse_us) {
   }
   ledcWrite(channel, duty);
 #endif
-}
-
-// ---------------------------------------------------------------- settings
-
-size_t PrefsSettingsStore::load(uint8_t* buf, size_t max_len) {
-  Preferences prefs;
-  // Read-only begin fails when the namespace does not exist yet: nothing stored.
-  if (!prefs.begin(kNamespace, true)) return 0;
-  size_t got = 0;
-  if (prefs.isKey(kKey)) {
-    const size_t len = prefs.getBytesLength(kKey);
-    if (len > 0 && len <= max_len) {
-      got = prefs.getBytes(kKey, buf, max_len);
-      if (got != len) got = 0;
-    }
-  }
-  prefs.end();
-  return got;
-}
-
-bool PrefsSettingsStore::save(const uint8_t* buf, size_t len) {
-  if (buf == nullptr || len == 0) return false;
-  Preferences prefs;
-  if (!prefs.begin(kNamespace, false)) return false;
-  const size_t put = prefs.putBytes(kKey, buf, len);
-  prefs.end();
-  return put == len;
 }
 
 // ---------------------------------------------------------------- pair button

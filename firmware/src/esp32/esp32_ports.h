@@ -1,54 +1,78 @@
 // hal.h ports on the ESP32 with the Arduino-ESP32 core (runs as an ESP-IDF
 // component, see firmware/esp32/). Thin by design: no logic above hal.h.
+// The settings store is in nvs_settings_store.h, the remote in
+// bluepad32_remote_link.h.
 //
 // Written against (see docs/hardware.md for the full list of checked calls):
-//  - Arduino-ESP32 3.x: cores/esp32/HardwareSerial.h, esp32-hal-ledc.h
-//    (3.x API), libraries/Preferences/src/Preferences.h;
-//  - Arduino-ESP32 2.0.x for the old LEDC API (esp32-hal-ledc.h @ 01c8cae) and
-//    HardwareSerial.h @ 00b486e, so the same sources build on the
-//    esp32-bluepad32 4.1.0 Arduino-IDE core too.
+//  - Arduino-ESP32 3.x: cores/esp32/HardwareSerial.h, esp32-hal-uart.c,
+//    esp32-hal-ledc.h (3.x API); ESP-IDF 5.4 esp_timer.h, driver uart.c;
+//  - Arduino-ESP32 2.0.x for the old LEDC API (esp32-hal-ledc.h @ 01c8cae),
+//    so the same sources build on the esp32-bluepad32 4.1.0 core too.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
 #include "board_pins.h"
+#include "line_budget.h"
 #include "wiiarm/hal.h"
 
 namespace wiiarm {
 namespace esp32 {
 
-class ArduinoClock : public Clock {
+// esp_timer (64-bit microseconds since boot), truncated: both wrap-safe.
+class EspClock final : public Clock {
  public:
   uint32_t millis() override;
+  uint32_t micros() override;
 };
 
-// The console on UART0 (the DevKit's USB bridge): Arduino Serial.
-class SerialTextPort : public TextPort {
+// The console on UART0 (the DevKit's USB bridge): Arduino Serial with a
+// 2 KiB TX ring buffer, and writes that never block.
+//
+// Arduino-ESP32 3.x's availableForWrite() is the ring buffer's size minus
+// the transfer in progress only (uart_get_tx_buffer_free_size), and the IDF
+// ring buffer stores a header with every write, so trusting it lets
+// uart_write_bytes() block once output outruns the line. Instead the port
+// keeps its own budget: every write costs its length plus kWriteOverhead,
+// the line drains baud/10 bytes per second, and writable() is what is left
+// of kBudget (half the ring buffer: room for the headers, wrap-around waste
+// and the odd ESP-IDF log line from another task). The model only ever
+// over-estimates what is queued, so a write that fits never blocks.
+class SerialTextPort final : public TextPort {
  public:
+  static constexpr size_t kTxRing = 2048;
+  static constexpr size_t kBudget = kTxRing / 2;
+  static constexpr size_t kWriteOverhead = 32;  // ring-buffer item headers + alignment per write
+
   void begin(uint32_t baud);
   int read() override;
   // Writes at most writable() bytes; the rest is dropped and counted.
   void write(const char* data, size_t len) override;
   size_t writable() override;
-  uint32_t droppedBytes() const { return dropped_; }
+  uint32_t droppedBytes() const override { return dropped_; }
 
  private:
+  LineBudget budget_{kBudget, kWriteOverhead};
   uint32_t dropped_ = 0;
 };
 
-// Mini SSC II / SSC-32 on UART2 (Serial2), TX only.
-class UartServoSerial : public ServoSerial {
+// Mini SSC II / SSC-32 on UART2 (Serial2), TX only, with no TX ring buffer:
+// the driver then writes straight into the 128-byte hardware FIFO and
+// availableForWrite() is the FIFO's exact free count, so a write of at most
+// that many bytes returns at once (uart_tx_all: one FIFO fill, no wait).
+// The application's per-tick byte budget uses the same baud figure, so the
+// FIFO never fills in normal operation; a frame that does not fit is
+// dropped whole (a partial Mini SSC frame would be worse) and counted.
+class UartServoSerial final : public ServoSerial {
  public:
   void begin(uint32_t baud, int8_t tx_pin, bool invert);
-  // Never blocks: a write that does not fit in the TX buffer is dropped whole
-  // (a partial Mini SSC frame would be worse) and counted.
   void write(const uint8_t* data, size_t len) override;
-  // Changes the line speed (setting "out.baud"); waits for the bytes already
-  // queued to leave at the old rate (a few ms, only when the setting changes).
+  // Changes the line speed (setting "out.baud"); first lets the bytes in the
+  // FIFO leave at the old rate (at most one tick's budget of bytes).
   void setBaud(uint32_t baud) override;
+  uint32_t droppedBytes() const override { return dropped_; }
   uint32_t baud() const { return baud_; }
-  uint32_t droppedWrites() const { return dropped_; }
 
  private:
   bool started_ = false;
@@ -59,22 +83,12 @@ class UartServoSerial : public ServoSerial {
 // 50 Hz hobby-servo PWM with LEDC, one channel per output. An output is
 // attached on its first pulse, so no servo sees a signal before the
 // application commands it.
-class LedcServoPwm : public ServoPwm {
+class LedcServoPwm final : public ServoPwm {
  public:
   void writePulse(uint8_t output, uint16_t pulse_us) override;
 
  private:
   bool attached_[kPwmOutputCount] = {};
-};
-
-// One settings blob in NVS, namespace "wiiarm", key "settings". Never erases
-// NVS (Bluepad32/BTstack keep the remote's link keys there).
-class PrefsSettingsStore : public SettingsStore {
- public:
-  static constexpr const char* kNamespace = "wiiarm";  // NVS names <= 15 chars
-  static constexpr const char* kKey = "settings";
-  size_t load(uint8_t* buf, size_t max_len) override;
-  bool save(const uint8_t* buf, size_t len) override;
 };
 
 // The pair button (board_pins.h) held LOW for kPairButtonSampleMs at boot.

@@ -39,6 +39,9 @@ class ServoSerial {
   // Line speed (setting out.baud: the Mini SSC II's jumper, 2400 or 9600).
   // Called at start-up and when the setting changes, never per tick.
   virtual void setBaud(uint32_t baud) = 0;
+  // Bytes dropped since boot because the line could not take them without
+  // blocking (loop health; 0 where the port never drops).
+  virtual uint32_t droppedBytes() const { return 0; }
 };
 
 // Direct hobby-servo PWM at 50 Hz.
@@ -57,6 +60,9 @@ class TextPort {
   // Bytes the port can take right now without blocking (telemetry drops a
   // record rather than stall the control loop).
   virtual size_t writable() = 0;
+  // Bytes dropped since boot because write() got more than writable()
+  // (loop health; 0 where the port never drops).
+  virtual uint32_t droppedBytes() const { return 0; }
 };
 
 // One opaque settings blob (NVS on the ESP32, a file in the twin).
