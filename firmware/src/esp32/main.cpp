@@ -9,6 +9,8 @@
 #include "bluepad32_remote_link.h"
 #include "board_pins.h"
 #include "esp32_ports.h"
+#include "nvs_boot.h"
+#include "nvs_settings_store.h"
 #include "wiiarm/application.h"
 
 #ifndef WIIARM_FIRMWARE_VERSION
@@ -22,19 +24,36 @@ using namespace wiiarm::esp32;
 
 namespace {
 
-ArduinoClock g_clock;
+EspClock g_clock;
 SerialTextPort g_console;
-PrefsSettingsStore g_store;
+NvsSettingsStore g_store;
 UartServoSerial g_servo_serial;
 LedcServoPwm g_servo_pwm;
 Bluepad32RemoteLink g_remote(g_clock);
 
 wiiarm::Application* g_app = nullptr;
 
+// What status reports about NVS (nvs_boot.h); nullptr: nothing to report.
+const char* nvsWarning(bool store_open) {
+  switch (wiiarm_nvs_boot_state()) {
+    case WIIARM_NVS_ERASED_NO_FREE_PAGES:
+      return "NVS was full or damaged and was erased at boot: saved settings and pairings are gone "
+             "(wiiarm restore, then pair again)";
+    case WIIARM_NVS_ERASED_NEW_VERSION:
+      return "NVS was erased at boot (written by another firmware's NVS format): saved settings and "
+             "pairings are gone (wiiarm restore, then pair again)";
+    case WIIARM_NVS_FAILED:
+      return "NVS does not work: nothing can be saved";
+    default:
+      return store_open ? nullptr : "NVS namespace 'wiiarm' cannot be opened: nothing can be saved";
+  }
+}
+
 }  // namespace
 
 void setup() {
-  g_console.begin(kConsoleBaud);
+  g_console.begin(wiiarm::kConsoleBaud);
+  const bool store_open = g_store.begin();  // NVS opened once, read into RAM, writer task started
   const bool pair_requested = pairButtonHeld();
   g_servo_serial.begin(kServoBaud, kServoTxPin, kServoSerialInvert);
   g_remote.begin(pair_requested);
@@ -42,7 +61,8 @@ void setup() {
   // Static storage (no heap), constructed here, after the ports are up.
   static const wiiarm::AppPorts ports{g_clock, g_remote, g_console, g_store,
                                       &g_servo_serial, &g_servo_pwm, kPwmOutputCount};
-  static const wiiarm::AppInfo info{WIIARM_FIRMWARE_VERSION, WIIARM_DEFAULT_ARM, kConsoleBaud};
+  static const wiiarm::AppInfo info{WIIARM_FIRMWARE_VERSION, WIIARM_DEFAULT_ARM, wiiarm::kConsoleBaud,
+                                    nvsWarning(store_open)};
   static wiiarm::Application app(ports, info);
   g_app = &app;
   g_app->begin(pair_requested);
@@ -51,7 +71,7 @@ void setup() {
 void loop() {
   g_app->poll();
   // Sleep until the next control tick; at least one FreeRTOS tick so lower
-  // priority tasks (idle, its watchdog) run on this core.
+  // priority tasks (the NVS writer, idle and its watchdog) run on this core.
   uint32_t wait_ms = g_app->msUntilNextTick();
   if (wait_ms > kMaxLoopSleepMs) wait_ms = kMaxLoopSleepMs;
   const TickType_t ticks = pdMS_TO_TICKS(wait_ms);

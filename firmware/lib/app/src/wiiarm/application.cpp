@@ -247,7 +247,8 @@ void Application::fillStatus(ConsoleStatus& st) {
   st.flags = out.flags;
   // The console adds its own (settings) warning; these are the app's.
   st.warning_count = 0;
-  if (servo_warning_) st.warnings[st.warning_count++] = servo_warning_;
+  if (info_.platform_warning) st.warnings[st.warning_count++] = info_.platform_warning;
+  if (servo_warning_ && st.warning_count < kStatusMaxWarnings) st.warnings[st.warning_count++] = servo_warning_;
   if (servo_.status().refused_total > 0 && st.warning_count < kStatusMaxWarnings)
     st.warnings[st.warning_count++] = "servo positions were refused (outside the raw range)";
 }

@@ -30,6 +30,10 @@ struct AppInfo {
   const char* firmware_version;  // e.g. "0.1.0+twin"
   const char* default_arm;       // arm used when no valid settings are stored
   uint32_t console_baud;         // for the telemetry budget; 0 = unlimited (pty, USB CDC)
+  // What the target found at start-up that the user must know (ESP32: NVS
+  // was erased at boot, settings and pairings lost); listed in status
+  // warnings. nullptr: nothing. A static string.
+  const char* platform_warning = nullptr;
 };
 
 // Counters for status and benchmarks.
