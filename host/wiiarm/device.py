@@ -201,6 +201,8 @@ class Device:
             else:
                 self.telemetry.append(line)
             return True
+        if line.startswith("E ("):
+            return False  # an ESP-IDF log line ("E (1234) tag: ..."), not an event
         if line.startswith("E "):
             try:
                 ev = json.loads(line[2:])

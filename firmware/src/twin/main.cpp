@@ -16,6 +16,10 @@
 //                          as a UART would; default: no limit
 //     --duration SECONDS   stop after this time (default: the script's end;
 //                          with --pty: run until killed)
+//     --boot-noise         console output mixed with an ESP32's boot and log
+//                          lines, as on UART0 (esp32_console_noise.h)
+//     --platform-warning TEXT  a target start-up warning for status (as the
+//                          ESP32 reports NVS erased at boot)
 //
 //   program --arm lynx6 --replay INPUT --console-out FILE [--ssc-out F]
 //     runs recorded per-tick inputs (replay_remote.h) as fast as possible
@@ -30,6 +34,7 @@
 #include <string>
 
 #include "console_ports.h"
+#include "esp32_console_noise.h"
 #include "file_store.h"
 #include "replay_remote.h"
 #include "scripted_remote.h"
@@ -49,7 +54,8 @@ void onSignal(int) { g_stop = 1; }
 struct Options {
   std::string arm = "lynx6";
   std::string script, replay, console_out, settings, ssc_out, pwm_out, remote_log, pty_link;
-  bool realtime = false, pty = false, pair = false;
+  std::string platform_warning;
+  bool realtime = false, pty = false, pair = false, boot_noise = false;
   float duration = -1.f;
   long console_baud = 0;
 };
@@ -138,6 +144,8 @@ bool parseArgs(int argc, char** argv, Options& o, std::string& err) {
     else if (a == "--remote-log") { if (!value(o.remote_log)) return false; }
     else if (a == "--realtime") o.realtime = true;
     else if (a == "--pair") o.pair = true;
+    else if (a == "--boot-noise") o.boot_noise = true;
+    else if (a == "--platform-warning") { if (!value(o.platform_warning)) return false; }
     else if (a == "--pty") {
       o.pty = o.realtime = true;
       if (i + 1 < argc && argv[i + 1][0] != '-') o.pty_link = argv[++i];
@@ -257,13 +265,16 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<TextPort> limited;
   if (opt.console_baud > 0) limited = std::make_unique<BaudLimitedPort>(*base, clock, opt.console_baud);
-  InjectingPort port(limited ? *limited : *base);
+  std::unique_ptr<TextPort> noisy;
+  if (opt.boot_noise) noisy = std::make_unique<Esp32ConsoleNoise>(limited ? *limited : *base);
+  InjectingPort port(noisy ? *noisy : limited ? *limited : *base);
 
   AppPorts ports{clock, remote, port, store,
                  opt.ssc_out.empty() ? nullptr : &serial,
                  opt.pwm_out.empty() ? nullptr : &pwm, 16};
   AppInfo info{"0.1.0+twin", opt.arm.c_str(),
-               opt.console_baud > 0 ? static_cast<uint32_t>(opt.console_baud) : kConsoleBaud};
+               opt.console_baud > 0 ? static_cast<uint32_t>(opt.console_baud) : kConsoleBaud,
+               opt.platform_warning.empty() ? nullptr : opt.platform_warning.c_str()};
   static Application app(ports, info);  // static: a few KiB, like on the device
   app.begin(opt.pair);
 
