@@ -8,4 +8,4 @@ file(GLOB WIIARM_ESP32_SRCS
 
 idf_component_register(SRCS ${WIIARM_ESP32_SRCS}
                        INCLUDE_DIRS "${CMAKE_CURRENT_LIST_DIR}/../src/esp32"
-                       REQUIRES arduino bluepad32 bluepad32_arduino btstack nvs_flash)
+                       REQUIRES arduino bluepad32 bluepad32_arduino btstack nvs_flash esp_timer freertos)

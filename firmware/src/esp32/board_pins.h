@@ -14,7 +14,7 @@
 //   GPIO25  PWM out 5  ------------- servo 5 signal (gripper)
 //   GPIO26  PWM out 6  ------------- (spare)
 //   GPIO27  PWM out 7  ------------- (spare)
-//   GPIO17  UART2 TX   ----[MAX3232 T1IN -> T1OUT]---- Mini SSC II serial in
+//   GPIO33  UART2 TX   ----[MAX3232 T1IN -> T1OUT]---- Mini SSC II serial in
 //                      `-------------------------------- SSC-32 RX (TTL, direct)
 //   GPIO32  pair button -- momentary switch -- GND   (internal pull-up;
 //                                                     hold while booting)
@@ -22,17 +22,21 @@
 //   (servo V+ comes from a separate 5-6 V supply, never from the DevKit)
 //
 // Pins avoided on purpose: 0, 2, 5, 12, 15 (boot strapping), 6-11 (flash),
-// 14 (PWM glitch at boot), 34-39 (input only), 1/3 (UART0 = USB console),
-// 16 (UART2 RX, kept free for an SSC-32 reply line).
+// 16/17 (wired to the PSRAM on WROVER modules: UART2's usual pins do not
+// work there), 14 (PWM glitch at boot), 34-39 (input only), 1/3 (UART0 =
+// USB console). Every pin here works on WROOM-32 and WROVER DevKits.
 #pragma once
 
 #include <cstdint>
 
+#include "wiiarm/telemetry.h"  // wiiarm::kConsoleBaud
+
 namespace wiiarm {
 namespace esp32 {
 
-// USB console (UART0 via the DevKit's USB bridge).
-constexpr uint32_t kConsoleBaud = 230400;  // = wiiarm::kConsoleBaud (PROTOCOL.md section 1: telemetry budget)
+// USB console (UART0 via the DevKit's USB bridge) runs at wiiarm::kConsoleBaud
+// (telemetry.h, the one place for it); CONFIG_ESP_CONSOLE_UART_BAUDRATE in
+// firmware/esp32/sdkconfig.defaults must equal it (tests/host/test_esp32_target.py).
 
 // Direct PWM: output index (= ServoCalibration::channel) -> GPIO.
 constexpr uint8_t kPwmPins[] = {18, 19, 21, 22, 23, 25, 26, 27};
@@ -42,7 +46,10 @@ constexpr uint8_t kServoPwmBits = 16;    // 1 LSB = 20000 us / 65536 = 0.305 us
 
 // Serial servo board on UART2 (Serial2). TX only: the Mini SSC II never
 // answers; the SSC-32 can, but nothing here reads it.
-constexpr int8_t kServoTxPin = 17;
+// GPIO33: an ordinary I/O pin on WROOM and WROVER (not strapping, not
+// PSRAM, not JTAG); the only other use is the 32 kHz crystal, which DevKits
+// do not fit.
+constexpr int8_t kServoTxPin = 33;
 constexpr int8_t kServoRxPin = -1;  // not used
 // Must match the board: Mini SSC II 2400 or 9600 (baud jumper), SSC-32U
 // 9600 / 38400 / 115200 (its baud button). The application's servo output
