@@ -167,8 +167,8 @@ def render(rows, state, tlm=None, rep=None):
         "The goal was at least 20× fewer instructions than KDL and under 1 KiB of state per arm.",
         "",
         "The last column is the agreement of the two on single steps (float vs double).",
-        "These are x86 numbers: on the ESP32 (no double FPU, slow libm sin/cos) the",
-        "cycle count per step must be measured on the device (`esp_cpu_get_cycle_count`).",
+        "These are x86 numbers. The ESP32 (Xtensa) cost of the step and of a whole",
+        "control tick, from the compiled objects: [esp32_cost.md](esp32_cost.md).",
         "",
     ]
     if tlm:
