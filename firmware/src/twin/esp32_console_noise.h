@@ -44,11 +44,12 @@ class Esp32ConsoleNoise final : public TextPort {
 
  private:
   static constexpr uint32_t kEveryNthLine = 3;
-  // The ROM loader at 115200 seen at 230400 (bytes >= 0x80 and controls),
+  // The ROM loader at 115200 seen at 230400 (bytes >= 0x80 and controls;
+  // no NUL, these are C strings),
   // then what comes at the console rate.
   static constexpr const char* kBoot[] = {
-      "\xe0\x80\xf8\x00\x1e\xfe\x80\x86\x98\x06\xf8\x00\xe0\x80\r\n",
-      "\x86\x80\xf8\xe6\x1e\x98\x00\xfe\x66\x80\x06\xf8\r\n",
+      "\xe0\x80\xf8\x01\x1e\xfe\x80\x86\x98\x06\xf8\x01\xe0\x80\r\n",
+      "\x86\x80\xf8\xe6\x1e\x98\x01\xfe\x66\x80\x06\xf8\r\n",
       "W (31) boot.esp32: PRO CPU has been reset by WDT.\r\n",
       "I (29) boot: ESP-IDF v5.4.1 2nd stage bootloader\r\n",
       "I (457) cpu_start: Pro cpu start user code\r\n",
