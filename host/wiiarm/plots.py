@@ -3,12 +3,16 @@ source thesis: target against end-effector path, and joint angles against
 their limits. matplotlib with the Agg backend: files only, works headless."""
 
 import math
+from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from wiiarm.cli import UserError  # noqa: E402
+from wiiarm.safe_write import check_writable, replace_atomically  # noqa: E402
 
 MODE_NAMES = ("cartesian", "spherical", "joint")
 
@@ -19,6 +23,22 @@ def _arrays(ticks):
     ee = np.array([r["ee"] for r in ticks], dtype=float)
     q = np.array([r["q"] for r in ticks], dtype=float)
     return t, target, ee, q
+
+
+def _format(path) -> str:
+    return Path(path).suffix[1:].lower() or "png"
+
+
+def check_output(path) -> None:
+    """Fails before any work when `path` cannot be written as a plot: its
+    directory is missing or read-only, or matplotlib has no such format."""
+    fmt = _format(path)
+    supported = plt.figure().canvas.get_supported_filetypes()
+    plt.close("all")
+    if fmt not in supported:
+        raise UserError(f"cannot write {path}: no plot format {fmt!r} "
+                        f"(use one of {', '.join(sorted(supported))})")
+    check_writable(path)
 
 
 def joint_display(arm, q):
@@ -100,8 +120,11 @@ def plot_session(ticks, arm, out_path, title, other=None, other_label="replay"):
             ax.legend(fontsize=7)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(out_path, dpi=90)
-    plt.close(fig)
+    try:
+        with replace_atomically(out_path, "wb") as f:  # a failed write keeps the old plot
+            fig.savefig(f, format=_format(out_path), dpi=90)
+    finally:
+        plt.close(fig)
 
 
 def _shade_modes(ax, ticks, t):

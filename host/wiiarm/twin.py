@@ -3,8 +3,10 @@ it produced: console output (replies, E events, T telemetry), the serial
 servo byte stream and the remote log. The pty (real-time) mode is used by
 the device tests through tests/host/twin_fixtures.py."""
 
+import functools
 import json
 import subprocess
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +22,14 @@ class TwinRun:
     ssc: bytes = b""                             # serial servo stream
     ssc_index: list = field(default_factory=list)  # (t_ms, offset, length) per write
     remote_log: list = field(default_factory=list)  # (t_ms, text)
+
+
+class TwinError(UserError):
+    """The twin program failed; `stderr` holds what it said."""
+
+    def __init__(self, message, stderr=""):
+        super().__init__(message)
+        self.stderr = stderr
 
 
 def twin_binary():
@@ -47,7 +57,8 @@ def parse_console(text):
 
 def _collect(workdir, proc):
     if proc.returncode != 0:
-        raise UserError(f"the twin failed (exit {proc.returncode}): {proc.stderr.strip()}")
+        raise TwinError(f"the twin failed (exit {proc.returncode}): {proc.stderr.strip()}",
+                        proc.stderr)
     run = parse_console((workdir / "console.txt").read_text())
     ssc = workdir / "ssc.bin"
     if ssc.exists():
@@ -87,6 +98,26 @@ def run_replay(arm, replay_input, workdir, timeout=600):
     return _collect(workdir, proc)
 
 
+@functools.lru_cache(maxsize=None)
+def param_entries(arm):
+    """The `params` entries of the native firmware for `arm` (its own table
+    with ranges and defaults), from one short twin run."""
+    with tempfile.TemporaryDirectory() as tmp:
+        script = Path(tmp) / "params.wiis"
+        script.write_text("0.0 console params\n0.1 end\n")
+        run = run_script(arm, script, tmp)
+    table = next((json.loads(r) for r in run.replies if r.startswith('{"arm"') and '"params"' in r), None)
+    if table is None:
+        raise TwinError(f"the twin gave no parameter table for arm {arm}")
+    return tuple(table["params"])
+
+
+def param_table(arm):
+    """The native firmware's parameter table for `arm` (a ParamTable)."""
+    from wiiarm.paramtable import ParamTable
+    return ParamTable(list(param_entries(arm)), f"the firmware's parameter table ({arm})")
+
+
 def write_log(run, path):
     """A wiiarm log (logfile.py format) from a fast-mode twin run whose
     script asked for `id` and `params` before `telemetry on`: the same file
@@ -97,7 +128,7 @@ def write_log(run, path):
     if ident is None or table is None:
         raise UserError("the script must send 'console id' and 'console params' before 'console telemetry on'")
     values = {p["name"]: p["value"] for p in table["params"]}
-    with LogWriter(path, make_header(ident, values, source="twin")) as log:
+    with LogWriter(path, make_header(ident, values, table["params"], source="twin")) as log:
         events = iter(sorted(run.events, key=lambda e: e["t"]))
         pending = next(events, None)
         for tick in run.ticks:

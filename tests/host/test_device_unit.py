@@ -138,7 +138,7 @@ def test_read_log_errors(tmp_path):
         (b'{"type":"tick","tick":1}\n', "no wiiarm-log header"),
         (b'{"type":"header","format":"other","version":1}\n', "no wiiarm-log header"),
         (b'{"type":"header","format":"wiiarm-log","version":9}\n', "version 9"),
-        (b'{"type":"header","format":"wiiarm-log","version":1}\n{"type":"tick"\n{"type":"tick"}\n',
+        (json.dumps(make_header(IDENT, {})).encode() + b'\n{"type":"tick"\n{"type":"tick"}\n',
          "x.ndjson:2: corrupt"),
     ]:
         bad.write_bytes(content)

@@ -9,30 +9,10 @@ from wiiarm import replay, twin
 from wiiarm.cli import UserError, main
 from wiiarm.logfile import read_log
 
-SCRIPT = """\
-0.0 paired operator
-0.0 console id
-0.0 console params
-0.0 console telemetry on
-0.5 connect
-1.0 tilt 25 10 over 0.5
-2.5 tilt 0 -20 over 0.5
-3.0 console set ik.lambda 0.08
-3.5 press UP
-5.0 release UP
-5.5 tilt 0 0 over 0.3
-6.0 end
-"""
-
-
-@pytest.fixture(scope="module")
-def log(tmp_path_factory):
-    work = tmp_path_factory.mktemp("replay")
-    (work / "s.wiis").write_text(SCRIPT)
-    run = twin.run_script("lynx6", work / "s.wiis", work)
-    path = work / "session.ndjson"
-    twin.write_log(run, path)
-    return path
+@pytest.fixture
+def log(session_log):
+    """conftest.SESSION_SCRIPT run by the twin, as a log."""
+    return session_log
 
 
 def test_replay_matches_the_recording(log, capsys):

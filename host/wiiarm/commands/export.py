@@ -2,25 +2,42 @@
 row per tick, for PlotJuggler, pandas or a spreadsheet. Columns: tick, t_ms,
 mode, connected, fresh, accel_valid, buttons, accel_x..z, target_x..z,
 ee_x..z, q0..qN-1, gripper, lambda, flags, limit_mask, then one column per
---param holding that parameter's value in effect at the tick."""
+--param holding that parameter's value in effect at the tick.
 
+The log is read and checked completely before anything is written, and OUT
+is replaced only when the whole CSV is on disk: a bad log, a full disk or
+Ctrl-C leave an existing OUT as it was."""
+
+import os
 import sys
+from pathlib import Path
 
 from wiiarm.cli import UserError
-from wiiarm.logfile import read_log, write_csv
+from wiiarm.logfile import check_csv_params, read_log, write_csv
+from wiiarm.safe_write import check_writable, replace_atomically
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return a.resolve() == b.resolve()
 
 
 def _run(args):
+    out = None if args.csv == "-" else Path(args.csv)
+    if out is not None:
+        if _same_file(Path(args.log), out):
+            raise UserError(f"--csv {args.csv} is the log itself: refusing to overwrite it")
+        check_writable(out)
     log = read_log(args.log)
-    if args.csv == "-":
+    check_csv_params(log, args.param)
+    if out is None:
         n = write_csv(log, sys.stdout, args.param)
     else:
-        try:
-            with open(args.csv, "w", encoding="utf-8", newline="") as out:
-                n = write_csv(log, out, args.param)
-        except OSError as err:
-            raise UserError(f"cannot write {args.csv}: {err.strerror or err}") from err
-        print(f"wrote {n} rows to {args.csv}", file=sys.stderr)
+        with replace_atomically(out, newline="") as f:
+            n = write_csv(log, f, args.param)
+        print(f"wrote {n} rows to {out}", file=sys.stderr)
     return 0
 
 

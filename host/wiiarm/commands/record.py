@@ -141,7 +141,7 @@ class Recorder:
         self._step = decimation(self._ctl_hz, self._tlm_hz, self._joints, self._baud)
         if rate and self._ctl_hz and abs(self._ctl_hz / self._step - rate) > 1:
             self._step = max(1, round(self._ctl_hz / rate))
-        header = make_header(ident, values, port=dev.port, telemetry_hz=rate,
+        header = make_header(ident, values, entries, port=dev.port, telemetry_hz=rate,
                              ctl_hz=self._ctl_hz, tick_step=self._step)
         with self._lock:
             try:

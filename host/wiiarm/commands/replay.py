@@ -2,10 +2,14 @@
 through the native build of the same firmware code and compare tick by tick
 with what the device did. `--set ik.lambda=0.2` shows what another setting
 would have done. `wiiarm tune-offline LOG --sweep lambda=0.02:1.0` replays
-over a range of values and tabulates the trade-off."""
+over a range of values and tabulates the trade-off.
+
+Everything is checked before the first replay runs: the log (every line;
+errors read LOG:LINE: reason), its parameter values, each --set and --sweep
+value against the parameter table the log carries (the recording device's
+own ranges), and that the --plot file can be written."""
 
 import json
-import math
 
 from wiiarm import replay
 from wiiarm.armfile import load_arm
@@ -14,48 +18,55 @@ from wiiarm.logfile import read_log
 from wiiarm.paths import ARMS_DIR
 
 
-def _check_arm(header):
+def _check_arm(log):
     """A log for an arm (or DH table) this checkout does not have is refused."""
-    name = header.get("arm")
+    header = log.header
+    where = log.where(log.header_line)
+    name = header["arm"]
     path = ARMS_DIR / f"{name}.toml"
     if not path.exists():
-        raise UserError(f"the log was recorded on arm {name!r}, which is not in {ARMS_DIR}")
+        raise UserError(f"{where}: the log was recorded on arm {name!r}, which is not in {ARMS_DIR}")
     arm = load_arm(path)
-    if header.get("dh_hash") != f"{arm.dh_hash:08x}":
-        raise UserError(f"the log's DH table ({header.get('dh_hash')}) is not the one of "
+    if header["dh_hash"] != f"{arm.dh_hash:08x}":
+        raise UserError(f"{where}: the log's DH table ({header['dh_hash']}) is not the one of "
                         f"arms/{name}.toml ({arm.dh_hash:08x}): it was recorded with other kinematics")
+    if header["joints"] != len(arm.joints):
+        raise UserError(f"{where}: the log has {header['joints']} joints, arms/{name}.toml has "
+                        f"{len(arm.joints)}")
     return arm
 
 
-def _parse_sets(items):
-    out = {}
-    for item in items or []:
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise UserError(f"--set {item!r}: expected NAME=VALUE")
-        name = {"lambda": "ik.lambda"}.get(name, name)
-        try:
-            out[name] = json.loads(value)
-        except json.JSONDecodeError:
-            out[name] = value  # enum names such as pwm
-    return out
+def _prepare(args):
+    """The log, its arm and its parameter table, all checked."""
+    log = read_log(args.log)
+    arm = _check_arm(log)
+    table = replay.table_for(log, log.header["arm"])
+    replay.check_log_values(log, table)
+    replay.replayable_from(log.ticks, log)
+    return log, arm, table
+
+
+def _check_plot(path):
+    if path:
+        from wiiarm import plots  # matplotlib: only when asked for
+        plots.check_output(path)
 
 
 def _replay(args):
-    header, ticks, events = read_log(args.log)
-    arm = _check_arm(header)
-    overrides = _parse_sets(args.set)
-    result = replay.replay(header, ticks, events, overrides)
-    errors = result.errors
-    for e in errors:
-        print(f"warning: the twin refused a setting: {e}")
+    if args.tolerance is not None and not args.tolerance >= 0:
+        raise UserError(f"--tolerance {args.tolerance}: expected a number >= 0")
+    _check_plot(args.plot)
+    log, arm, table = _prepare(args)
+    header, ticks, events = log
+    overrides = replay.parse_sets(args.set, table)
+    result = replay.replay(header, ticks, events, overrides, log=log)
     recorded = result.recorded_part(ticks)
     replayed = result.free_part()
     diff = replay.compare(recorded, replayed)
     m_rec, m_rep = replay.metrics(recorded), replay.metrics(replayed)
     if args.json:
         print(json.dumps({"compare": diff, "recorded": vars(m_rec), "replayed": vars(m_rep),
-                          "errors": errors, "free_from": result.free_from}))
+                          "errors": result.errors, "free_from": result.free_from}))
     else:
         label = "replayed" + (" (" + ", ".join(f"{k}={v}" for k, v in overrides.items()) + ")"
                               if overrides else "")
@@ -71,7 +82,7 @@ def _replay(args):
             print(f"largest difference over {diff['ticks']} ticks: q {diff['max_q_diff']:.3g}, "
                   f"end effector {diff['max_ee_diff_m'] * 1000:.3g} mm")
     if args.plot:
-        from wiiarm import plots  # matplotlib: only when asked for
+        from wiiarm import plots
         plots.plot_session(recorded, arm, args.plot, f"replay of {args.log}", other=replayed,
                            other_label="replay")
         print(f"wrote {args.plot}")
@@ -82,16 +93,14 @@ def _replay(args):
 
 
 def _tune_offline(args):
-    header, ticks, events = read_log(args.log)
-    _check_arm(header)
-    name, values = replay.parse_sweep(args.sweep)
+    log, _, table = _prepare(args)
+    header, ticks, events = log
+    name, values = replay.parse_sweep(args.sweep, table)
     print(f"log {args.log}: {len(ticks)} ticks; sweeping {name} over {len(values)} values")
     print(f"{name:>10s}{replay.Metrics.HEADER}")
     rows = []
     for v in values:
-        result = replay.replay(header, ticks, events, {name: v})
-        if result.errors:
-            raise UserError(f"{name}={v}: the twin refused it: {result.errors[0]}")
+        result = replay.replay(header, ticks, events, {name: v}, log=log)
         m = replay.metrics(result.free_part())
         rows.append((v, m))
         print(f"{v:10.4g}{m.row()}")
@@ -124,6 +133,7 @@ def register(sub):
                                    "error, lag, limit hits, joint speed and oscillation.")
     t.add_argument("log")
     t.add_argument("--sweep", required=True, metavar="NAME=LO:HI[:COUNT]",
-                   help="e.g. lambda=0.02:1.0:8 (geometric spacing)")
+                   help="e.g. lambda=0.02:1.0:8 or ctl.hz=50:500:4 (geometric spacing; integers "
+                        "for an int parameter)")
     t.add_argument("--json", action="store_true")
     t.set_defaults(func=_tune_offline)

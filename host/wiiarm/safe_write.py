@@ -1,0 +1,143 @@
+"""Writing output files so that a failure never costs what was there: the
+new content goes to a temporary file next to the target, which is renamed
+over it only once it is complete and on disk. A full disk, a read-only
+directory, an exception or Ctrl-C in the middle leave the old file as it
+was and no temporary file behind.
+
+    with replace_atomically("run.csv", newline="") as f:
+        f.write(...)
+
+Targets that are not regular files (``/dev/null``, a FIFO, a terminal) are
+written in place: renaming over them would replace the device node.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import tempfile
+from pathlib import Path
+
+from wiiarm.cli import UserError
+
+TEMP_SUFFIX = ".tmp"  # never ".h"/".csv"/...: a half-written file is not taken for an output
+
+
+class WriteError(UserError):
+    """An output file could not be written; the target is unchanged."""
+
+
+def _reason(err: OSError) -> str:
+    return err.strerror or str(err)
+
+
+def check_writable(path) -> Path:
+    """Fails early (before long work) when `path` cannot be written: its
+    directory is missing or read-only, or it is a directory."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise WriteError(f"cannot write {path}: it is a directory")
+    if not parent.is_dir():
+        raise WriteError(f"cannot write {path}: directory {parent} does not exist")
+    if path.exists() and not path.is_file():
+        if not os.access(path, os.W_OK):
+            raise WriteError(f"cannot write {path}: permission denied")
+        return path
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise WriteError(f"cannot write {path}: directory {parent} is not writable")
+    return path
+
+
+def _is_special(path: Path) -> bool:
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return False
+    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
+
+
+def _new_file_mode(path: Path) -> int:
+    """The mode a plain open() would give, or the replaced file's mode."""
+    try:
+        return stat.S_IMODE(os.stat(path).st_mode)
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def replace_atomically(path, mode: str = "w", encoding: str | None = "utf-8", newline=None):
+    """A file object to write `path`'s new content to (see the module doc).
+    Raises :class:`WriteError` (a UserError) naming `path` when it cannot be
+    written; anything raised inside the block propagates after clean-up."""
+    path = Path(path)
+    binary = "b" in mode
+    if binary:
+        encoding = None
+    if _is_special(path):
+        try:
+            with open(path, mode, encoding=encoding, newline=None if binary else newline) as f:
+                yield f
+        except OSError as err:
+            raise WriteError(f"cannot write {path}: {_reason(err)}") from err
+        return
+    check_writable(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=TEMP_SUFFIX, dir=parent)
+    except OSError as err:
+        raise WriteError(f"cannot write {path}: {_reason(err)}") from err
+    tmp = Path(tmp_name)
+    done = False
+    try:
+        try:
+            f = os.fdopen(fd, mode, encoding=encoding, newline=None if binary else newline)
+        except BaseException:
+            os.close(fd)
+            raise
+        with f:
+            yield f
+            try:
+                f.flush()
+                os.fsync(f.fileno())
+            except OSError as err:
+                raise WriteError(f"cannot write {path}: {_reason(err)} ({path} unchanged)") from err
+        try:
+            os.chmod(tmp, _new_file_mode(path))
+            os.replace(tmp, path)
+        except OSError as err:
+            raise WriteError(f"cannot write {path}: {_reason(err)} ({path} unchanged)") from err
+        done = True
+        _fsync_dir(parent)
+    except OSError as err:  # a write inside the block, or closing (flushing) the file
+        raise WriteError(f"cannot write {path}: {_reason(err)} ({path} unchanged)") from err
+    finally:
+        if not done:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+
+
+def write_bytes_atomically(path, data: bytes) -> None:
+    with replace_atomically(path, "wb") as f:
+        f.write(data)
+
+
+def write_text_atomically(path, text: str, newline=None) -> None:
+    with replace_atomically(path, "w", newline=newline) as f:
+        f.write(text)

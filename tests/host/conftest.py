@@ -1,0 +1,103 @@
+"""Fixtures shared by the host tests. The native twin on a pty has its own
+module (twin_fixtures.py); what is here runs the twin in fast mode only.
+
+    arms_dir        a tmp copy of arms/*.toml
+    snapshot        snapshot(directory) -> {name: bytes}, to prove nothing changed
+    wiiarm          wiiarm("replay", log) -> Result(code, out, err); fails on a traceback
+    twin_log        twin_log(script_text, name) -> a log (wiiarm-log) of a twin session
+    session_log     one such log, shared: connect, tilt, a parameter change, d-pad
+"""
+
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from wiiarm import cli, paths, twin
+
+# Connects after the recording starts, so the replay runs free from the
+# connection; tilts, changes a parameter and drives the target with the d-pad.
+SESSION_SCRIPT = """\
+0.0 paired operator
+0.0 console id
+0.0 console params
+0.0 console telemetry on
+0.5 connect
+1.0 tilt 25 10 over 0.5
+2.5 tilt 0 -20 over 0.5
+3.0 console set ik.lambda 0.08
+3.5 press UP
+5.0 release UP
+5.5 tilt 0 0 over 0.3
+6.0 end
+"""
+
+
+@pytest.fixture
+def arms_dir(tmp_path):
+    """A copy of arms/*.toml."""
+    directory = tmp_path / "arms"
+    directory.mkdir()
+    for path in paths.ARMS_DIR.glob("*.toml"):
+        shutil.copy(path, directory)
+    return directory
+
+
+def _snapshot(directory):
+    directory = Path(directory)
+    if not directory.exists():
+        return None
+    return {p.name: p.read_bytes() for p in sorted(directory.iterdir()) if p.is_file()}
+
+
+@pytest.fixture
+def snapshot():
+    """snapshot(directory) -> {file name: bytes} (None if it does not exist)."""
+    return _snapshot
+
+
+@dataclass
+class Result:
+    code: int
+    out: str
+    err: str
+
+
+@pytest.fixture
+def wiiarm(capsys):
+    """Runs the CLI in-process: wiiarm("export", log, "--csv", out). Every
+    run must end with an exit code, never a traceback."""
+
+    def run(*argv) -> Result:
+        capsys.readouterr()
+        code = cli.main([str(a) for a in argv])
+        out, err = capsys.readouterr()
+        assert "Traceback" not in out + err
+        return Result(code, out, err)
+
+    return run
+
+
+def make_twin_log(script_text: str, directory: Path, name="session", arm="lynx6") -> Path:
+    """A log of a scripted twin session, the file `wiiarm record` would
+    write (the script must ask for `id` and `params` before telemetry)."""
+    directory.mkdir(parents=True, exist_ok=True)
+    script = directory / f"{name}.wiis"
+    script.write_text(script_text)
+    run = twin.run_script(arm, script, directory / f"{name}.run")
+    path = directory / f"{name}.ndjson"
+    twin.write_log(run, path)
+    return path
+
+
+@pytest.fixture
+def twin_log(tmp_path):
+    return lambda script_text, name="session", arm="lynx6": make_twin_log(
+        script_text, tmp_path / "logs", name, arm)
+
+
+@pytest.fixture(scope="session")
+def session_log(tmp_path_factory):
+    """The log of SESSION_SCRIPT (read only: copy it to change it)."""
+    return make_twin_log(SESSION_SCRIPT, tmp_path_factory.mktemp("session_log"))
