@@ -2,7 +2,15 @@
 validate them, and compute the `dh_hash` that the firmware carries.
 
 The dataclasses keep the file's human units (degrees, metres, deg/s, m/s);
-`Joint.si()` converts a joint value to the C++ units (radians, metres)."""
+`Joint.si()` converts a joint value to the C++ units (radians, metres).
+
+Every value that becomes a device parameter is checked as the float32 the
+firmware will hold, against the firmware's own bounds (wiiarm/param_bounds.py,
+generated from the console's param_defs by `wiiarm gen`): 1e-50 is not a
+valid damping because the device would store 0, and two calibration points
+that are equal as float32 are equal. So whatever this loader accepts, the
+firmware's settings validation accepts too (a test checks it on fuzzed arm
+files with the firmware's own code)."""
 
 from __future__ import annotations
 
@@ -16,23 +24,28 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NoReturn
 
+import numpy as np
+
+from wiiarm import param_bounds as fw
 from wiiarm import paths
 from wiiarm.cli import UserError
 
-MAX_JOINTS = 6               # kMaxJoints in firmware joint_types.h
-RAW_MAX = 254                # Mini SSC II positions 0..254; 255 is the sync byte
-PULSE_US = (400, 2600)       # beyond any hobby servo: a value outside is a typo
+# The firmware's bounds (param_defs.h / param_defs.cpp, via param_bounds.py);
+# DeviceLimits below holds the rest, so `wiiarm gen` can load arm files with
+# bounds it has just read from the C++.
+MAX_JOINTS = fw.MAX_JOINTS
+RAW_MAX = int(fw.RAW_MAX)    # Mini SSC II positions 0..254; 255 is the sync byte
+
+# Host-side plausibility, not device parameters:
 CHANNEL_MAX = 254            # uint8_t, and 255 is the Mini SSC II sync byte
-ANGLE_BOUND_DEG = 360.0
-LENGTH_BOUND_M = 20.0        # the Kesla reaches ~8 m; millimetres would exceed it
+ANGLE_BOUND_DEG = 360.0      # DH alpha and theta
+LENGTH_BOUND_M = 20.0        # DH a and d, tool, sphere centre: the Kesla reaches ~8 m
 MIN_REVOLUTE_SPAN_DEG = 5.0  # a smaller range is almost surely radians
-MAX_ANGULAR_SPEED = 1000.0   # deg/s
-MAX_LINEAR_SPEED = 10.0      # m/s
+RADIAN_LIKE_DEG = 2 * math.pi + 0.01  # every angle within +-2 pi: almost surely radians
 JOINT_MODE_INPUTS = 4        # tilt roll, tilt pitch, d-pad up/down, buttons 1/2
 
-# Becomes kArm<Name> in C++; the device's settings keep it in 16 bytes with
-# the NUL (kArmNameSize in firmware settings.h).
-_ARM_NAME = re.compile(r"[a-z][a-z0-9]{0,14}")
+# Arm names become kArm<Name> in C++; the device's settings keep them in
+# kArmNameSize bytes with the NUL (DeviceLimits.arm_name).
 _JOINT_NAME = re.compile(r"[a-z][a-z0-9_]{0,23}")  # typed in console commands
 
 
@@ -151,14 +164,16 @@ def canonical_dh_text(joints, tool) -> str:
     return "\n".join(lines) + "\n"
 
 
-def all_arms(arms_dir: Path = paths.ARMS_DIR) -> list[Arm]:
+def all_arms(arms_dir: Path = paths.ARMS_DIR, bounds=None) -> list[Arm]:
     files = sorted(Path(arms_dir).glob("*.toml"))
     if not files:
         raise ArmFileError(f"{arms_dir}: no arm files (*.toml)")
-    return [load_arm(f) for f in files]
+    return [load_arm(f, bounds) for f in files]
 
 
-def load_arm(path: Path) -> Arm:
+def load_arm(path: Path, bounds=None) -> Arm:
+    """Loads and checks an arm file. `bounds`: the firmware's bounds (a
+    module like wiiarm.param_bounds; default that module)."""
     path = Path(path)
     try:
         data = path.read_bytes()
@@ -169,10 +184,10 @@ def load_arm(path: Path) -> Arm:
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
         raise ArmFileError(f"{path}: not valid TOML: {err}") from err
 
-    scope = _Scope(path)
+    scope = _Scope(path, limits=DeviceLimits.of(bounds or fw))
     top = _Table(doc, scope)
     name = top.text("name")
-    if not _ARM_NAME.fullmatch(name) or name != path.stem:
+    if not scope.limits.arm_name.fullmatch(name) or name != path.stem:
         top.fail("name", f"must equal the file name without .toml ({path.stem!r}) and be "
                          f"at most 15 lowercase letters and digits, got {name!r}")
     title = top.text("title")
@@ -181,12 +196,13 @@ def load_arm(path: Path) -> Arm:
     source = top.text("source")
     notes = top.text("notes", required=False)
     tool = top.vector3("tool", LENGTH_BOUND_M, "m")
-    joints = _read_joints(top.array_of_tables("joints"), path)
+    joints = _read_joints(top.array_of_tables("joints"), scope)
     gripper_table = top.table("gripper", required=False)
     gripper = None if gripper_table is None else _read_gripper(gripper_table)
     teleop = _read_teleop(top.table("teleop"), joints)
     top.finish()
     _check_channels(joints, gripper, scope)
+    _check_reach(joints, tool, scope)
 
     return Arm(path=path, name=name, title=title, source=source, notes=notes,
                joints=joints, tool=tool, gripper=gripper, teleop=teleop,
@@ -196,23 +212,63 @@ def load_arm(path: Path) -> Arm:
 @dataclass(frozen=True)
 class _Units:
     value: str
-    bound: float
     speed: str
-    max_speed: float
+    scale: float              # file unit -> SI
+    value_range: tuple        # (lo, hi, lo_exclusive) in SI, float32, from the firmware
+    speed_range: tuple
 
 
-_UNITS = {
-    "revolute": _Units("deg", ANGLE_BOUND_DEG, "deg/s", MAX_ANGULAR_SPEED),
-    "prismatic": _Units("m", LENGTH_BOUND_M, "m/s", MAX_LINEAR_SPEED),
-}
+@dataclass(frozen=True)
+class DeviceLimits:
+    """The firmware's bounds as the loader uses them."""
+    max_joints: int
+    raw_max: int
+    pulse_us: tuple
+    arm_name: re.Pattern
+    units: dict               # "revolute"/"prismatic" -> _Units
+    params: dict              # name -> (lo, hi, lo_exclusive), SI float32
+
+    def range(self, name):
+        return self.params[name]
+
+    @classmethod
+    def of(cls, b) -> DeviceLimits:
+        cached = _LIMITS.get(id(b))
+        if cached is not None and cached[0] is b:
+            return cached[1]
+        params = {name: tuple(row[4:7]) for name, row in b.PARAMS.items()}
+        limits = cls(
+            max_joints=int(b.MAX_JOINTS), raw_max=int(b.RAW_MAX),
+            pulse_us=tuple(int(v) for v in params["us_a"][:2]),
+            arm_name=re.compile(r"[a-z][a-z0-9]{0,%d}" % (int(b.ARM_NAME_SIZE) - 2)),
+            units={"revolute": _Units("deg", "deg/s", math.pi / 180,
+                                      (-b.REVOLUTE_BOUND, b.REVOLUTE_BOUND, False),
+                                      (0.0, b.REVOLUTE_SPEED_MAX, True)),
+                   "prismatic": _Units("m", "m/s", 1.0,
+                                       (-b.PRISMATIC_BOUND, b.PRISMATIC_BOUND, False),
+                                       (0.0, b.PRISMATIC_SPEED_MAX, True))},
+            params=params)
+        _LIMITS[id(b)] = (b, limits)
+        return limits
 
 
-def _read_joints(tables: list[dict], path: Path) -> tuple[Joint, ...]:
-    if not 1 <= len(tables) <= MAX_JOINTS:
-        _Scope(path).fail("joints", f"{len(tables)} joints given, an arm has 1..{MAX_JOINTS}")
+_LIMITS: dict = {}
+_KINDS = ("revolute", "prismatic")
+
+
+def f32(x: float) -> float:
+    """The float32 the firmware holds for x (inf when it overflows)."""
+    with np.errstate(over="ignore"):
+        return float(np.float32(x))
+
+
+def _read_joints(tables: list[dict], scope: _Scope) -> tuple[Joint, ...]:
+    path, top = scope.path, scope.limits.max_joints
+    if not 1 <= len(tables) <= top:
+        scope.fail("joints", f"{len(tables)} joints given, an arm has 1..{top}")
     joints: list[Joint] = []
     for index, data in enumerate(tables):
-        joint = _read_joint(data, _Scope(path, f"joints[{index}]"))
+        joint = _read_joint(data, _Scope(path, f"joints[{index}]", scope.limits))
         for earlier, other in enumerate(joints):
             if other.name == joint.name:
                 _Scope(path, f"joints[{index}] ({joint.name})").fail(
@@ -227,8 +283,8 @@ def _read_joint(data: dict, scope: _Scope) -> Joint:
     if not _JOINT_NAME.fullmatch(name):
         t.fail("name", f"must be lowercase letters, digits and _ (at most 24), got {name!r}")
     scope.joint = f"{scope.joint} ({name})"  # every later message names the joint
-    kind = t.choice("type", _UNITS)
-    units = _UNITS[kind]
+    kind = t.choice("type", _KINDS)
+    units = scope.limits.units[kind]
 
     dh_table = t.table("dh")
     dh = DhRow(alpha=dh_table.number("alpha", -ANGLE_BOUND_DEG, ANGLE_BOUND_DEG, "deg"),
@@ -238,53 +294,78 @@ def _read_joint(data: dict, scope: _Scope) -> Joint:
     dh_table.finish()
 
     limited = t.flag("limited", default=True)
-    lo = t.number("min", -units.bound, units.bound, units.value, required=limited)
-    hi = t.number("max", -units.bound, units.bound, units.value, required=limited)
+    lo = t.device_number("min", units.value_range, units.value, units.scale, required=limited)
+    hi = t.device_number("max", units.value_range, units.value, units.scale, required=limited)
+    si = units.scale
     if not limited:
         for key, value in (("min", lo), ("max", hi)):
             if value is not None:
                 t.fail(key, "given although limited = false: remove one or the other")
     else:
-        if lo >= hi:
-            t.fail("max", f"must be greater than min ({lo:g}), got {hi:g}")
+        if not f32(lo * si) < f32(hi * si):
+            t.fail("max", f"must be greater than min ({lo:g}), got {hi:g}"
+                          + (" (equal as the float32 the device stores)" if lo < hi else ""))
         if kind == "revolute" and hi - lo < MIN_REVOLUTE_SPAN_DEG:
             t.fail("max", f"range {lo:g}..{hi:g} deg is under {MIN_REVOLUTE_SPAN_DEG:g} deg: "
                           "degrees are expected, were radians given?")
-    home = t.number("home", -units.bound, units.bound, units.value)
-    if limited and not lo < home < hi:
-        t.fail("home", f"{home:g} {units.value} is not strictly inside the limits {lo:g}..{hi:g}")
-    max_speed = t.number("max_speed", 0.0, units.max_speed, units.speed, above=True)
-    servo = _read_servo(t.table("servo"), units, lo, hi)
+        if kind == "revolute" and max(abs(lo), abs(hi)) <= RADIAN_LIKE_DEG:
+            t.fail("max", f"range {lo:g}..{hi:g} deg lies within \u00b12\u03c0 (\u00b16.28): "
+                          "degrees are expected, were radians given?")
+    home = t.device_number("home", units.value_range, units.value, units.scale)
+    if limited and not f32(lo * si) < f32(home * si) < f32(hi * si):
+        t.fail("home", f"{home:g} {units.value} is not strictly inside the limits {lo:g}..{hi:g}"
+                       + (" (as the float32 the device stores)" if lo < home < hi else ""))
+    max_speed = t.device_number("max_speed", units.speed_range, units.speed, units.scale)
+    servo = _read_servo(t.table("servo"), units, lo, hi, kind == "revolute")
     notes = t.text("notes", required=False)
     t.finish()
     return Joint(name=name, type=kind, dh=dh, limited=limited, min=lo, max=hi, home=home,
                  max_speed=max_speed, servo=servo, notes=notes)
 
 
-def _read_servo(t: _Table, units: _Units, lo: float | None, hi: float | None) -> Servo:
+def _read_servo(t: _Table, units: _Units, lo: float | None, hi: float | None,
+                revolute: bool) -> Servo:
     channel = t.integer("channel", 0, CHANNEL_MAX)
     points = {}
     for key in ("a", "b"):
         p = t.table(key)
-        points[key] = ServoPoint(value=p.number("value", -units.bound, units.bound, units.value),
-                                 raw=p.integer("raw", 0, RAW_MAX),
-                                 us=p.integer("us", *PULSE_US))
+        points[key] = ServoPoint(value=p.device_number("value", units.value_range, units.value, units.scale),
+                                 raw=p.integer("raw", 0, t.limits.raw_max),
+                                 us=p.integer("us", *t.limits.pulse_us))
         p.finish()
     t.finish()
     a, b = points["a"], points["b"]
-    # Both maps (value <-> raw, value <-> pulse) divide by these differences.
-    for field in ("value", "raw", "us"):
+    # Both maps (value <-> raw, value <-> pulse) divide by these differences,
+    # in the float32 the device holds.
+    q_a, q_b = f32(a.value * units.scale), f32(b.value * units.scale)
+    if q_a == q_b:
+        t.fail("b.value", "equals a.value" + (" as the float32 the device stores" if a.value != b.value
+                                              else "") + ": the two calibration points must differ")
+    for field in ("raw", "us"):
         if getattr(a, field) == getattr(b, field):
             t.fail(f"b.{field}", f"equals a.{field}: the two calibration points must differ")
+    if revolute and abs(b.value - a.value) < MIN_REVOLUTE_SPAN_DEG:
+        t.fail("b.value", f"calibration points {a.value:g} and {b.value:g} deg are under "
+                          f"{MIN_REVOLUTE_SPAN_DEG:g} deg apart: degrees are expected, were radians given?")
+    if revolute and max(abs(a.value), abs(b.value)) <= RADIAN_LIKE_DEG:
+        t.fail("b.value", f"calibration points {a.value:g} and {b.value:g} deg lie within \u00b12\u03c0: "
+                          "degrees are expected, were radians given?")
     if (b.raw - a.raw) * (b.us - a.us) < 0:
         t.fail("b.us", "raw and pulse width run in opposite directions from a to b")
     if lo is not None:
         for key, limit in (("min", lo), ("max", hi)):
-            raw = a.raw + (limit - a.value) * (b.raw - a.raw) / (b.value - a.value)
-            if not -0.5 <= raw <= RAW_MAX + 0.5:  # tolerate rounding to the nearest count
+            raw = _raw_at(a.raw, b.raw, q_a, q_b, f32(limit * units.scale))
+            if not -0.5 <= raw <= t.limits.raw_max + 0.5:  # tolerate rounding to the nearest count
                 t.fail("", f"limit {key} = {limit:g} {units.value} maps to raw {raw:.1f}, "
-                           f"outside 0..{RAW_MAX}: the servo cannot reach it")
+                           f"outside 0..{t.limits.raw_max}: the servo cannot reach it")
     return Servo(channel=channel, a=a, b=b)
+
+
+def _raw_at(raw_a: int, raw_b: int, q_a: float, q_b: float, q: float) -> float:
+    """The raw position of joint value q, in float32 as the firmware maps it."""
+    f = np.float32
+    with np.errstate(all="ignore"):
+        return float(f(raw_a) + (f(q) - f(q_a)) * (f(raw_b) - f(raw_a)) / (f(q_b) - f(q_a)))
 
 
 def _read_gripper(t: _Table) -> Gripper:
@@ -292,9 +373,10 @@ def _read_gripper(t: _Table) -> Gripper:
     points = {}
     for key in ("open", "closed"):
         p = t.table(key)
-        points[key] = GripperPoint(raw=p.integer("raw", 0, RAW_MAX), us=p.integer("us", *PULSE_US))
+        points[key] = GripperPoint(raw=p.integer("raw", 0, t.limits.raw_max),
+                                   us=p.integer("us", *t.limits.pulse_us))
         p.finish()
-    speed = t.number("speed", 0.0, 100.0, "travel/s", above=True)
+    speed = t.device_number("speed", t.limits.range("speed.gripper"), "travel/s")
     t.finish()
     if points["open"].raw == points["closed"].raw:
         t.fail("closed.raw", "equals open.raw: the gripper would never move")
@@ -309,12 +391,16 @@ def _read_teleop(t: _Table, joints: tuple[Joint, ...]) -> Teleop:
             t.fail(key, f"no joint named {value!r} (joints: {', '.join(names)})")
         return value
 
-    lambda_ = t.number("lambda", 0.0, 10.0, "m", above=True)
-    max_target_distance = t.number("max_target_distance", 0.0, LENGTH_BOUND_M, "m", above=True)
-    linear_speed = t.number("linear_speed", 0.0, MAX_LINEAR_SPEED, "m/s", above=True)
-    angular_speed = t.number("angular_speed", 0.0, MAX_ANGULAR_SPEED, "deg/s", above=True)
-    prismatic_speed = t.number("prismatic_speed", 0.0, MAX_LINEAR_SPEED, "m/s", above=True,
-                               required=any(j.prismatic for j in joints))
+    has_prismatic = any(j.prismatic for j in joints)
+    lambda_ = t.device_number("lambda", t.limits.range("ik.lambda"), "m")
+    max_target_distance = t.device_number("max_target_distance", t.limits.range("ik.max_dist"), "m")
+    linear_speed = t.device_number("linear_speed", t.limits.range("speed.linear"), "m/s")
+    angular_speed = t.device_number("angular_speed", t.limits.range("speed.angular"), "deg/s",
+                                    math.pi / 180)
+    lo, hi, _ = t.limits.range("speed.prismatic")
+    # 0 is the device's "none"; an arm with a prismatic joint needs a speed for it.
+    prismatic_speed = t.device_number("prismatic_speed", (lo, hi, has_prismatic), "m/s",
+                                      required=has_prismatic)
     sphere_center = t.vector3("sphere_center", LENGTH_BOUND_M, "m")
     wrist_rotate = t.text("wrist_rotate", required=False, default=None)
     if wrist_rotate is not None:
@@ -334,6 +420,16 @@ def _read_teleop(t: _Table, joints: tuple[Joint, ...]) -> Teleop:
                   wrist_rotate=wrist_rotate, joint_mode=tuple(joint_mode))
 
 
+def _check_reach(joints: tuple[Joint, ...], tool, scope: _Scope) -> None:
+    """An arm of revolute joints whose every length is zero is a point: the
+    tool never moves (and the solver has nothing to work with)."""
+    if any(j.prismatic for j in joints):
+        return
+    if all(j.dh.a == 0 and j.dh.d == 0 for j in joints) and not any(tool):
+        scope.fail("joints", "every length (dh.a, dh.d of each joint and the tool) is zero: "
+                             "the tool point cannot move; lengths are in metres")
+
+
 def _check_channels(joints: tuple[Joint, ...], gripper: Gripper | None, scope: _Scope) -> None:
     owner: dict[int, str] = {}
     for index, j in enumerate(joints):
@@ -350,9 +446,10 @@ def _check_channels(joints: tuple[Joint, ...], gripper: Gripper | None, scope: _
 class _Scope:
     """The file and, inside a joint, which joint: the first parts of every message."""
 
-    def __init__(self, path: Path, joint: str | None = None):
+    def __init__(self, path: Path, joint: str | None = None, limits: DeviceLimits | None = None):
         self.path = path
         self.joint = joint
+        self.limits = limits
 
     def fail(self, field: str, problem: str) -> NoReturn:
         parts = (str(self.path), self.joint, field, problem)
@@ -369,6 +466,10 @@ class _Table:
         self._scope = scope
         self._prefix = prefix
         self._known: set[str] = set()
+
+    @property
+    def limits(self) -> DeviceLimits:
+        return self._scope.limits
 
     def fail(self, key: str, problem: str) -> NoReturn:
         self._scope.fail((self._prefix + key).rstrip("."), problem)
@@ -393,6 +494,24 @@ class _Table:
             self.fail(key, f"expected a finite number, got {value}")
         if not (lo < value if above else lo <= value) or value > hi:
             self.fail(key, f"{value:g} is outside {'(' if above else '['}{lo:g}, {hi:g}] {unit}")
+        return float(value)
+
+    def device_number(self, key, rng, unit, scale=1.0, *, required=True) -> float | None:
+        """A number the device holds as float32 (in SI: value * scale):
+        finite, and inside the firmware's range `rng` = (lo, hi, lo_exclusive)
+        as that float32, so 1e-50 is 0 and 1e39 is inf."""
+        value = self._take(key, required)
+        if value is None:
+            return None
+        lo, hi, exclusive = rng
+        self._checked_number(key, value, -math.inf, math.inf, unit, False)
+        x = f32(value * scale)
+        if not (x > lo if exclusive else x >= lo) or not x <= hi:
+            shown = f"{'(' if exclusive else '['}{lo / scale:.6g}, {hi / scale:.6g}] {unit}"
+            v = value * scale
+            exact_ok = (v > lo if exclusive else v >= lo) and v <= hi
+            stored = f" (the device would store the float32 {x:g})" if exact_ok else ""
+            self.fail(key, f"{value:g} is outside {shown}{stored}")
         return float(value)
 
     def number(self, key, lo, hi, unit, *, above=False, required=True) -> float | None:

@@ -7,13 +7,17 @@ they are, the time or dict order), so a rerun is byte-identical and
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from wiiarm.armfile import JOINT_MODE_INPUTS, MAX_JOINTS, Arm, Joint
+from wiiarm.cli import UserError
+from wiiarm.safe_write import fsync_directory, write_temp
 
 INCLUDE_DIR = "wiiarm/generated"  # as seen from firmware/lib/arms/src
 INDEX_HEADER = "all_arms.h"
@@ -160,24 +164,83 @@ class Drift:
         return bool(self.stale or self.missing or self.extra)
 
 
-def compare(files: dict[str, str], out_dir: Path) -> Drift:
-    present = {p.name for p in Path(out_dir).glob("*.h")}
+def compare(files: dict[str, str], out_dir: Path, own_directory: bool = True) -> Drift:
+    """`files` against `out_dir`. With own_directory, other *.h there are
+    extra (the directory is the generator's); without, only `files` count."""
+    out_dir = Path(out_dir)
+    present = {p.name for p in out_dir.glob("*.h")} if own_directory else set()
+
+    def differs(name):
+        try:
+            return (out_dir / name).read_bytes() != files[name].encode()
+        except FileNotFoundError:
+            return None  # missing
+    state = {name: differs(name) for name in files}
     return Drift(
-        stale=sorted(n for n in files if n in present
-                     and (Path(out_dir) / n).read_bytes() != files[n].encode()),
-        missing=sorted(n for n in files if n not in present),
+        stale=sorted(n for n, d in state.items() if d),
+        missing=sorted(n for n, d in state.items() if d is None),
         extra=sorted(present - set(files)),
     )
 
 
-def write(files: dict[str, str], out_dir: Path) -> Drift:
-    """Bring out_dir in line with `files` and return what was changed. Files
-    already up to date are left untouched so the firmware does not rebuild."""
+class GenWriteError(UserError):
+    """Writing the generated files failed; the message says what is left."""
+
+
+def write(files: dict[str, str], out_dir: Path, others=()) -> Drift:
+    """Bring out_dir in line with `files`, and each (directory, files) of
+    `others` (outputs that do not own their directory), all or nothing:
+    every changed file is first written in full to a temporary file next to
+    it and flushed to disk; only when all are written are they renamed into
+    place, INDEX_HEADER last, and only then are headers of removed arm files
+    deleted. A full disk or a write error leaves every output as it was (and
+    no temporary file). Files already up to date are left untouched so the
+    firmware does not rebuild. Returns the drift of out_dir."""
     out_dir = Path(out_dir)
-    drift = compare(files, out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for name in drift.stale + drift.missing:
-        (out_dir / name).write_bytes(files[name].encode())
+    targets = [(out_dir, files, compare(files, out_dir))]
+    targets += [(Path(d), f, compare(f, d, own_directory=False)) for d, f in others]
+    created = []
+    for directory, _, drift in targets:
+        if (drift.stale or drift.missing) and not directory.is_dir():
+            try:
+                directory.mkdir(parents=True)
+            except OSError as err:
+                raise GenWriteError(f"cannot create {directory}: {err.strerror or err}") from err
+            created.append(directory)
+    temps = []  # (temporary file, final path)
+    current = out_dir
+    renamed = 0
+    try:
+        for directory, contents, drift in targets:
+            for name in drift.stale + drift.missing:
+                current = directory / name
+                temps.append((write_temp(directory, name, contents[name].encode()), current))
+        # The index includes the arm headers: it goes in after them.
+        temps.sort(key=lambda tf: tf[1].name == INDEX_HEADER)
+        for tmp, final in temps:
+            current = final
+            os.replace(tmp, final)
+            renamed += 1
+    except OSError as err:
+        where = current
+        for tmp, _ in temps:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        for directory in reversed(created):
+            with contextlib.suppress(OSError):
+                directory.rmdir()
+        state = ("nothing was changed" if not renamed else
+                 f"{renamed} of {len(temps)} files were replaced: run `wiiarm gen` again")
+        raise GenWriteError(f"cannot write {where}: {err.strerror or err}; {state}") from err
+    except BaseException:
+        for tmp, _ in temps:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        raise
+    drift = targets[0][2]
     for name in drift.extra:  # the header of an arm file that was removed
-        (out_dir / name).unlink()
+        with contextlib.suppress(FileNotFoundError):
+            (out_dir / name).unlink()
+    for directory in {d for d, _, dr in targets if dr}:
+        fsync_directory(directory)
     return drift

@@ -68,7 +68,8 @@ def _new_file_mode(path: Path) -> int:
         return 0o666 & ~umask
 
 
-def _fsync_dir(directory: Path) -> None:
+def fsync_directory(directory: Path) -> None:
+    """Makes renames in `directory` durable (best effort)."""
     try:
         fd = os.open(directory, os.O_RDONLY)
     except OSError:
@@ -124,13 +125,39 @@ def replace_atomically(path, mode: str = "w", encoding: str | None = "utf-8", ne
         except OSError as err:
             raise WriteError(f"cannot write {path}: {_reason(err)} ({path} unchanged)") from err
         done = True
-        _fsync_dir(parent)
+        fsync_directory(parent)
     except OSError as err:  # a write inside the block, or closing (flushing) the file
         raise WriteError(f"cannot write {path}: {_reason(err)} ({path} unchanged)") from err
     finally:
         if not done:
             with contextlib.suppress(OSError):
                 tmp.unlink()
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        n = os.write(fd, view)
+        view = view[n:]
+
+
+def write_temp(directory, name: str, data: bytes) -> Path:
+    """`data` in full in a new temporary file in `directory` (named after
+    `name`, never ending in its suffix), flushed to disk: to be renamed over
+    directory/name by the caller. Removed again if anything fails."""
+    directory = Path(directory)
+    fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=TEMP_SUFFIX, dir=directory)
+    try:
+        _write_all(fd, data)
+        os.fsync(fd)
+        os.fchmod(fd, _new_file_mode(directory / name))
+    except BaseException:
+        os.close(fd)
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    os.close(fd)
+    return Path(tmp)
 
 
 def write_bytes_atomically(path, data: bytes) -> None:

@@ -197,6 +197,37 @@ BAD_CASES = [
      None, "teleop.prismatic_speed", "missing"),
     ("wrist-rotate-unknown-joint", edit('wrist_rotate = "spin"', 'wrist_rotate = "twist"'),
      None, "teleop.wrist_rotate", "no joint named 'twist'"),
+    # Values the device holds as float32: judged as that float32 (issue 7.6).
+    ("lambda-underflows-float32", edit("lambda = 0.05", "lambda = 1e-50"),
+     None, "teleop.lambda", "outside (0, 10] m (the device would store the float32 0)"),
+    ("max-speed-underflows-float32", edit("max_speed = 60.0", "max_speed = 1e-50"),
+     BASE, "max_speed", "(the device would store the float32 0)"),
+    ("linear-speed-underflows-float32", edit("linear_speed = 0.05", "linear_speed = 1e-46"),
+     None, "teleop.linear_speed", "(the device would store the float32 0)"),
+    ("gripper-speed-underflows-float32", edit("speed = 1.0", "speed = 1e-46"),
+     None, "gripper.speed", "(the device would store the float32 0)"),
+    ("angular-speed-above-device-range", edit("angular_speed = 30.0", "angular_speed = 1200.0"),
+     None, "teleop.angular_speed", "outside (0, 1145.92] deg/s"),
+    ("lambda-overflows", edit("lambda = 0.05", "lambda = 1e39"), None, "teleop.lambda", "outside"),
+    ("calibration-equal-as-float32", edit("value = 0.0, raw = 10", "value = 0.49999999999, raw = 10"),
+     LIFT, "servo.b.value", "equals a.value as the float32 the device stores"),
+    ("calibration-equal-as-float32-degrees",
+     edit("b = { value = 90.0, raw = 254, us = 2500 }\n\n[[joints]]\nname = \"lift\"",
+          "b = { value = -89.9999999999, raw = 254, us = 2500 }\n\n[[joints]]\nname = \"lift\""),
+     BASE, "servo.b.value", "equals a.value as the float32"),
+    ("limits-equal-as-float32", edit("min = 0.0\nmax = 0.5", "min = 0.49999999999\nmax = 0.5"),
+     LIFT, "max", "(equal as the float32 the device stores)"),
+    ("home-on-limit-as-float32", edit("home = 0.25", "home = 0.49999999999"),
+     LIFT, "home", "not strictly inside the limits 0..0.5 (as the float32 the device stores)"),
+    ("revolute-limits-plus-minus-pi", edits(edit("min = -90.0", "min = -3.14159"),
+                                            edit("max = 90.0", "max = 3.14159")),
+     BASE, "max", "lies within \u00b12\u03c0 (\u00b16.28): degrees are expected, were radians given?"),
+    ("calibration-in-radians", edit("a = { value = 90.0, raw = 0, us = 500 }\nb = { value = -90.0,",
+                                    "a = { value = 1.5708, raw = 0, us = 500 }\nb = { value = -1.5708,"),
+     SPIN, "servo.b.value", "degrees are expected"),
+    ("calibration-points-too-close", edit("a = { value = 90.0, raw = 0, us = 500 }\nb = { value = -90.0,",
+                                          "a = { value = 90.0, raw = 0, us = 500 }\nb = { value = 88.0,"),
+     SPIN, "servo.b.value", "under 5 deg apart"),
     ("joint-mode-unknown-joint", edit('"lift", "spin"]', '"lift", "elbow"]'),
      None, "teleop.joint_mode", "no joint named 'elbow'"),
     ("joint-mode-too-long", edit('"lift", "spin"]', '"lift", "spin", "base", "lift"]'),
@@ -237,6 +268,42 @@ def test_bad_arm_file_makes_gen_write_nothing(tmp_path, capsys, case, change, jo
     assert cli.main(["gen", "--arms-dir", str(arms), "--out-dir", str(out)]) == 2
     assert not out.exists()
     assert problem in capsys.readouterr().err
+
+
+ALL_ZERO = edits(edit("d = 0.1, theta", "d = 0.0, theta"), edit("a = 0.2, d", "a = 0.0, d"),
+                 edit("tool = [0.0, 0.0, 0.1]", "tool = [0.0, 0.0, 0.0]"),
+                 edit('type = "prismatic"', 'type = "revolute"'),
+                 edit("min = 0.0\nmax = 0.5\nhome = 0.25\nmax_speed = 0.1",
+                      "min = -90.0\nmax = 90.0\nhome = 0.0\nmax_speed = 60.0"),
+                 edit("a = { value = 0.0, raw = 10, us = 600 }\nb = { value = 0.5,",
+                      "a = { value = -90.0, raw = 10, us = 600 }\nb = { value = 90.0,"),
+                 edit("prismatic_speed = 0.05\n", ""))
+
+
+def test_an_arm_with_every_length_zero_is_refused(tmp_path):
+    path = write_arm(tmp_path, ALL_ZERO(VALID_ARM))
+    with pytest.raises(ArmFileError) as err:
+        load_arm(path)
+    assert str(err.value) == (f"{path}: joints: every length (dh.a, dh.d of each joint and the tool) "
+                              "is zero: the tool point cannot move; lengths are in metres")
+    # one length is enough, and so is a prismatic joint
+    load_arm(write_arm(tmp_path, edit("tool = [0.0, 0.0, 0.0]", "tool = [0.0, 0.0, 0.01]")(ALL_ZERO(VALID_ARM))))
+    load_arm(write_arm(tmp_path, edits(edit("d = 0.1, theta", "d = 0.0, theta"),
+                                       edit("a = 0.2, d", "a = 0.0, d"),
+                                       edit("tool = [0.0, 0.0, 0.1]", "tool = [0.0, 0.0, 0.0]"))(VALID_ARM)))
+
+
+def test_values_at_the_device_bounds_are_accepted(tmp_path):
+    """The edges themselves: what the firmware accepts, the loader accepts."""
+    arm = load_arm(write_arm(tmp_path, edits(
+        edit("lambda = 0.05", "lambda = 10.0"),
+        edit("max_target_distance = 0.05", "max_target_distance = 0.0"),  # the device's "no clamp"
+        edit("angular_speed = 30.0", "angular_speed = 1145.9155"),
+        edit("max_speed = 60.0", "max_speed = 1000.0"),
+        edit("a = { value = -90.0, raw = 0, us = 500 }\nb = { value = 90.0, raw = 254",
+             "a = { value = -360.0, raw = 0, us = 500 }\nb = { value = 360.0, raw = 254"),
+    )(VALID_ARM)))
+    assert arm.teleop.lambda_ == 10.0 and arm.teleop.max_target_distance == 0.0
 
 
 def test_arm_name_must_fit_the_device_settings(tmp_path):

@@ -1,30 +1,25 @@
 """The C++ header generator (host/wiiarm/gen_headers.py, `wiiarm gen`).
 Every test works on tmp_path copies; the real tree is only read."""
 
+import errno
 import hashlib
+import json
 import math
+import os
 import shutil
 import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from wiiarm import cli, gen_headers, paths
+from wiiarm import cli, gen_bounds, gen_headers, paths, safe_write
 from wiiarm.armfile import all_arms, load_arm
 
 ARMS_SRC = paths.REPO / "firmware" / "lib" / "arms" / "src"
 SOLVER_SRC = paths.REPO / "firmware" / "lib" / "solver" / "src"
 needs_gxx = pytest.mark.skipif(shutil.which("g++") is None, reason="g++ not installed")
-
-
-@pytest.fixture
-def arms_dir(tmp_path):
-    """A copy of arms/*.toml."""
-    directory = tmp_path / "arms"
-    directory.mkdir()
-    for path in paths.ARMS_DIR.glob("*.toml"):
-        shutil.copy(path, directory)
-    return directory
 
 
 @pytest.fixture
@@ -34,11 +29,10 @@ def include_dir(tmp_path):
 
 
 def gen(arms_dir, out_dir, *flags) -> int:
-    return cli.main(["gen", "--arms-dir", str(arms_dir), "--out-dir", str(out_dir), *flags])
-
-
-def snapshot(directory):
-    return {p.name: p.read_bytes() for p in sorted(directory.iterdir())}
+    """`wiiarm gen` into out_dir; the bounds module next to it, never into the tree."""
+    bounds = Path(out_dir).parent / f"{Path(out_dir).name}_param_bounds.py"
+    return cli.main(["gen", "--arms-dir", str(arms_dir), "--out-dir", str(out_dir),
+                     "--bounds-out", str(bounds), *flags])
 
 
 def compile_and_run(source: str, include_dir, tmp_path) -> str:
@@ -55,6 +49,8 @@ def compile_and_run(source: str, include_dir, tmp_path) -> str:
 def test_committed_headers_are_up_to_date():
     drift = gen_headers.compare(gen_headers.render(all_arms()), paths.GENERATED_DIR)
     assert not drift, f"run `wiiarm gen`: {drift}"
+    from wiiarm import param_bounds
+    assert Path(param_bounds.__file__).read_text() == gen_bounds.render(paths.REPO), "run `wiiarm gen`"
 
 
 def test_arm_header_starts_with_provenance(arms_dir, tmp_path):
@@ -65,7 +61,7 @@ def test_arm_header_starts_with_provenance(arms_dir, tmp_path):
     assert second == f"// source sha256: {hashlib.sha256((arms_dir / 'lynx6.toml').read_bytes()).hexdigest()}"
 
 
-def test_output_is_byte_identical_on_rerun_and_elsewhere(arms_dir, tmp_path, capsys):
+def test_output_is_byte_identical_on_rerun_and_elsewhere(arms_dir, tmp_path, capsys, snapshot):
     first, second = tmp_path / "first", tmp_path / "second"
     moved_arms = shutil.copytree(arms_dir, tmp_path / "other" / "place")
     assert gen(arms_dir, first) == 0
@@ -106,7 +102,7 @@ def add_extra_header(arms_dir, out):
 
 
 @pytest.mark.parametrize("drift", [change_arm_file, hand_edit_header, delete_header, add_extra_header])
-def test_check_lists_drift_and_writes_nothing(arms_dir, tmp_path, capsys, drift):
+def test_check_lists_drift_and_writes_nothing(arms_dir, tmp_path, capsys, drift, snapshot):
     out = tmp_path / "out"
     assert gen(arms_dir, out) == 0
     assert gen(arms_dir, out, "--check") == 0
@@ -126,7 +122,8 @@ def test_check_on_an_empty_directory_lists_every_header_missing(arms_dir, tmp_pa
     out = tmp_path / "out"
     assert gen(arms_dir, out, "--check") == 1
     missing = [line for line in capsys.readouterr().err.splitlines() if line.startswith("missing: ")]
-    assert len(missing) == 4
+    assert len([m for m in missing if m.endswith(".h")]) == 4
+    assert [m for m in missing if not m.endswith(".h")] == [f"missing: {tmp_path / 'out_param_bounds.py'}"]
     assert not out.exists()
 
 
@@ -259,11 +256,12 @@ def test_round_trip_through_the_compiler(arms_dir, include_dir, tmp_path):
     # An extra arm whose title needs escaping, and a reduced joint_mode.
     odd = (arms_dir / "lynx6.toml").read_text(encoding="utf-8")
     odd = odd.replace('name = "lynx6"', 'name = "odd"')
-    odd = odd.replace('title = "Lynxmotion Lynx 6"', 'title = "Odd \\"quoted\\" \\\\ title \u2014 \u00e4"')
+    odd = odd.replace('title = "Lynxmotion Lynx 6"', 'title = "Odd \\"quoted\\" \\\\ title \u2014 \u00e41"')
     odd = odd.replace('joint_mode = ["waist", "shoulder", "elbow", "wrist"]', 'joint_mode = ["elbow"]')
     (arms_dir / "odd.toml").write_text(odd, encoding="utf-8")
     arms = all_arms(arms_dir)
-    assert load_arm(arms_dir / "odd.toml").title == 'Odd "quoted" \\ title \u2014 \u00e4'
+    # a digit after a non-ASCII byte: an octal escape stops after 3 digits, a hex one would not
+    assert load_arm(arms_dir / "odd.toml").title == 'Odd "quoted" \\ title \u2014 \u00e41'
 
     assert gen(arms_dir, include_dir / "wiiarm" / "generated") == 0
     output = compile_and_run(PROBE, include_dir, tmp_path)
@@ -276,3 +274,126 @@ def test_round_trip_through_the_compiler(arms_dir, include_dir, tmp_path):
             assert actual[key] == value, key
         else:
             assert np.float32(actual[key]) == np.float32(value), (key, actual[key], value)
+
+
+# --- all or nothing (issue 7.8) ------------------------------------------------------
+
+def stale_tree(arms_dir, out):
+    """Generated headers, then an arm file edited: a run has two to rewrite."""
+    assert gen(arms_dir, out) == 0
+    path = arms_dir / "lynx6.toml"
+    path.write_text(path.read_text().replace("lambda = 0.05", "lambda = 0.06"))
+    (arms_dir / "kesla2024.toml").write_text(
+        (arms_dir / "kesla2024.toml").read_text().replace("Kesla", "Kesla (edited)", 1))
+
+
+@pytest.mark.parametrize("fail_at", [1, 2])
+def test_a_full_disk_changes_no_header(arms_dir, tmp_path, capsys, snapshot, monkeypatch, fail_at):
+    out = tmp_path / "out"
+    stale_tree(arms_dir, out)
+    before = snapshot(out)
+    real = safe_write._write_all
+    calls = []
+
+    def disk_full(fd, data):
+        calls.append(len(data))
+        if len(calls) == fail_at:
+            real(fd, data[:len(data) // 2])  # part of it went out before the disk filled up
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(fd, data)
+
+    monkeypatch.setattr(safe_write, "_write_all", disk_full)
+    capsys.readouterr()
+    assert gen(arms_dir, out) == 2
+    err = capsys.readouterr().err
+    assert "No space left on device; nothing was changed" in err
+    assert snapshot(out) == before, "a header changed"
+    assert sorted(os.listdir(out)) == sorted(before), "a temporary file was left"
+
+
+def test_no_header_is_written_into_a_new_directory_on_a_full_disk(arms_dir, tmp_path, monkeypatch):
+    out = tmp_path / "new" / "generated"
+
+    def disk_full(fd, data):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(safe_write, "_write_all", disk_full)
+    assert gen(arms_dir, out) == 2
+    assert not out.exists()
+
+
+def test_the_index_goes_in_after_the_headers_and_removals_after_it(arms_dir, tmp_path, monkeypatch):
+    """So all_arms.h never includes a header that is not complete or not there."""
+    out = tmp_path / "out"
+    assert gen(arms_dir, out) == 0
+    shutil.copy(arms_dir / "lynx6.toml", arms_dir / "lynx7.toml")
+    p = arms_dir / "lynx7.toml"
+    p.write_text(p.read_text().replace('name = "lynx6"', 'name = "lynx7"'))
+    (arms_dir / "workpartner.toml").unlink()
+    events = []
+    real_replace, real_unlink = os.replace, Path.unlink
+
+    def replace(src, dst):
+        events.append(("replace", Path(dst).name, sorted(os.listdir(out))))
+        real_replace(src, dst)
+
+    def unlink(self, *a, **k):
+        if self.parent == out:
+            events.append(("unlink", self.name, None))
+        real_unlink(self, *a, **k)
+
+    monkeypatch.setattr(os, "replace", replace)
+    monkeypatch.setattr(Path, "unlink", unlink)
+    assert gen(arms_dir, out) == 0
+    names = [(kind, name) for kind, name, _ in events]
+    assert names.index(("replace", "arm_lynx7.h")) < names.index(("replace", "all_arms.h")) \
+        < names.index(("unlink", "arm_workpartner.h"))
+
+
+UNSHARE = shutil.which("unshare")
+
+
+@pytest.mark.skipif(UNSHARE is None or subprocess.run(
+    [UNSHARE or "unshare", "-rm", "true"], capture_output=True).returncode != 0,
+    reason="no user and mount namespaces here (unshare -rm)")
+def test_a_real_full_tmpfs(arms_dir, tmp_path):
+    """`wiiarm gen` onto a real 16 kB tmpfs (in a private mount namespace)
+    that is full, after an arm file was added: it fails with ENOSPC, and
+    the index does not include a new, empty header: every file is exactly
+    the old one, with no temporary file left."""
+    mnt = tmp_path / "mnt"
+    mnt.mkdir()
+    out = mnt / "generated"
+    assert gen(arms_dir, tmp_path / "seed") == 0
+    added = arms_dir / "lynx7.toml"
+    added.write_text((arms_dir / "lynx6.toml").read_text().replace('name = "lynx6"', 'name = "lynx7"'))
+    program = f"""
+import json, os, shutil, sys
+sys.path.insert(0, {str(paths.REPO / 'host')!r})
+from wiiarm import cli
+out = {str(out)!r}
+shutil.copytree({str(tmp_path / 'seed')!r}, out)
+before = {{n: open(os.path.join(out, n), 'rb').read().hex() for n in os.listdir(out)}}
+try:                               # fill the disk
+    with open(os.path.join({str(mnt)!r}, 'pad'), 'wb') as f:
+        while True:
+            f.write(b'x' * 256); f.flush()
+except OSError:
+    pass
+try:
+    code = cli.main(['gen', '--arms-dir', {str(arms_dir)!r}, '--out-dir', out,
+                     '--bounds-out', {str(tmp_path / 'seed_param_bounds.py')!r}])
+except BaseException as err:
+    code = repr(err)
+after = {{n: open(os.path.join(out, n), 'rb').read().hex() for n in os.listdir(out)}}
+sizes = {{n: len(v) // 2 for n, v in after.items()}}
+print(json.dumps({{'code': code, 'same': before == after, 'sizes': sizes}}))
+"""
+    run = subprocess.run([UNSHARE, "-rm", "sh", "-c",
+                          f"mount -t tmpfs -o size=16k tmpfs {mnt} && {sys.executable} -c \"$0\"", program],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    result = json.loads(run.stdout.strip().splitlines()[-1])
+    assert result["code"] == 2 and result["same"], result
+    assert sorted(result["sizes"]) == ["all_arms.h", "arm_kesla2024.h", "arm_lynx6.h", "arm_workpartner.h"]
+    assert "No space left on device; nothing was changed" in run.stderr, run.stderr

@@ -1,42 +1,72 @@
-"""`wiiarm gen [--check]`: the C++ arm headers from arms/*.toml."""
+"""`wiiarm gen [--check]`: the C++ arm headers from arms/*.toml, and the
+firmware's parameter bounds as host/wiiarm/param_bounds.py (read from the
+console's param_defs, so the arm files are checked with the device's own
+numbers)."""
 
 import sys
+import types
 from pathlib import Path
 
-from wiiarm import gen_headers, paths
+from wiiarm import gen_bounds, gen_headers, paths
 from wiiarm.armfile import all_arms
+from wiiarm.cli import UserError
+
+BOUNDS_MODULE = Path(gen_bounds.__file__).with_name(gen_bounds.MODULE_NAME)
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "gen", help="generate the C++ arm headers from the arm files",
-        description="Write arm_<name>.h per arm file and all_arms.h, and remove "
-                    "headers whose arm file is gone.")
+        description="Write arm_<name>.h per arm file and all_arms.h, remove headers whose arm "
+                    "file is gone, and write the firmware's parameter bounds for the host "
+                    "(param_bounds.py). All or nothing: on any error no file changes.")
     p.add_argument("--check", action="store_true",
                    help="write nothing; exit 1 and list the stale, missing and extra "
-                        "headers if the generated files are not up to date (for CI)")
+                        "files if the generated files are not up to date (for CI)")
     p.add_argument("--arms-dir", type=Path, default=paths.ARMS_DIR,
                    help="directory of arm files (default: %(default)s)")
     p.add_argument("--out-dir", type=Path, default=paths.GENERATED_DIR,
                    help="directory of generated headers (default: %(default)s)")
+    p.add_argument("--bounds-out", type=Path, default=BOUNDS_MODULE,
+                   help="the generated bounds module (default: %(default)s)")
     p.set_defaults(func=run)
 
 
+def _bounds(text: str, path: Path) -> types.ModuleType:
+    """The bounds just read from the C++, as a module: the arm files are
+    checked with these even before param_bounds.py is rewritten."""
+    module = types.ModuleType("param_bounds_fresh")
+    exec(compile(text, str(path), "exec"), module.__dict__)
+    return module
+
+
 def run(args) -> int:
+    if paths.REPO is None or args.out_dir is None:
+        raise UserError("wiiarm gen needs a checkout of the WiiArm repository (arms/ and firmware/)")
+    try:
+        bounds_text = gen_bounds.render(paths.REPO)
+    except gen_bounds.BoundsSourceError as err:
+        raise UserError(f"reading the firmware's parameter bounds: {err}") from err
     # Every arm file is loaded and rendered before anything is written, so a
-    # bad file leaves the previous headers in place.
-    files = gen_headers.render(all_arms(args.arms_dir))
+    # bad file leaves the previous outputs in place.
+    files = gen_headers.render(all_arms(args.arms_dir, _bounds(bounds_text, args.bounds_out)))
+    bounds = (args.bounds_out.parent, {args.bounds_out.name: bounds_text})
     if args.check:
-        drift = gen_headers.compare(files, args.out_dir)
-        if drift:
-            _report(drift, args.out_dir, sys.stderr)
+        drifts = [(args.out_dir, gen_headers.compare(files, args.out_dir)),
+                  (bounds[0], gen_headers.compare(bounds[1], bounds[0], own_directory=False))]
+        if any(d for _, d in drifts):
+            for directory, drift in drifts:
+                _report(drift, directory, sys.stderr)
             print("run `wiiarm gen` to update them", file=sys.stderr)
             return 1
-        print(f"{args.out_dir}: {len(files)} generated headers up to date")
+        print(f"{args.out_dir}: {len(files)} generated headers up to date; "
+              f"{args.bounds_out} up to date")
         return 0
-    drift = gen_headers.write(files, args.out_dir)
-    if drift:
+    bounds_drift = gen_headers.compare(bounds[1], bounds[0], own_directory=False)
+    drift = gen_headers.write(files, args.out_dir, others=[bounds])
+    if drift or bounds_drift:
         _report(drift, args.out_dir, sys.stdout, verbs=("updated", "created", "removed"))
+        _report(bounds_drift, bounds[0], sys.stdout, verbs=("updated", "created", "removed"))
     else:
         print(f"{args.out_dir}: {len(files)} generated headers already up to date")
     return 0
