@@ -7,6 +7,12 @@
         dev.values()["ik.lambda"]                # -> 0.2 (typed, from params)
         dev.save()
 
+Before its first command a Device clears whatever someone left half-typed on
+the console (Ctrl-U, then LF: PROTOCOL.md section 2 answers a line holding
+a control byte with exactly one ``err bad_char``, or ``err line_too_long``
+if the leftover was over-long, and runs none of it), so a stray partial line
+is never glued to the first command.
+
 One command at a time: :meth:`Device.command` writes a line and returns the
 next line that is a reply (``ok...``, ``err ...`` or ``{...}``). ``E`` event
 lines and ``T`` telemetry lines read meanwhile go to ``on_event`` /
@@ -39,6 +45,10 @@ PARAMS_TIMEOUT = 10.0   # ~12 kB reply; ~0.5 s at 230400 baud
 MAX_LINE = 95           # longest line the console accepts
 READ_SLICE = 0.02       # s, longest single blocking read
 PORT_ENV = "WIIARM_PORT"
+# Ctrl-U (a control byte: the console discards the line) and LF: exactly one
+# reply, whatever was pending on the console's line.
+CLEAR_LINE = b"\x15\n"
+CLEAR_REPLIES = ("err bad_char", "err line_too_long")
 
 
 class DeviceError(UserError):
@@ -111,6 +121,7 @@ class Device:
         self._lock = threading.RLock()
         self._buf = bytearray()
         self._stale = 0            # commands whose reply never came (timeouts)
+        self._cleared = False      # the console's line was cleared (first command)
         self._id = None
         self._params = None        # last `params` reply
         try:
@@ -216,7 +227,9 @@ class Device:
             return True
         return False
 
-    def _read_reply(self, timeout: float, what: str):
+    def _read_reply(self, timeout: float, what: str, want=None):
+        """The next reply line (or, with `want`, the next reply `want`
+        accepts: earlier replies are dropped as stale)."""
         deadline = time.monotonic() + timeout
         skipped = []
         while True:
@@ -224,7 +237,7 @@ class Device:
             if line is not None:
                 if self._route(line):
                     continue
-                if _is_reply(line):
+                if _is_reply(line) and (want is None or want(line)):
                     return line
                 self.noise_lines += 1
                 skipped.append(line)
@@ -296,11 +309,19 @@ class Device:
         with self._lock:
             if self._stale:
                 self._resync()
+            clear = b"" if self._cleared else CLEAR_LINE
             try:
-                self._ser.write(data + b"\n")
+                self._ser.write(clear + data + b"\n")
                 self._ser.flush()
             except (serial.SerialException, OSError) as err:
                 raise UserError(f"cannot write to {self.port}: {err}") from err
+            if clear:
+                try:
+                    self._read_reply(timeout, line, want=lambda r: r.startswith(CLEAR_REPLIES))
+                except DeviceTimeout:
+                    self._stale += 2  # the clear's reply and the command's may still come
+                    raise
+                self._cleared = True
             try:
                 return self._read_reply(timeout, line)
             except DeviceTimeout:

@@ -105,6 +105,34 @@ def test_bad_commands_are_refused_and_change_nothing(twin_factory):
         assert dev.set("ik.lambda", "0.07") == "0.07"
 
 
+@pytest.mark.parametrize("leftover", [
+    b"set ik.lambda 0.",            # a command typed in a terminal, never sent
+    b"x" * 200,                     # over-long: the console is discarding a line
+    b"sa\xff\x00",                  # line noise
+    b"get ik.lambda\r\nset ik.la",   # a whole command, then half of one
+])
+def test_a_half_typed_line_is_cleared_before_the_first_command(twin_factory, leftover):
+    """Someone typed into the console (or a program died mid-write) and left
+    a partial line: the host's first command must run as it is, not glued to
+    the leftover ("set ik.lambda 0.save" would be bad_value)."""
+    import os
+    t = twin_factory(IDLE)
+    with Device(t.port) as dev:
+        before = dev.get("ik.lambda")
+    fd = os.open(t.port, os.O_RDWR | os.O_NOCTTY)
+    try:
+        import termios
+        import tty
+        tty.setraw(fd, termios.TCSANOW)
+        os.write(fd, leftover)
+    finally:
+        os.close(fd)
+    with Device(t.port) as dev:
+        assert dev.save() > 0
+        assert dev.get("ik.lambda") == before
+        assert dev.command("help").startswith("ok ")   # and the replies stay in step
+
+
 @pytest.mark.parametrize("damage, warning", [
     (lambda b: b[:40] + bytes([b[40] ^ 0x10]) + b[41:], "corrupt (CRC)"),
     (lambda b: b[:100], "truncated"),
