@@ -55,6 +55,20 @@ def test_tune_driven_by_stdin(twin_factory, tmp_path):
         assert dev.status()["telemetry"] is False
 
 
+def test_a_line_reading_eof_is_a_command_not_the_end(twin_factory):
+    """cmd.Cmd spells the end of input "EOF": a script line EOF must not end
+    the session silently (it is sent, refused, and the script goes on)."""
+    t = twin_factory(IDLE)
+    session = "get ik.lambda\nEOF\nset ik.lambda 0.3\n"
+    p = subprocess.run([sys.executable, "-m", "wiiarm", "tune", "--port", t.port], input=session,
+                       capture_output=True, text=True, timeout=30, env=dict(os.environ))
+    out = p.stdout.splitlines()
+    assert out[:2] == ["> get ik.lambda", "ok ik.lambda 0.05"]
+    assert out[2] == "> EOF" and out[3].startswith("err unknown_command no command EOF")
+    assert out[4:6] == ["> set ik.lambda 0.3", "ok ik.lambda 0.3"]
+    assert p.returncode == 1, "a command failed"
+
+
 def test_tune_completion(twin_factory):
     t = twin_factory(IDLE)
     with Device(t.port) as dev:

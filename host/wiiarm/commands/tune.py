@@ -157,9 +157,7 @@ class TuneShell(cmd.Cmd):
         return line
 
     def default(self, line):
-        if line == "EOF":
-            return self.do_quit("")
-        self.send(line)
+        self.send(line)  # "EOF" too: only the real end of input ends the shell
         return False
 
     def send(self, line):
@@ -272,7 +270,52 @@ class TuneShell(cmd.Cmd):
         return True
 
     do_exit = do_quit
-    do_EOF = do_quit
+
+    def cmdloop(self, intro=None):
+        """cmd.Cmd's loop, except that only the real end of the input (or
+        Ctrl-D) ends it: cmd.Cmd turns end of input into the text "EOF", so a
+        line reading EOF in `wiiarm tune < file` used to end the session
+        silently. Here that line is a device command like any other."""
+        self.preloop()
+        readline, old_completer = None, None
+        if self.use_rawinput and self.completekey:
+            try:
+                import readline
+                old_completer = readline.get_completer()
+                readline.set_completer(self.complete)
+                readline.parse_and_bind(self.completekey + ": complete")
+            except ImportError:
+                readline = None
+        try:
+            if intro is not None:
+                self.intro = intro
+            if self.intro:
+                self.stdout.write(str(self.intro) + "\n")
+            stop = None
+            while not stop:
+                if self.cmdqueue:
+                    line = self.cmdqueue.pop(0)
+                elif self.use_rawinput:
+                    try:
+                        line = input(self.prompt)
+                    except EOFError:
+                        stop = self.do_quit("")
+                        break
+                else:
+                    self.stdout.write(self.prompt)
+                    self.stdout.flush()
+                    line = self.stdin.readline()
+                    if not line:
+                        stop = self.do_quit("")
+                        break
+                    line = line.rstrip("\r\n")
+                line = self.precmd(line)
+                stop = self.onecmd(line)
+                stop = self.postcmd(stop, line)
+            self.postloop()
+        finally:
+            if readline is not None:
+                readline.set_completer(old_completer)
 
 
 def _run(args):
