@@ -77,6 +77,7 @@ def test_restore_refuses_another_arm(twin_factory, tmp_path, capsys):
     ("nope", "not JSON"),
     ('{"format":"x"}', "not a wiiarm backup"),
     ('{"format":"wiiarm-backup","version":2}', "version 2"),
+    ("[" * 100000, "not JSON"),
 ])
 def test_restore_rejects_files_that_are_not_backups(tmp_path, capsys, content, message):
     f = tmp_path / "x.json"
@@ -85,17 +86,86 @@ def test_restore_rejects_files_that_are_not_backups(tmp_path, capsys, content, m
     assert message in capsys.readouterr().err
 
 
-def test_restore_reports_values_the_device_refuses(twin_factory, tmp_path, capsys):
+def _backup(t, tmp_path, **changes):
+    path = tmp_path / "b.json"
+    assert main(["backup", str(path), "--port", t.port]) == 0
+    data = json.loads(path.read_text())
+    for name, value in changes.items():
+        data["params"][name.replace("__", ".")] = value
+    path.write_text(json.dumps(data))
+    return path
+
+
+def _values(t):
+    with Device(t.port) as dev:
+        return dev.values()
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"ik__lambda": 99}, "ik.lambda = 99 is outside (0, 10] m"),
+    ({"ik__lambda": "0.1"}, "ik.lambda = 0.1: expects a number"),
+    ({"ctl__hz": 150.5}, "ctl.hz = 150.5: expects an integer"),
+    ({"tilt__inv_pitch": "yes"}, "tilt.inv_pitch = yes: expects true or false"),
+    ({"out__kind": "servo"}, "out.kind = servo: expects one of none|mini_ssc|ssc32|pwm"),
+    ({"ik__unknown": 1}, "ik.unknown: not a parameter of this device"),
+])
+def test_restore_checks_the_whole_backup_first(twin_factory, tmp_path, capsys, bad, message):
+    """Three good changes and one bad value: nothing is changed, and the
+    message names the parameter."""
     t = twin_factory(IDLE)
-    backup = tmp_path / "b.json"
-    assert main(["backup", str(backup), "--port", t.port]) == 0
-    data = json.loads(backup.read_text())
-    data["params"]["ik.lambda"] = 99        # out of range
-    data["params"]["ik.unknown"] = 1        # not in this firmware
-    backup.write_text(json.dumps(data))
+    good = {"ik__sigma": 0.03, "tilt__deadzone": 9, "j2__vmax": 2.0}
+    backup = _backup(t, tmp_path, **good, **bad)
+    before = _values(t)
     capsys.readouterr()
     assert main(["restore", str(backup), "--port", t.port, "--save"]) == 2
-    out, err = capsys.readouterr()
-    assert "FAILED ik.lambda = 99: out_of_range" in out
-    assert "not on this device: ik.unknown" in out
-    assert "1 parameter(s) could not be restored; not saved" in err
+    err = capsys.readouterr().err
+    assert message in err and "nothing changed" in err, err
+    assert _values(t) == before
+
+
+def test_restore_skip_unknown_restores_the_rest(twin_factory, tmp_path, capsys):
+    t = twin_factory(IDLE)
+    backup = _backup(t, tmp_path, ik__sigma=0.03, ik__retired=1)
+    capsys.readouterr()
+    assert main(["restore", str(backup), "--port", t.port, "--skip-unknown"]) == 0
+    assert "skipped, not on this device: ik.retired" in capsys.readouterr().out
+    assert _values(t)["ik.sigma"] == 0.03
+
+
+def test_restore_puts_everything_back_when_the_device_refuses_one(twin_factory, tmp_path, capsys):
+    """Each value is in range, but j1.min >= j1.max breaks a rule between
+    parameters that only the device applies: what was already set is put
+    back, so the device is as it was."""
+    t = twin_factory(IDLE)
+    before = _values(t)
+    backup = _backup(t, tmp_path, ik__sigma=0.03, tilt__deadzone=9, j1__min=3.0, j1__max=2.0)
+    capsys.readouterr()
+    assert main(["restore", str(backup), "--port", t.port, "--save"]) == 2
+    err = capsys.readouterr().err
+    assert "the device refused j1." in err and "conflict" in err, err
+    assert "already set were put back: nothing changed" in err
+    assert _values(t) == before
+    with Device(t.port) as dev:
+        assert "no saved settings" in " ".join(dev.status()["warnings"]), "--save did not save"
+
+
+@pytest.mark.parametrize("version, message", [
+    ('"1"', 'has version "1" (str); a wiiarm-backup version is an integer, this reader knows 1'),
+    ("true", "has version true (bool)"),
+    ("2", "is a wiiarm-backup version 2; this reader knows version 1"),
+])
+def test_backup_version_is_checked_strictly(tmp_path, capsys, version, message):
+    f = tmp_path / "x.json"
+    f.write_text('{"format":"wiiarm-backup","version":%s,"id":{},"params":{}}' % version)
+    assert main(["restore", str(f), "--port", "loop://"]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_failed_backup_keeps_the_previous_file(twin_factory, tmp_path, capsys):
+    t = twin_factory(IDLE)
+    path = tmp_path / "b.json"
+    path.write_text("previous backup\n")
+    assert main(["backup", str(path), "--port", "loop://", "--timeout", "0.2"]) == 2
+    assert path.read_text() == "previous backup\n"
+    assert main(["backup", str(tmp_path / "missing" / "b.json"), "--port", t.port]) == 2
+    assert "directory" in capsys.readouterr().err

@@ -2,12 +2,15 @@
 device, with its `id`, to JSON and back.
 
 restore refuses a backup made on another arm or another DH table (the
-kinematics differ, so the limits and calibration would be wrong). It sets
-every parameter whose value differs, in table order, retrying the ones a
-rule between parameters refused (e.g. j1.min before j1.max) until nothing
-more goes in; it reports what failed, and saves only with --save and only if
-everything went in. `bt.paired` is left alone: it belongs to the device's
-Bluetooth pairing, not to tuning (`defaults` keeps it too).
+kinematics differ, so the limits and calibration would be wrong). It checks
+the whole backup first against the device's own parameter table (names,
+types, ranges) and changes nothing if anything is wrong, naming each
+parameter. Then it sets every parameter whose value differs, in table order,
+retrying the ones a rule between parameters refused (e.g. j1.min before
+j1.max) until nothing more goes in. All or nothing: if the device still
+refuses one, every parameter already set is put back. It saves only with
+--save and only if everything went in. `bt.paired` is left alone: it belongs
+to the device's Bluetooth pairing, not to tuning (`defaults` keeps it too).
 """
 
 import datetime
@@ -15,10 +18,17 @@ import json
 
 from wiiarm.cli import UserError
 from wiiarm.device import DeviceError, port_options, open_device
+from wiiarm.logfile import version_problem
+from wiiarm.paramtable import ParamTable, format_value
+from wiiarm.safe_write import write_text_atomically
 
 FORMAT = "wiiarm-backup"
 VERSION = 1
 SKIP = ("bt.paired",)
+
+
+class RestoreError(UserError):
+    """restore changed nothing (or says exactly what it could not undo)."""
 
 
 def make_backup(dev) -> dict:
@@ -40,12 +50,13 @@ def read_backup(path) -> dict:
             data = json.load(f)
     except OSError as err:
         raise UserError(f"cannot read {path}: {err.strerror or err}") from err
-    except ValueError as err:
+    except (ValueError, RecursionError) as err:
         raise UserError(f"{path} is not JSON ({err})") from err
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise UserError(f"{path} is not a wiiarm backup (no \"format\": \"{FORMAT}\")")
-    if data.get("version") != VERSION:
-        raise UserError(f"{path} is backup version {data.get('version')}; this host reads {VERSION}")
+    problem = version_problem(data.get("version"), VERSION, FORMAT)
+    if problem:
+        raise UserError(f"{path} {problem}")
     if not isinstance(data.get("params"), dict) or not isinstance(data.get("id"), dict):
         raise UserError(f"{path} has no id or params")
     return data
@@ -60,57 +71,104 @@ def check_compatible(backup: dict, ident: dict, path="backup", port="device"):
             "(limits and calibration only make sense for the same kinematics)")
 
 
-def _text(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
+def check_backup(backup: dict, entries, path="backup", skip_unknown=False) -> list:
+    """Every problem of the backup's values against the device's table, each
+    naming its parameter ([] when it can be restored). Unknown names are
+    problems unless skip_unknown."""
+    table = ParamTable(entries, "the device's parameter table")
+    problems = []
+    for name, value in backup["params"].items():
+        if name in SKIP:
+            continue
+        if name not in table:
+            if not skip_unknown:
+                problems.append(f"{name}: not a parameter of this device (--skip-unknown restores "
+                                "the others)")
+            continue
+        problem = table.check(name, value)
+        if problem:
+            problems.append(problem)
+    return problems
 
 
-def restore(dev, backup: dict, path="backup", progress=print) -> dict:
-    """Applies a backup to an open Device. Returns {"set": [...], "unchanged":
-    n, "failed": {name: message}, "unknown": [...], "skipped": [...]}."""
-    ident = dev.id(refresh=True)
-    check_compatible(backup, ident, path, dev.port)
-    current = {e["name"]: e["value"] for e in dev.param_entries()}
-    wanted = backup["params"]
-    unknown = [n for n in wanted if n not in current]
-    skipped = [n for n in wanted if n in SKIP]
-    todo = [n for n in current if n in wanted and n not in SKIP and current[n] != wanted[n]]
-    unchanged = sum(1 for n in current if n in wanted and n not in SKIP and current[n] == wanted[n])
+def _apply(dev, names, values):
+    """Sets names to values, retrying those a rule between parameters
+    refused while others still go in. Returns (done in order, {name: error})."""
     done, failed = [], {}
+    todo = list(names)
     while todo:
         retry = []
         for name in todo:
             try:
-                dev.set(name, _text(wanted[name]))
+                dev.set(name, format_value(values[name]))
                 done.append(name)
+                failed.pop(name, None)
             except DeviceError as err:
                 failed[name] = f"{err.code} {err.message}"
                 if err.code == "conflict":
                     retry.append(name)
         if not retry or len(retry) == len(todo):
             break
-        for n in retry:
-            failed.pop(n, None)
         todo = retry
+    return done, failed
+
+
+def restore(dev, backup: dict, path="backup", progress=print, skip_unknown=False) -> dict:
+    """Applies a backup to an open Device, all or nothing. Returns {"set":
+    [...], "unchanged": n, "unknown": [...], "skipped": [...]}; raises
+    RestoreError (nothing changed, or what could not be put back)."""
+    ident = dev.id(refresh=True)
+    check_compatible(backup, ident, path, dev.port)
+    entries = dev.param_entries()
+    problems = check_backup(backup, entries, path, skip_unknown)
+    if problems:
+        raise RestoreError(f"{path}: {len(problems)} value(s) this device refuses, nothing changed:\n  "
+                           + "\n  ".join(problems))
+    current = {e["name"]: e["value"] for e in entries}
+    wanted = backup["params"]
+    unknown = [n for n in wanted if n not in current]
+    skipped = [n for n in wanted if n in SKIP]
+    todo = [n for n in current if n in wanted and n not in SKIP and current[n] != wanted[n]]
+    unchanged = sum(1 for n in current if n in wanted and n not in SKIP and current[n] == wanted[n])
+    done, failed = [], {}
+    try:
+        done, failed = _apply(dev, todo, wanted)
+        if failed:
+            name, message = next(iter(failed.items()))
+            raise RestoreError(f"{path}: the device refused {name} = {format_value(wanted[name])}: "
+                               f"{message}")
+    except UserError as err:  # refused, or the connection failed mid-way
+        _undo(dev, done, current, err)
+        raise
     if backup.get("id", {}).get("table_hash") != ident.get("table_hash"):
         progress(f"note: {path} was made with another parameter table (firmware "
                  f"{backup['id'].get('firmware')}); restored by name")
-    return {"set": done, "unchanged": unchanged, "failed": failed, "unknown": unknown,
-            "skipped": skipped}
+    return {"set": done, "unchanged": unchanged, "unknown": unknown, "skipped": skipped}
+
+
+def _undo(dev, done, original, cause):
+    """Puts back every parameter set before `cause`, newest first (each
+    step returns to a state the device accepted on the way), and says so."""
+    if not done:
+        cause.args = (f"{cause}; nothing changed",)
+        return
+    try:
+        back, failed = _apply(dev, list(reversed(done)), original)
+    except UserError as err:
+        back, failed = [], {"": str(err)}
+    if failed:
+        left = [n for n in done if n not in back]
+        cause.args = (f"{cause}; putting back the {len(done)} parameters already set failed "
+                      f"({next(iter(failed.values()))}): {', '.join(left)} keep the backup's values; "
+                      "`wiiarm load` returns to the saved settings",)
+    else:
+        cause.args = (f"{cause}; the {len(done)} parameters already set were put back: nothing changed",)
 
 
 def _backup(args):
     with open_device(args) as dev:
         data = make_backup(dev)
-    text = json.dumps(data, indent=1) + "\n"
-    try:
-        with open(args.file, "w", encoding="utf-8") as f:
-            f.write(text)
-    except OSError as err:
-        raise UserError(f"cannot write {args.file}: {err.strerror or err}") from err
+    write_text_atomically(args.file, json.dumps(data, indent=1) + "\n")  # never half a backup
     ident = data["id"]
     print(f"backed up {len(data['params'])} parameters of {ident['arm']} (DH {ident['dh_hash']}, "
           f"firmware {ident['firmware']}) to {args.file}")
@@ -120,15 +178,10 @@ def _backup(args):
 def _restore(args):
     backup = read_backup(args.file)
     with open_device(args) as dev:
-        r = restore(dev, backup, args.file)
+        r = restore(dev, backup, args.file, skip_unknown=args.skip_unknown)
         print(f"restored {len(r['set'])} parameters ({r['unchanged']} already equal)")
         for name in r["unknown"]:
-            print(f"  not on this device: {name}")
-        for name, msg in r["failed"].items():
-            print(f"  FAILED {name} = {_text(backup['params'][name])}: {msg}")
-        if r["failed"]:
-            raise UserError(f"{len(r['failed'])} parameter(s) could not be restored"
-                            + ("; not saved" if args.save else ""))
+            print(f"  skipped, not on this device: {name}")
         if args.save:
             print(f"saved ({dev.save()} bytes)")
         elif r["set"]:
@@ -146,4 +199,7 @@ def register(sub):
                        description=__doc__)
     p.add_argument("file", metavar="FILE")
     p.add_argument("--save", action="store_true", help="save on the device if everything was restored")
+    p.add_argument("--skip-unknown", action="store_true",
+                   help="restore by name, leaving out parameters this device does not have "
+                        "(a backup from other firmware)")
     p.set_defaults(func=_restore)

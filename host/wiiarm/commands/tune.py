@@ -27,6 +27,7 @@ import sys
 
 from wiiarm.cli import UserError
 from wiiarm.device import port_options, open_device
+from wiiarm.safe_write import write_text_atomically
 
 HISTORY = os.path.expanduser("~/.wiiarm_history")
 LOCAL = ("params", "status", "record", "stop", "backup", "quit", "exit", "help")
@@ -250,8 +251,7 @@ class TuneShell(cmd.Cmd):
             return
         try:
             data = make_backup(self.dev)
-            with open(path, "w", encoding="utf-8") as f:
-                f.write(json.dumps(data, indent=1) + "\n")
+            write_text_atomically(path, json.dumps(data, indent=1) + "\n")
         except (UserError, OSError) as err:
             self.errors += 1
             self.out(f"error: {err}")
