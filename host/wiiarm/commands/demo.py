@@ -38,11 +38,12 @@ def _run(args):
     arm = load_arm(ARMS_DIR / "lynx6.toml")
     script = Path(args.script) if args.script else SCRIPT
     out = Path(args.out)
+    from wiiarm import plots  # matplotlib: only when the command runs
+    plots.check_output(out)   # a missing directory is an error before the run, not after
     with tempfile.TemporaryDirectory() as tmp:
         run = twin.run_script("lynx6", script, tmp)
     if not run.ticks:
         raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
-    from wiiarm import plots  # matplotlib: only when the command runs
     plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
     print(summarize(run, arm))
     print(f"wrote {out}")
