@@ -88,6 +88,8 @@ def replace_atomically(path, mode: str = "w", encoding: str | None = "utf-8", ne
     Raises :class:`WriteError` (a UserError) naming `path` when it cannot be
     written; anything raised inside the block propagates after clean-up."""
     path = Path(path)
+    if path.is_symlink():  # write the file it points to, keep the link
+        path = Path(os.path.realpath(path))
     binary = "b" in mode
     if binary:
         encoding = None

@@ -133,6 +133,22 @@ def test_a_half_typed_line_is_cleared_before_the_first_command(twin_factory, lef
         assert dev.command("help").startswith("ok ")   # and the replies stay in step
 
 
+def test_set_of_several_pairs_is_all_or_nothing(twin_factory, capsys):
+    t = twin_factory(IDLE)
+    with Device(t.port) as dev:
+        before = dev.values()
+    # a value out of range among good ones: checked before anything is set
+    assert main(["set", "--port", t.port, "ik.sigma", "0.03", "ik.lambda", "-5", "tilt.full", "40"]) == 2
+    err = capsys.readouterr().err
+    assert "ik.lambda = -5.0 is outside (0, 10] m" in err and "nothing set" in err
+    # each in range, but together they break j1.min < j1.max: the first is put back
+    assert main(["set", "--port", t.port, "ik.sigma", "0.03", "j1.min", "3.0", "j1.max", "2.0"]) == 2
+    err = capsys.readouterr().err
+    assert "conflict" in err and "ik.sigma, j1.min put back: nothing changed" in err
+    with Device(t.port) as dev:
+        assert dev.values() == before
+
+
 @pytest.mark.parametrize("damage, warning", [
     (lambda b: b[:40] + bytes([b[40] ^ 0x10]) + b[41:], "corrupt (CRC)"),
     (lambda b: b[:100], "truncated"),
@@ -220,8 +236,8 @@ def test_cli_commands(twin_factory, capsys, monkeypatch):
     code, out, _ = run("set", "ik.lambda", "0.125", "tilt.full", "40")
     assert code == 0 and out.startswith("ik.lambda 0.125\ntilt.full 40\n")
     code, out, err = run("set", "ik.lambda", "0.2", "tilt.full", "1")
-    assert code == 2 and "conflict" in err and "1 of 2 set" in out
-    assert run("get", "ik.lambda")[1] == "ik.lambda 0.2\n"
+    assert code == 2 and "conflict" in err and "ik.lambda put back: nothing changed" in err
+    assert run("get", "ik.lambda")[1] == "ik.lambda 0.125\n"   # all or nothing
     code, _, err = run("set", "ik.lambda")
     assert code == 2 and "NAME VALUE pairs" in err
     code, _, err = run("get", "nope")

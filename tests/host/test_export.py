@@ -99,3 +99,19 @@ def test_unknown_param_column_is_refused_first(session_log, tmp_path, wiiarm):
     r = wiiarm("export", session_log, "--csv", out, "--param", "ik.nothing")
     assert r.code == 2 and "--param ik.nothing: the log has no parameter ik.nothing" in r.err
     assert out.read_bytes() == OLD
+
+
+def test_export_through_a_symlink_writes_the_file_it_points_to(session_log, tmp_path, wiiarm):
+    real = tmp_path / "real.csv"
+    real.write_bytes(OLD)
+    link = tmp_path / "link.csv"
+    link.symlink_to(real)
+    assert wiiarm("export", session_log, "--csv", link).code == 0
+    assert link.is_symlink() and real.read_text().startswith("tick,t_ms,")
+
+
+def test_record_checks_its_output_before_touching_the_device(tmp_path, wiiarm):
+    r = wiiarm("record", tmp_path / "missing" / "s.ndjson", "--port", "loop://", "--seconds", "1")
+    assert r.code == 2 and "does not exist" in r.err
+    r = wiiarm("record", tmp_path / "s.ndjson", "--port", "loop://", "--seconds", "inf")
+    assert r.code == 2 and "--seconds must be a number > 0" in r.err

@@ -7,6 +7,8 @@ import json
 
 from wiiarm.cli import UserError
 from wiiarm.device import port_options, open_device
+from wiiarm.paramtable import ParamTable, ParamValueError
+from wiiarm.paramtable import format_value as exact_value
 
 
 def _num(v):
@@ -85,21 +87,53 @@ def _set(args):
         raise UserError("set takes NAME VALUE pairs: set ik.lambda 0.1 [NAME VALUE ...]")
     pairs = list(zip(args.pairs[::2], args.pairs[1::2]))
     with open_device(args) as dev:
-        done = 0
+        before = {}
+        if len(pairs) > 1:
+            # All or nothing: every pair is checked against the device's own
+            # table first; a pair the device still refuses (a rule between
+            # parameters) puts back the ones already set.
+            entries = dev.param_entries(True)
+            table = ParamTable(entries, "the device's parameter table")
+            problems = []
+            for name, value in pairs:
+                try:
+                    table.parse(name, value)
+                except ParamValueError as err:
+                    problems.append(str(err))
+            if problems:
+                raise UserError(f"{len(problems)} of {len(pairs)} values refused, nothing set:\n  "
+                                + "\n  ".join(problems))
+            before = {e["name"]: e["value"] for e in entries}
+        done = []
         for name, value in pairs:
             try:
                 stored = dev.set(name, value)
             except UserError as err:
                 if done:
-                    print(f"({done} of {len(pairs)} set before the error; not saved)")
-                raise err
+                    _put_back(dev, done, before, err)
+                raise
             print(f"{name} {stored}")
-            done += 1
+            done.append(name)
         if args.save:
             print(f"saved ({dev.save()} bytes)")
         else:
             print("(not saved: `wiiarm save` keeps it across restarts)")
     return 0
+
+
+def _put_back(dev, done, before, cause):
+    """Undo the sets before `cause`, newest first; says so in its message."""
+    failed = None
+    for name in reversed(done):
+        try:
+            dev.set(name, exact_value(before[name]))
+        except UserError as err:
+            failed = f"{name}: {err}"
+            break
+    if failed:
+        cause.args = (f"{cause}; putting back {', '.join(done)} failed ({failed})",)
+    else:
+        cause.args = (f"{cause}; {', '.join(done)} put back: nothing changed",)
 
 
 def register(sub):
@@ -118,8 +152,9 @@ def register(sub):
     p.set_defaults(func=_get)
 
     p = sub.add_parser("set", parents=[common], help="change parameters (not saved)",
-                       description="Sets NAME VALUE pairs in order; stops at the first the device refuses "
-                                   "(the ones before it stay set). Not saved unless --save.")
+                       description="Sets NAME VALUE pairs in order"
+                                   "; several pairs are checked against the device's table first "
+                                   "and set all or nothing. Not saved unless --save.")
     p.add_argument("pairs", nargs="+", metavar="NAME VALUE")
     p.add_argument("--save", action="store_true", help="save the settings afterwards")
     p.set_defaults(func=_set)

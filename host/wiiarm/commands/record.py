@@ -18,6 +18,7 @@ from wiiarm import telemetry
 from wiiarm.cli import UserError
 from wiiarm.device import open_device, parse_value, port_options
 from wiiarm.logfile import LogWriter, make_header
+from wiiarm.safe_write import check_writable
 
 LINK_SHARE = 0.6  # kTelemetryLinkShare
 
@@ -301,8 +302,9 @@ def _progress_printer():
 
 
 def _run(args):
-    if args.seconds is not None and not args.seconds > 0:
-        raise UserError("--seconds must be > 0")
+    if args.seconds is not None and not (args.seconds > 0 and math.isfinite(args.seconds)):
+        raise UserError("--seconds must be a number > 0")
+    check_writable(args.log)  # before the device is touched
     show = _progress_printer()
     stop = threading.Event()
     previous = {}
