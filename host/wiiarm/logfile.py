@@ -136,8 +136,11 @@ def version_problem(value, known: int, what: str) -> str | None:
     return None
 
 
+_F32_MAX = 3.4028234663852886e38  # every float in a tick was a float32 on the device
+
+
 def _finite(v) -> bool:
-    return (type(v) is float and math.isfinite(v)) or type(v) is int
+    return type(v) in (float, int) and -_F32_MAX <= v <= _F32_MAX  # NaN fails both
 
 
 def _numbers(v, n) -> bool:
@@ -146,6 +149,37 @@ def _numbers(v, n) -> bool:
 
 def _uint(v, top) -> bool:
     return type(v) is int and 0 <= v <= top
+
+
+_FLOAT_TYPES = {float, int}
+_KEYS = frozenset(FIELDS)
+
+
+def _tick_ok(rec: dict, joints: int) -> bool:
+    """The fast check of a good tick (the reader's hot loop); when it says
+    no, tick_problem() says why."""
+    if not _KEYS <= rec.keys():
+        return False
+    q, target, ee, accel = rec["q"], rec["target"], rec["ee"], rec["accel"]
+    if not (type(q) is list and len(q) == joints and type(target) is list and len(target) == 3
+            and type(ee) is list and len(ee) == 3 and type(accel) is list and len(accel) == 3):
+        return False
+    floats = q + target + ee
+    floats.append(rec["gripper"])
+    floats.append(rec["lambda"])
+    ints = (rec["tick"], rec["t_ms"], rec["mode"], rec["buttons"], rec["flags"], rec["limit_mask"],
+            *accel)
+    try:
+        if not (set(map(type, floats)) <= _FLOAT_TYPES and math.isfinite(sum(floats))
+                and max(map(abs, floats)) <= _F32_MAX and all(type(v) is int for v in ints)):
+            return False
+    except OverflowError:  # an integer too large for a float
+        return False
+    return (0 <= rec["tick"] <= _U32 and 0 <= rec["t_ms"] <= _U32 and 0 <= rec["mode"] < len(MODE_NAMES)
+            and 0 <= rec["buttons"] <= 0xFFFF and 0 <= rec["flags"] <= 0xFFFF
+            and 0 <= rec["limit_mask"] <= 0xFF and all(-32768 <= a <= 32767 for a in accel)
+            and type(rec["connected"]) is bool and type(rec["fresh"]) is bool
+            and type(rec["accel_valid"]) is bool)
 
 
 def tick_problem(rec: dict, joints: int) -> str | None:
@@ -313,9 +347,8 @@ class _Reader:
         self.header, self.header_line, self.joints = h, line, joints
 
     def _tick(self, rec, line):
-        problem = tick_problem(rec, self.joints)
-        if problem:
-            self.fail(line, problem)
+        if not _tick_ok(rec, self.joints):
+            self.fail(line, tick_problem(rec, self.joints) or "bad tick record")
         if self.last_tick is not None:
             tick, t_ms, last_line = self.last_tick
             if rec["tick"] == tick:

@@ -116,6 +116,18 @@ def nan_in_q(recs):
     return i + 1, "is not 5 finite numbers"
 
 
+def huge_numbers(recs):
+    i = first(recs, "tick", 75)
+    recs[i]["q"][1] = 10 ** 400
+    return i + 1, "is not 5 finite numbers"
+
+
+def beyond_float32(recs):
+    i = first(recs, "tick", 76)
+    recs[i]["ee"][2] = 1e300
+    return i + 1, "is not 3 finite numbers (m)"
+
+
 def binary_garbage(recs):
     i = first(recs, "tick", 20)
     recs[i] = "\x00\xff\x13garbage\x01"
@@ -162,7 +174,7 @@ def huge_line(recs):
 CASES = [duplicated_tick, event_without_t_ms, tick_without_q, params_is_a_list, connected_yes,
          q_wrong_joint_count, version_as_text, time_backwards, tick_number_backwards,
          unknown_param_in_header, header_value_out_of_range, param_event_out_of_range,
-         param_event_unknown, nan_in_q, binary_garbage, second_header, switch_arm,
+         param_event_unknown, nan_in_q, huge_numbers, beyond_float32, binary_garbage, second_header, switch_arm,
          header_without_arm, arm_name_is_a_path, bad_table, not_a_record_type, huge_line]
 
 
