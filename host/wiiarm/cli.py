@@ -28,8 +28,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(args):
+    """Warnings (a log cut off mid-line, ...) as one line naming the command,
+    not Python's file:line and source."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"wiiarm {args.command}: warning: {message}", file=file or sys.stderr)
+    return show
+
+
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    import warnings
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:  # Ctrl-C while the commands load: no traceback
+        return 130
+    previous = warnings.showwarning
+    warnings.showwarning = _show_warning(args)
     try:
         return int(args.func(args) or 0)
     except UserError as err:
@@ -37,6 +51,8 @@ def main(argv=None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    finally:
+        warnings.showwarning = previous
 
 
 if __name__ == "__main__":

@@ -311,6 +311,24 @@ def test_a_full_disk_changes_no_header(arms_dir, tmp_path, capsys, snapshot, mon
     assert sorted(os.listdir(out)) == sorted(before), "a temporary file was left"
 
 
+def test_ctrl_c_while_writing_changes_no_header(arms_dir, tmp_path, snapshot, monkeypatch):
+    out = tmp_path / "out"
+    stale_tree(arms_dir, out)
+    before = snapshot(out)
+    real = safe_write._write_all
+    calls = []
+
+    def interrupted(fd, data):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        real(fd, data)
+
+    monkeypatch.setattr(safe_write, "_write_all", interrupted)
+    assert gen(arms_dir, out) == 130
+    assert snapshot(out) == before and sorted(os.listdir(out)) == sorted(before)
+
+
 def test_no_header_is_written_into_a_new_directory_on_a_full_disk(arms_dir, tmp_path, monkeypatch):
     out = tmp_path / "new" / "generated"
 
