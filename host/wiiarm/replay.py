@@ -13,7 +13,13 @@ So the replay is held on the recorded pose ("sync") until the first tick at
 which the firmware re-derives that state from what the log shows: the remote
 connecting or coming back, a mode change, a hold released, a re-center.
 From that tick on (`free_from`) it runs free and is compared. A recording
-that starts before the remote connects is free from its first connection."""
+that starts before the remote connects is free from its first connection.
+
+Values are checked before the twin runs (check_log_values, parse_sets,
+parse_sweep) against the log's parameter table; a value the firmware still
+refuses in the replay (a rule between parameters) raises ReplayError naming
+the log line it came from, and so does a complaint of the twin about its
+input file: messages never name the temporary replay input."""
 
 import math
 import re
