@@ -178,8 +178,8 @@ class ParamTable:
             except ValueError:
                 raise ParamValueError(f"{name} = {text!r}: expects a number") from None
         problem = self.check(name, value)
-        if problem:
-            raise ParamValueError(problem)
+        if problem:  # say it with what was typed: -5, not -5.0
+            raise ParamValueError(problem.replace(f"{name} = {format_value(value)}", f"{name} = {text}", 1))
         return value
 
     def problems(self, values: dict) -> list[str]:

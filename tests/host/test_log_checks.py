@@ -294,7 +294,7 @@ def test_a_directory_or_a_device_is_not_a_log(tmp_path, wiiarm):
 # --- --set, --sweep and --plot: checked before the replay runs -------------------------------
 
 @pytest.mark.parametrize("option, reason", [
-    ("ik.lambda=-5", "ik.lambda = -5.0 is outside (0, 10] m"),
+    ("ik.lambda=-5", "ik.lambda = -5 is outside (0, 10] m"),
     ("lambda=nan", "ik.lambda = nan: must be finite"),
     ("ik.lambda=inf", "must be finite"),
     ("ik.lambda=1e39", "is outside (0, 10] m"),
