@@ -1,14 +1,30 @@
-"""The native builds of the firmware's own C++ (solver, twin), built with
-PlatformIO from this checkout and run as subprocesses. Host tools never
-re-implement the solver: they ask these programs."""
+"""The firmware's own C++ on the host. Host tools never re-implement the
+solver or the application loop: they call these.
+
+- `extension()`: the module `wiiarm._native` (the solver per arm and the
+  application loop in-process, host/native/), and the programs `twin` (the
+  native twin: pty console, fast mode, replay) and `kin` (solver CLI), all
+  built from firmware/ by host/CMakeLists.txt. `pip install` compiles them
+  into the package. In a checkout (PYTHONPATH=host) they are built in place
+  into host/wiiarm/ — `python3 -m wiiarm.native build`, which
+  tests/run_all.sh runs, and on first use whenever they are missing or older
+  than their sources.
+- `ensure_built(env)`: a native program by its platformio.ini environment
+  name (kin, twin, bench): the one the package ships when there is one,
+  otherwise (or with source="platformio") PlatformIO's build from the
+  checkout, as the firmware's own workflow makes it.
+"""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
-from wiiarm.paths import REPO
+from wiiarm import progress
+from wiiarm.paths import CHECKOUT, PACKAGE_DIR
 
 # Environment in platformio.ini -> what it is, for messages.
 PROGRAMS = {
@@ -16,23 +32,185 @@ PROGRAMS = {
     "twin": "native twin of the firmware",
     "bench": "solver benchmark",
 }
+PACKAGED = ("kin", "twin")  # built by host/CMakeLists.txt into wiiarm/_bin
+BIN_DIR = PACKAGE_DIR / "_bin"
+INPLACE_BUILD_DIR = CHECKOUT / "build" / "host-native" if CHECKOUT else None
 
 
 class NativeBuildError(RuntimeError):
     pass
 
 
-def _build_dir() -> Path:
-    return Path(os.environ.get("PLATFORMIO_BUILD_DIR", REPO / ".pio" / "build"))
+# --- the extension and the packaged programs --------------------------------
+
+_extension = None
 
 
-def program_path(env: str) -> Path:
+def extension():
+    """The `wiiarm._native` module, built in place first in a checkout."""
+    global _extension
+    if _extension is None:
+        if CHECKOUT is not None:
+            ensure_inplace()
+        try:
+            from wiiarm import _native
+        except ImportError as err:
+            raise NativeBuildError(
+                f"the native core (wiiarm._native) is missing from {PACKAGE_DIR}: "
+                f"reinstall with `pip install ./host` ({err})") from err
+        _extension = _native
+    return _extension
+
+
+def packaged_program(name):
+    """Path of a program the package ships (twin, kin), or None."""
+    if name not in PACKAGED:
+        return None
+    if CHECKOUT is not None:
+        ensure_inplace()
+    path = BIN_DIR / name
+    return path if path.exists() else None
+
+
+# --- in-place build for a checkout ------------------------------------------
+
+def _extension_file():
+    return PACKAGE_DIR / f"_native{sysconfig.get_config_var('EXT_SUFFIX')}"
+
+
+def _inplace_outputs():
+    return [_extension_file(), *(BIN_DIR / n for n in PACKAGED)]
+
+
+def _inplace_sources():
+    fw = CHECKOUT / "firmware"
+    tops = [fw / "lib", fw / "src" / "twin", fw / "src" / "tools" / "kin", CHECKOUT / "host" / "native"]
+    yield CHECKOUT / "host" / "CMakeLists.txt"
+    for top in tops:
+        for p in top.rglob("*"):
+            if p.suffix in {".h", ".hpp", ".cpp", ".c", ".cmake", ".txt"}:
+                yield p
+
+
+def inplace_stale():
+    """Why the in-place build must run ("" when it is up to date)."""
+    outputs = _inplace_outputs()
+    missing = [p for p in outputs if not p.exists()]
+    if missing:
+        return f"{missing[0].name} is not built"
+    built = min(p.stat().st_mtime for p in outputs)
+    for src in _inplace_sources():
+        if src.stat().st_mtime > built:
+            return f"{src.relative_to(CHECKOUT)} changed"
+    return ""
+
+
+def ensure_inplace():
+    """Builds the extension and programs in place when a checkout's are
+    missing or older than their sources (a no-op when they are fresh)."""
+    reason = inplace_stale()
+    if reason:
+        build_inplace(reason)
+
+
+def _tool(name, module_attr):
+    found = shutil.which(name)
+    if found:
+        return found
+    try:  # the PyPI packages `cmake` and `ninja` carry the programs
+        module = __import__(name)
+        path = Path(getattr(module, module_attr)) / name
+        return str(path) if path.exists() else None
+    except ImportError:
+        return None
+
+
+def _configure_args(build_dir):
+    cmake = _tool("cmake", "CMAKE_BIN_DIR")
+    if cmake is None:
+        raise NativeBuildError("building the native core needs CMake >= 3.18: apt-get install cmake, "
+                               "or pip install cmake")
+    try:
+        import nanobind
+    except ImportError as err:
+        raise NativeBuildError("building the native core needs nanobind for this Python: "
+                               f"{sys.executable} -m pip install nanobind cmeel-eigen") from err
+    args = [cmake, "-S", str(CHECKOUT / "host"), "-B", str(build_dir),
+            f"-DPython_EXECUTABLE={sys.executable}", f"-Dnanobind_DIR={nanobind.cmake_dir()}",
+            "-DCMAKE_BUILD_TYPE=Release"]
+    ninja = _tool("ninja", "BIN_DIR")
+    cache = build_dir / "CMakeCache.txt"
+    if ninja and not cache.exists():
+        args += ["-G", "Ninja", f"-DCMAKE_MAKE_PROGRAM={ninja}"]
+    return cmake, args
+
+
+def _configured_for_this_python(build_dir):
+    cache = build_dir / "CMakeCache.txt"
+    if not cache.exists():
+        return False
+    m = re.search(r"^Python_EXECUTABLE:\w+=(.*)$", cache.read_text(errors="replace"), re.M)
+    return bool(m) and m.group(1).strip() == sys.executable
+
+
+def _run_build(argv, bar, log):
+    """Runs a build step; feeds "[n/m]" (Ninja) or "[ nn%]" (Make) to the bar."""
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    for line in proc.stdout:
+        log.append(line)
+        m = re.match(r"\[(\d+)/(\d+)\]\s*(.*)", line)
+        if m:
+            bar.update(int(m.group(1)), int(m.group(2)), Path(m.group(3).split()[-1]).name[:40])
+            continue
+        m = re.match(r"\[\s*(\d+)%\]\s*(.*)", line)
+        if m:
+            bar.update(int(m.group(1)), 100, Path(m.group(2).split()[-1]).name[:40])
+    return proc.wait()
+
+
+def build_inplace(reason="requested", force=False):
+    """Configures (once per interpreter), builds and installs the extension
+    and the programs into host/wiiarm/ of the checkout."""
+    if CHECKOUT is None:
+        raise NativeBuildError("an installed wiiarm has its native core already (pip install ./host)")
+    import fcntl
+    build_dir = INPLACE_BUILD_DIR
+    build_dir.mkdir(parents=True, exist_ok=True)
+    # One build at a time (parallel test processes, a second shell).
+    with open(build_dir / "wiiarm-build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not force and not inplace_stale():
+            return  # another process built it while this one waited
+        cmake, configure = _configure_args(build_dir)
+        log = []
+        with progress.task(f"building the native core in place ({reason})") as bar:
+            steps = []
+            if force or not _configured_for_this_python(build_dir):
+                steps.append(configure)
+            steps.append([cmake, "--build", str(build_dir)])
+            steps.append([cmake, "--install", str(build_dir), "--prefix", str(CHECKOUT / "host"),
+                          "--component", "native"])
+            for argv in steps:
+                if _run_build(argv, bar, log) != 0:
+                    raise NativeBuildError(f"building the native core failed ({' '.join(argv[:3])} ...):\n"
+                                           + "".join(log[-60:]))
+        for p in _inplace_outputs():
+            p.touch()  # installed copies keep the build's mtime; mark them fresh
+
+
+# --- PlatformIO programs -----------------------------------------------------
+
+def _build_dir():
+    return Path(os.environ.get("PLATFORMIO_BUILD_DIR", (CHECKOUT or Path.cwd()) / ".pio" / "build"))
+
+
+def program_path(env):
     return _build_dir() / env / "program"
 
 
-def _sources_newer_than(binary: Path) -> bool:
+def _sources_newer_than(binary):
     built = binary.stat().st_mtime
-    for top in (REPO / "firmware", REPO / "platformio.ini"):
+    for top in (CHECKOUT / "firmware", CHECKOUT / "platformio.ini"):
         paths = [top] if top.is_file() else top.rglob("*")
         for p in paths:
             if p.is_file() and p.suffix in {".h", ".hpp", ".cpp", ".c", ".ini", ".json"}:
@@ -41,15 +219,26 @@ def _sources_newer_than(binary: Path) -> bool:
     return False
 
 
-def ensure_built(env: str) -> Path:
-    """Path of the program for `env`, (re)built with `pio run -e env` when it
-    is missing or older than any firmware source."""
+def ensure_built(env, source="auto"):
+    """Path of the native program for `env`. source "auto": the packaged
+    program if the package ships one, else PlatformIO's; "platformio":
+    PlatformIO's, (re)built with `pio run -e env` when missing or older than
+    any firmware source. WIIARM_<ENV>_BIN overrides both."""
     if env not in PROGRAMS:
         raise ValueError(f"unknown native program {env!r}")
-    binary = program_path(env)
     override = os.environ.get(f"WIIARM_{env.upper()}_BIN")
     if override:
         return Path(override)
+    if source == "auto":
+        packaged = packaged_program(env)
+        if packaged is not None:
+            return packaged
+    elif source != "platformio":
+        raise ValueError(f"source must be 'auto' or 'platformio', not {source!r}")
+    if CHECKOUT is None:
+        raise NativeBuildError(f"the {PROGRAMS[env]} is built by PlatformIO from a checkout of the "
+                               "WiiArm repository; this wiiarm is installed without one")
+    binary = program_path(env)
     if binary.exists() and not _sources_newer_than(binary):
         return binary
     pio = shutil.which("pio") or shutil.which("platformio")
@@ -63,10 +252,44 @@ def ensure_built(env: str) -> Path:
                 f"the {PROGRAMS[env]} is not built and PlatformIO is not installed: "
                 "pip install platformio (see README, Development)") from err
         command = [sys.executable, "-m", "platformio"]
-    result = subprocess.run([*command, "run", "-s", "-e", env], cwd=REPO,
-                            capture_output=True, text=True)
+    with progress.task(f"building the {PROGRAMS[env]} (pio run -e {env})"):
+        result = subprocess.run([*command, "run", "-s", "-e", env], cwd=CHECKOUT,
+                                capture_output=True, text=True)
     if result.returncode != 0 or not binary.exists():
         raise NativeBuildError(
             f"building the {PROGRAMS[env]} failed (pio run -e {env}):\n"
             f"{result.stdout[-3000:]}{result.stderr[-3000:]}")
     return binary
+
+
+def main(argv=None):
+    import argparse
+    parser = argparse.ArgumentParser(prog="python3 -m wiiarm.native",
+                                     description="Build the native core in place for this checkout.")
+    parser.add_argument("command", choices=["build", "status"])
+    parser.add_argument("--force", action="store_true", help="reconfigure and rebuild")
+    args = parser.parse_args(argv)
+    if CHECKOUT is None:
+        print(f"wiiarm is installed at {PACKAGE_DIR}, not run from a checkout: nothing to build")
+        return 0 if args.command == "status" else 2
+    if args.command == "status":
+        reason = inplace_stale()
+        print(f"native core in {PACKAGE_DIR}: {'stale: ' + reason if reason else 'up to date'}")
+        return 1 if reason else 0
+    try:
+        if args.force:
+            build_inplace("--force", force=True)
+        else:
+            reason = inplace_stale()
+            if reason:
+                build_inplace(reason)
+            else:
+                print(f"native core in {PACKAGE_DIR} is up to date")
+    except NativeBuildError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -132,8 +132,14 @@ ScriptedRemote::ScriptedRemote(std::vector<ScriptEvent> events, const std::strin
     if (e.verb == "end") end_ms_ = e.t_ms;
 }
 
+ScriptedRemote::ScriptedRemote(std::vector<ScriptEvent> events, std::FILE* log)
+    : ScriptedRemote(std::move(events), std::string()) {
+  log_ = log;
+  owns_log_ = false;
+}
+
 ScriptedRemote::~ScriptedRemote() {
-  if (log_) std::fclose(log_);
+  if (log_ && owns_log_) std::fclose(log_);
 }
 
 void ScriptedRemote::log(uint32_t t, const char* fmt, ...) {

@@ -45,6 +45,9 @@ void accelForTilt(float pitch_deg, float roll_deg, float g_counts, int16_t out[3
 class ScriptedRemote final : public RemoteLink {
  public:
   ScriptedRemote(std::vector<ScriptEvent> events, const std::string& log_path);
+  // The log into a stream the caller owns (the host extension keeps it in
+  // memory with open_memstream); nullptr: no log.
+  ScriptedRemote(std::vector<ScriptEvent> events, std::FILE* log);
   ~ScriptedRemote() override;
 
   RemoteSample poll(uint32_t now_ms) override;
@@ -65,6 +68,7 @@ class ScriptedRemote final : public RemoteLink {
   std::vector<ScriptEvent> events_;
   size_t next_ = 0;
   FILE* log_ = nullptr;
+  bool owns_log_ = true;
   uint32_t now_ = 0;
   uint32_t end_ms_ = 0;
 

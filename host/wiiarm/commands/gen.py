@@ -23,6 +23,8 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    if args.out_dir is None:  # installed package: there are no firmware headers to write
+        paths.require_checkout("wiiarm gen (it writes firmware/lib/arms/src/wiiarm/generated)")
     # Every arm file is loaded and rendered before anything is written, so a
     # bad file leaves the previous headers in place.
     files = gen_headers.render(all_arms(args.arms_dir))

@@ -1,0 +1,377 @@
+// The application loop in-process (app_session.h) for Python: numpy arrays
+// in, and what the firmware sent out — telemetry records (decoded by the
+// firmware's own decoder), events, console replies, servo bytes, PWM pulses
+// and what it did to the remote — as arrays and lists.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app_session.h"
+#include "array_io.h"
+#include "bindings.h"
+
+namespace wiiarm::host {
+
+namespace {
+
+template <typename T>
+using In1 = nb::ndarray<const T, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+template <typename T>
+using In2 = nb::ndarray<const T, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+nb::list timedLines(const std::vector<TimedLine>& lines) {
+  nb::list out;
+  for (const TimedLine& l : lines) out.append(nb::make_tuple(l.t_ms, l.text));
+  return out;
+}
+
+// Telemetry records as columns; q is (m, kMaxJoints) with `joints` per row
+// (an arm switch on the console changes the joint count mid-run).
+nb::dict telemetryColumns(const std::vector<TelemetryRecord>& recs, const std::vector<uint32_t>& rx) {
+  const size_t m = recs.size();
+  auto tick = newArray<uint32_t>({m});
+  auto t_ms = newArray<uint32_t>({m});
+  auto rx_ms = newArray<uint32_t>({m});
+  auto mode = newArray<uint8_t>({m});
+  auto connected = newArray<bool>({m});
+  auto fresh = newArray<bool>({m});
+  auto accel_valid = newArray<bool>({m});
+  auto limit_mask = newArray<uint8_t>({m});
+  auto flags = newArray<uint16_t>({m});
+  auto buttons = newArray<uint16_t>({m});
+  auto accel = newArray<int16_t>({m, 3});
+  auto target = newArray<float>({m, 3});
+  auto ee = newArray<float>({m, 3});
+  auto joints = newArray<uint8_t>({m});
+  auto q = newArray<float>({m, size_t(kMaxJoints)});
+  auto gripper = newArray<float>({m});
+  auto lambda = newArray<float>({m});
+  for (size_t i = 0; i < m; ++i) {
+    const TelemetryRecord& r = recs[i];
+    tick.data()[i] = r.tick;
+    t_ms.data()[i] = r.t_ms;
+    rx_ms.data()[i] = rx[i];
+    mode.data()[i] = r.mode;
+    connected.data()[i] = r.connected;
+    fresh.data()[i] = r.fresh;
+    accel_valid.data()[i] = r.accel_valid;
+    limit_mask.data()[i] = r.limit_mask;
+    flags.data()[i] = r.flags;
+    buttons.data()[i] = r.buttons;
+    for (int k = 0; k < 3; ++k) {
+      accel.data()[i * 3 + k] = r.accel[k];
+      target.data()[i * 3 + k] = r.target[k];
+      ee.data()[i * 3 + k] = r.ee[k];
+    }
+    joints.data()[i] = r.joints;
+    for (int j = 0; j < kMaxJoints; ++j) q.data()[i * kMaxJoints + j] = j < r.joints ? r.q[j] : 0.f;
+    gripper.data()[i] = r.gripper;
+    lambda.data()[i] = r.lambda;
+  }
+  nb::dict d;
+  d["tick"] = tick;
+  d["t_ms"] = t_ms;
+  d["rx_ms"] = rx_ms;
+  d["mode"] = mode;
+  d["connected"] = connected;
+  d["fresh"] = fresh;
+  d["accel_valid"] = accel_valid;
+  d["buttons"] = buttons;
+  d["accel"] = accel;
+  d["target"] = target;
+  d["ee"] = ee;
+  d["joints"] = joints;
+  d["q"] = q;
+  d["gripper"] = gripper;
+  d["lambda"] = lambda;
+  d["flags"] = flags;
+  d["limit_mask"] = limit_mask;
+  return d;
+}
+
+nb::dict outputDict(Capture&& c, std::vector<TimedLine> script_log) {
+  nb::dict d;
+  d["telemetry"] = telemetryColumns(c.telemetry, c.telemetry_rx_ms);
+  d["telemetry_bad"] = c.telemetry_bad;
+  d["events"] = timedLines(c.events);
+  d["replies"] = timedLines(c.replies);
+  d["serial"] = nb::bytes(reinterpret_cast<const char*>(c.serial.data()), c.serial.size());
+  auto idx = newArray<uint32_t>({c.serial_index.size(), 3});
+  for (size_t i = 0; i < c.serial_index.size(); ++i) {
+    idx.data()[i * 3] = c.serial_index[i].t_ms;
+    idx.data()[i * 3 + 1] = c.serial_index[i].offset;
+    idx.data()[i * 3 + 2] = c.serial_index[i].length;
+  }
+  d["serial_index"] = idx;
+  nb::list bauds;
+  for (uint32_t b : c.serial_bauds) bauds.append(b);
+  d["serial_bauds"] = bauds;
+  auto pwm = newArray<uint32_t>({c.pwm.size(), 3});
+  for (size_t i = 0; i < c.pwm.size(); ++i) {
+    pwm.data()[i * 3] = c.pwm[i].t_ms;
+    pwm.data()[i * 3 + 1] = c.pwm[i].output;
+    pwm.data()[i * 3 + 2] = c.pwm[i].pulse_us;
+  }
+  d["pwm"] = pwm;
+  std::vector<TimedLine> remote = std::move(c.remote);
+  remote.insert(remote.end(), script_log.begin(), script_log.end());
+  d["remote"] = timedLines(remote);
+  return d;
+}
+
+RemoteSample sampleOf(bool connected, bool fresh, bool accel_valid, uint16_t buttons, nb::handle accel) {
+  RemoteSample s;
+  s.connected = connected;
+  s.fresh = fresh;
+  s.accel_valid = accel_valid;
+  s.buttons = buttons;
+  const DoubleVec a = toDoubleVec(accel, "accel", 3);
+  for (int k = 0; k < 3; ++k) {
+    const double v = a.view()(k);
+    if (!(v >= -32768 && v <= 32767)) throw nb::value_error("accel: counts must fit int16");
+    s.accel[k] = static_cast<int16_t>(v);
+  }
+  return s;
+}
+
+uint32_t timeArg(int64_t t_ms) {
+  if (t_ms < 0 || t_ms > 0xffffffffLL) throw nb::value_error("t_ms must be 0..2**32-1 milliseconds");
+  return static_cast<uint32_t>(t_ms);
+}
+
+class PyApp {
+ public:
+  PyApp(const std::string& arm, std::optional<nb::bytes> settings, bool pair, int64_t console_baud,
+        bool serial, bool pwm, int pwm_outputs, int64_t start_ms, std::optional<std::string> script) {
+    SessionOptions o;
+    o.arm = arm;
+    if (settings) {
+      o.has_settings = true;
+      const auto* p = static_cast<const uint8_t*>(settings->data());
+      o.settings.assign(p, p + settings->size());
+    }
+    o.pair = pair;
+    if (console_baud < 0 || console_baud > 4000000) throw nb::value_error("console_baud must be 0..4000000");
+    o.console_baud = static_cast<uint32_t>(console_baud);
+    o.serial = serial;
+    o.pwm = pwm;
+    if (pwm_outputs < 0 || pwm_outputs > 255) throw nb::value_error("pwm_outputs must be 0..255");
+    o.pwm_outputs = static_cast<uint8_t>(pwm_outputs);
+    o.start_ms = timeArg(start_ms);
+    if (script) o.script = *script;
+    try {
+      session_ = std::make_unique<AppSession>(o);
+    } catch (const std::invalid_argument& e) {
+      throw nb::value_error(e.what());
+    }
+  }
+
+  AppSession& s() { return *session_; }
+
+  nb::dict take() {
+    std::vector<TimedLine> log = session_->takeScriptLog();
+    return outputDict(session_->takeCapture(), std::move(log));
+  }
+
+  nb::dict tick(int64_t t_ms, bool connected, bool fresh, bool accel_valid, uint16_t buttons, nb::handle accel,
+                const std::vector<std::string>& console) {
+    TickInput in;
+    in.t_ms = timeArg(t_ms);
+    in.remote = sampleOf(connected, fresh, accel_valid, buttons, accel);
+    if (static_cast<int32_t>(in.t_ms - session_->now()) < 0)
+      throw nb::value_error(("t_ms " + std::to_string(in.t_ms) + " is before the session's time " +
+                             std::to_string(session_->now())).c_str());
+    uint32_t ran;
+    try {
+      ran = session_->tick(in, console);
+    } catch (const std::logic_error& e) {
+      throw nb::value_error(e.what());
+    }
+    nb::dict d = take();
+    d["t_ms"] = ran;
+    return d;
+  }
+
+  nb::dict runTicks(In1<uint32_t> t_ms, In1<bool> connected, In1<bool> fresh, In1<bool> accel_valid,
+                    In1<uint16_t> buttons, In2<int16_t> accel,
+                    const std::vector<std::tuple<size_t, std::string>>& console,
+                    const std::vector<std::tuple<size_t, nb::handle, int, float, bool>>& holds) {
+    const size_t n = t_ms.shape(0);
+    if (connected.shape(0) != n || fresh.shape(0) != n || accel_valid.shape(0) != n || buttons.shape(0) != n ||
+        accel.shape(0) != n || accel.shape(1) != 3)
+      throw nb::value_error("run_ticks: every input needs one row per tick (accel: n x 3)");
+    std::vector<TickInput> in(n);
+    uint32_t prev = session_->now();
+    for (size_t i = 0; i < n; ++i) {
+      in[i].t_ms = t_ms.data()[i];
+      if (static_cast<int32_t>(in[i].t_ms - prev) < 0)
+        throw nb::value_error(("run_ticks: t_ms goes backwards at row " + std::to_string(i)).c_str());
+      prev = in[i].t_ms;
+      RemoteSample& r = in[i].remote;
+      r.connected = connected.data()[i];
+      r.fresh = fresh.data()[i];
+      r.accel_valid = accel_valid.data()[i];
+      r.buttons = buttons.data()[i];
+      for (int k = 0; k < 3; ++k) r.accel[k] = accel.data()[i * 3 + k];
+    }
+    std::vector<ConsoleAt> lines;
+    for (const auto& [tick, line] : console) {
+      if (tick > n) throw nb::value_error("run_ticks: a console line's tick index is past the end");
+      if (!lines.empty() && tick < lines.back().tick)
+        throw nb::value_error("run_ticks: console lines must be sorted by tick index");
+      lines.push_back({tick, line});
+    }
+    std::vector<HoldAt> hold_list;
+    const int joints = session_->joints();
+    for (const auto& [tick, q, mode, gripper, keep] : holds) {
+      if (tick >= n) throw nb::value_error("run_ticks: a hold's tick index is past the end");
+      if (!hold_list.empty() && tick < hold_list.back().tick)
+        throw nb::value_error("run_ticks: holds must be sorted by tick index");
+      if (mode < 0 || mode > 2) throw nb::value_error("run_ticks: hold mode must be 0, 1 or 2");
+      HoldAt h{tick, {}, keep};
+      const DoubleVec qv = toDoubleVec(q, "hold q", size_t(joints));
+      for (int j = 0; j < joints; ++j) h.pose.q[j] = float(qv.view()(j));
+      h.pose.mode = static_cast<uint8_t>(mode);
+      h.pose.gripper = gripper;
+      hold_list.push_back(h);
+    }
+    auto out_t = newArray<uint32_t>({n});
+    auto out_q = newArray<float>({n, size_t(kMaxJoints)});
+    auto out_target = newArray<float>({n, 3});
+    auto out_ee = newArray<float>({n, 3});
+    auto out_gripper = newArray<float>({n});
+    auto out_lambda = newArray<float>({n});
+    auto out_mode = newArray<uint8_t>({n});
+    auto out_flags = newArray<uint16_t>({n});
+    auto out_limits = newArray<uint8_t>({n});
+    TickOutputs out{out_t.data(), out_q.data(), out_target.data(), out_ee.data(), out_gripper.data(),
+                    out_lambda.data(), out_mode.data(), out_flags.data(), out_limits.data()};
+    {
+      nb::gil_scoped_release release;
+      session_->runTicks(in.data(), n, lines, hold_list, out);
+    }
+    nb::dict ticks;
+    ticks["t_ms"] = out_t;
+    ticks["q"] = out_q;
+    ticks["target"] = out_target;
+    ticks["ee"] = out_ee;
+    ticks["gripper"] = out_gripper;
+    ticks["lambda"] = out_lambda;
+    ticks["mode"] = out_mode;
+    ticks["flags"] = out_flags;
+    ticks["limit_mask"] = out_limits;
+    nb::dict d = take();
+    d["ticks"] = ticks;
+    return d;
+  }
+
+  nb::dict runScript(int64_t end_ms) {
+    try {
+      nb::gil_scoped_release release;
+      session_->runScript(timeArg(end_ms));
+    } catch (const std::logic_error& e) {
+      throw nb::value_error(e.what());
+    }
+    return take();
+  }
+
+  nb::object settings() {
+    const MemoryStore& st = session_->store();
+    if (!st.has_blob) return nb::none();
+    return nb::bytes(reinterpret_cast<const char*>(st.blob.data()), st.blob.size());
+  }
+
+  nb::dict output() {
+    const TeleopOutput& o = session_->output();
+    const int n = session_->joints();
+    auto q = newArray<double>({size_t(n)});
+    for (int j = 0; j < n; ++j) q.data()[j] = o.q[j];
+    nb::dict d;
+    d["q"] = q;
+    d["target"] = nb::make_tuple(o.target[0], o.target[1], o.target[2]);
+    d["ee"] = nb::make_tuple(o.ee[0], o.ee[1], o.ee[2]);
+    d["gripper"] = o.gripper;
+    d["mode"] = static_cast<int>(o.mode);
+    d["flags"] = o.flags;
+    d["limit_mask"] = o.limit_mask;
+    d["leds"] = o.leds;
+    d["lambda"] = o.ik.lambda_used;
+    return d;
+  }
+
+ private:
+  std::unique_ptr<AppSession> session_;
+};
+
+}  // namespace
+
+void bindApp(nb::module_& m) {
+  nb::class_<PyApp>(m, "App",
+                    "The firmware's application loop (firmware/lib/app) in this process, on\n"
+                    "in-memory ports and a virtual clock: the native twin without a subprocess.\n\n"
+                    "Without `script`, the caller feeds the remote's state tick by tick (tick,\n"
+                    "run_ticks); with `script` (a .wiis file, docs/twin.md) run_script plays it\n"
+                    "as the twin's fast mode does. Outputs accumulate until taken: every call\n"
+                    "that runs the loop returns what it produced (see take()).")
+      .def(nb::init<const std::string&, std::optional<nb::bytes>, bool, int64_t, bool, bool, int, int64_t,
+                    std::optional<std::string>>(),
+           "arm"_a = "lynx6", "settings"_a = nb::none(), "pair"_a = false, "console_baud"_a = int64_t(kConsoleBaud),
+           "serial"_a = true, "pwm"_a = true, "pwm_outputs"_a = 16, "start_ms"_a = 0, "script"_a = nb::none(),
+           "arm: used when `settings` (a stored settings record, bytes) is absent or unusable.\n"
+           "pair: the pairing button is held at boot. console_baud: the link the telemetry\n"
+           "budget assumes (0: unlimited). serial/pwm: which servo outputs are attached.")
+      .def("tick", &PyApp::tick, "t_ms"_a, "connected"_a, "fresh"_a = true, "accel_valid"_a = true,
+           "buttons"_a = 0, "accel"_a = nb::make_tuple(0, 0, 0), "console"_a = std::vector<std::string>{},
+           "One control tick at t_ms (or as soon after as the loop's schedule allows) with this\n"
+           "remote state, after typing the console lines. Returns that tick's outputs (take())\n"
+           "plus 't_ms', when the tick ran.")
+      .def("run_ticks", &PyApp::runTicks, "t_ms"_a, "connected"_a, "fresh"_a, "accel_valid"_a, "buttons"_a,
+           "accel"_a, "console"_a = std::vector<std::tuple<size_t, std::string>>{},
+           "holds"_a = std::vector<std::tuple<size_t, nb::handle, int, float, bool>>{},
+           "Many ticks in one C++ loop. Inputs: one row per tick (uint32 t_ms, bool connected,\n"
+           "fresh, accel_valid, uint16 buttons, int16 accel (n, 3)). console: (tick index, line)\n"
+           "typed before that tick (index n: after the last). holds: (tick index, q, mode,\n"
+           "gripper, keep_history) poses restored before that tick. Returns take() plus 'ticks':\n"
+           "per-tick arrays of the loop's output (t_ms, q (n, 6), target, ee, gripper, lambda,\n"
+           "mode, flags, limit_mask).")
+      .def("run_script", &PyApp::runScript, "end_ms"_a = 0,
+           "Plays the script until end_ms (0: its end); returns take().")
+      .def("console", [](PyApp& a, const std::vector<std::string>& lines) {
+             a.s().console(lines);
+             return a.take();
+           }, "lines"_a, "Types console lines and answers them, without a control tick; returns take().")
+      .def("restore_pose", [](PyApp& a, nb::handle q, int mode, float gripper, bool keep_history) {
+             if (mode < 0 || mode > 2) throw nb::value_error("mode must be 0, 1 or 2");
+             PoseHold p;
+             const DoubleVec v = toDoubleVec(q, "q", size_t(a.s().joints()));
+             for (int j = 0; j < a.s().joints(); ++j) p.q[j] = float(v.view()(j));
+             p.mode = static_cast<uint8_t>(mode);
+             p.gripper = gripper;
+             a.s().restorePose(p, keep_history);
+           }, "q"_a, "mode"_a, "gripper"_a, "keep_history"_a = false,
+           "Puts the arm in a recorded pose and mode (Application::restorePose).")
+      .def("take", &PyApp::take,
+           "What the loop produced since the last take: telemetry (columns: tick, t_ms, rx_ms,\n"
+           "mode, connected, fresh, accel_valid, buttons, accel, target, ee, joints, q (m, 6),\n"
+           "gripper, lambda, flags, limit_mask), events and replies [(t_ms, text)], serial\n"
+           "(bytes) with serial_index (k, 3: t_ms, offset, length), pwm (k, 3: t_ms, output,\n"
+           "us), remote [(t_ms, text)]: LEDs, rumble, pairing (and a script's own log).")
+      .def_prop_ro("now", [](PyApp& a) { return a.s().now(); }, "the virtual clock, ms")
+      .def_prop_ro("joints", [](PyApp& a) { return a.s().joints(); })
+      .def_prop_ro("arm", [](PyApp& a) { return std::string(a.s().app().console().arm().name); })
+      .def_prop_ro("ticks", [](PyApp& a) { return a.s().app().stats().ticks; })
+      .def_prop_ro("script_end_ms", [](PyApp& a) { return a.s().scriptEndMs(); })
+      .def_prop_ro("settings", &PyApp::settings, nb::rv_policy::move, "the stored settings record (bytes), None if nothing is stored")
+      .def_prop_ro("saves", [](PyApp& a) { return a.s().store().saves; })
+      .def_prop_ro("output", &PyApp::output, nb::rv_policy::move, "the loop's latest output (TeleopOutput)");
+}
+
+}  // namespace wiiarm::host

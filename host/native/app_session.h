@@ -1,0 +1,130 @@
+// The firmware's application loop (firmware/lib/app) inside the host
+// process, on the in-memory ports of memory_ports.h. No Python here: the
+// binding (app_bindings.cpp) only converts arguments and results.
+//
+// Two ways to drive it:
+//  - tick by tick with the remote state given by the caller (replay, tools,
+//    tests): tick(), or runTicks() for a whole recording in one C++ loop;
+//  - from a scripted-remote file (.wiis, firmware/src/twin/scripted_remote.h):
+//    runScript(), the twin's fast mode (what `wiiarm demo` shows).
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "memory_ports.h"
+#include "scripted_remote.h"
+#include "wiiarm/application.h"
+
+namespace wiiarm::host {
+
+struct SessionOptions {
+  std::string arm = "lynx6";        // used when the settings do not name a valid arm
+  bool has_settings = false;        // false: nothing stored (defaults of `arm`)
+  std::vector<uint8_t> settings;    // a stored settings record (as the device keeps it)
+  bool pair = false;                // the pairing button held at boot
+  uint32_t console_baud = kConsoleBaud;  // telemetry budget; 0 = unlimited
+  bool serial = true;               // a serial servo board is attached
+  bool pwm = true;                  // PWM outputs are attached
+  uint8_t pwm_outputs = 16;
+  uint32_t start_ms = 0;            // clock at begin()
+  std::string script;               // path of a .wiis file: scripted remote
+};
+
+// One row of input for a control tick.
+struct TickInput {
+  uint32_t t_ms = 0;
+  RemoteSample remote{};  // last_report_ms is derived (FedRemote)
+};
+
+// Recorded pose to hold the arm in before a tick (replay of a log that
+// starts mid-session); keep_history as Application::restorePose.
+struct PoseHold {
+  JointArray q{};
+  uint8_t mode = 0;
+  float gripper = 0.f;
+};
+
+// Per-tick result arrays for runTicks (caller-owned, n rows each; any may be null).
+struct TickOutputs {
+  uint32_t* t_ms = nullptr;       // when the tick ran (>= the requested time)
+  float* q = nullptr;             // n x kMaxJoints
+  float* target = nullptr;        // n x 3
+  float* ee = nullptr;            // n x 3
+  float* gripper = nullptr;
+  float* lambda = nullptr;        // StepReport::lambda_used
+  uint8_t* mode = nullptr;
+  uint16_t* flags = nullptr;      // TeleopFlag
+  uint8_t* limit_mask = nullptr;
+};
+
+struct ConsoleAt {
+  size_t tick;       // typed before this tick (n: after the last one)
+  std::string line;
+};
+
+struct HoldAt {
+  size_t tick;       // before this tick
+  PoseHold pose;
+  bool keep_history; // as restorePose's keep_solver_history
+};
+
+class AppSession {
+ public:
+  // Throws std::invalid_argument for an unknown arm or a bad script (the
+  // message names the file and line).
+  explicit AppSession(const SessionOptions& options);
+  ~AppSession();
+  AppSession(const AppSession&) = delete;
+  AppSession& operator=(const AppSession&) = delete;
+
+  // Lines typed into the console and answered, without a control tick.
+  void console(const std::vector<std::string>& lines);
+  // One control tick at in.t_ms (or as soon after as the loop's schedule
+  // allows, 1 ms steps), after typing `lines`. Returns the tick's time.
+  uint32_t tick(const TickInput& in, const std::vector<std::string>& lines = {});
+  // n ticks in one loop; console lines and pose holds are sparse (sorted by
+  // tick). Returns the number of ticks run.
+  size_t runTicks(const TickInput* in, size_t n, const std::vector<ConsoleAt>& console,
+                  const std::vector<HoldAt>& holds, const TickOutputs& out);
+  // Scripted remote: runs the twin's fast loop until end_ms (0: the script's
+  // end). Throws std::logic_error without a script.
+  void runScript(uint32_t end_ms = 0);
+  void restorePose(const PoseHold& pose, bool keep_history);
+
+  uint32_t now() { return clock_.millis(); }
+  const Capture& capture() const { return capture_; }
+  Capture takeCapture();
+  // The scripted remote's log ("t text" lines: connected, refused, leds, ...);
+  // with the fed remote, Capture::remote has the LED/rumble/pairing calls.
+  std::vector<TimedLine> takeScriptLog();
+  const TeleopOutput& output() const { return app_->lastOutput(); }
+  const Application& app() const { return *app_; }
+  const MemoryStore& store() const { return store_; }
+  int joints() const { return app_->console().arm().joints; }
+  uint32_t scriptEndMs() const { return script_ ? script_->endMs() : 0; }
+
+ private:
+  void drainConsole();
+  void runOneTick(const TickInput& in);
+
+  SessionOptions opt_;
+  Capture capture_;
+  VirtualClock clock_;
+  FedRemote fed_;
+  ConsolePort port_;
+  MemoryStore store_;
+  SerialSink serial_;
+  PwmSink pwm_;
+  char* script_log_buf_ = nullptr;
+  size_t script_log_len_ = 0;
+  size_t script_log_taken_ = 0;
+  std::FILE* script_log_ = nullptr;
+  std::unique_ptr<twin::ScriptedRemote> script_;
+  std::unique_ptr<Application> app_;
+};
+
+}  // namespace wiiarm::host

@@ -1,0 +1,40 @@
+// numpy in and out for the bindings: arrays the caller passes (any float
+// dtype or a plain sequence), and arrays returned to Python that own their
+// buffer.
+#pragma once
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+
+#include <cstddef>
+#include <initializer_list>
+#include <string>
+
+namespace wiiarm::host {
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+using DoubleVec = nb::ndarray<const double, nb::ndim<1>, nb::device::cpu>;
+using DoubleMat = nb::ndarray<const double, nb::ndim<2>, nb::device::cpu>;
+
+template <typename T>
+using NumpyArray = nb::ndarray<nb::numpy, T>;
+
+// An array Python owns (freed with the last reference); zero-filled.
+template <typename T>
+NumpyArray<T> newArray(std::initializer_list<size_t> shape) {
+  size_t n = 1;
+  for (size_t s : shape) n *= s;
+  T* data = new T[n ? n : 1]();
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+  return NumpyArray<T>(data, shape.size(), shape.begin(), owner);
+}
+
+// A 1-D float64 view of `obj`: a numpy array (converted from another dtype
+// if needed) or anything numpy.asarray takes. `what` names the argument in
+// the error; expected > 0 checks the length.
+DoubleVec toDoubleVec(nb::handle obj, const char* what, size_t expected = 0);
+DoubleMat toDoubleMat(nb::handle obj, const char* what, size_t expected_cols = 0);
+
+}  // namespace wiiarm::host

@@ -1,0 +1,14 @@
+// The parts of the wiiarm._native module (module.cpp puts them together).
+#pragma once
+
+#include <nanobind/nanobind.h>
+
+#include "wiiarm/arm_descriptor.h"
+
+namespace wiiarm::host {
+
+void bindSolver(nanobind::module_& m);  // solver_bindings.cpp
+void bindApp(nanobind::module_& m);     // app_bindings.cpp
+nanobind::dict armInfo(const ArmDescriptor& arm);
+
+}  // namespace wiiarm::host

@@ -1,0 +1,178 @@
+// The ports of hal.h in memory, for the application loop inside the Python
+// process: the caller sets the time and the remote's state, and everything
+// the firmware sends (console lines, servo bytes, PWM pulses, LEDs, rumble)
+// is appended to a Capture that the binding hands to Python.
+//
+// Written against today's hal.h. Each class is a few lines on purpose: when
+// hal.h gains Clock::micros() and the keyed, asynchronous SettingsStore
+// (coord CONTRACTS.md), only VirtualClock and MemoryStore change.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "wiiarm/hal.h"
+#include "wiiarm/telemetry.h"
+
+namespace wiiarm::host {
+
+struct TimedLine {
+  uint32_t t_ms;
+  std::string text;
+};
+
+struct SerialWrite {
+  uint32_t t_ms;
+  uint32_t offset;  // into Capture::serial
+  uint32_t length;
+};
+
+struct PwmWrite {
+  uint32_t t_ms;
+  uint16_t output;
+  uint16_t pulse_us;
+};
+
+// What the firmware did, in order. Console lines are split by kind the way
+// the host reads a device: "T <base64>" telemetry (decoded with the
+// firmware's own parseTelemetryLine), "E {json}" events, and replies.
+struct Capture {
+  std::vector<TelemetryRecord> telemetry;
+  std::vector<uint32_t> telemetry_rx_ms;  // when each record was written
+  uint32_t telemetry_bad = 0;             // "T" lines that did not decode (a bug if > 0)
+  std::vector<TimedLine> events;          // text after "E "
+  std::vector<TimedLine> replies;
+  std::vector<uint8_t> serial;
+  std::vector<SerialWrite> serial_index;
+  std::vector<uint32_t> serial_bauds;     // ServoSerial::setBaud calls
+  std::vector<PwmWrite> pwm;
+  std::vector<TimedLine> remote;          // "leds 5", "rumble 200", "allow_new 0"
+
+  void clear() { *this = Capture{}; }
+};
+
+// Time is whatever the caller says (set/advance); never the wall clock.
+class VirtualClock final : public Clock {
+ public:
+  uint32_t millis() override { return now_ms_; }
+  // Clock::micros() (CONTRACTS.md 1) will be: return now_ms_ * 1000u;
+  void set(uint32_t ms) { now_ms_ = ms; }
+  void advance(uint32_t ms) { now_ms_ += ms; }
+
+ private:
+  uint32_t now_ms_ = 0;
+};
+
+// The Wii Remote as the caller feeds it, one state per control tick. The
+// time of the latest report follows from `fresh`, as in the twin's replay
+// (firmware/src/twin/replay_remote.cpp): what the input timeout looks at.
+class FedRemote final : public RemoteLink {
+ public:
+  FedRemote(Clock& clock, Capture& out) : clock_(clock), out_(out) {}
+  void set(const RemoteSample& s) { next_ = s; }
+
+  RemoteSample poll(uint32_t now_ms) override {
+    RemoteSample s = next_;
+    if (s.fresh || !have_report_) {
+      last_report_ms_ = now_ms;
+      have_report_ = true;
+    }
+    s.last_report_ms = last_report_ms_;
+    return s;
+  }
+  void setLeds(uint8_t mask) override { log("leds", mask); }
+  void rumble(uint16_t ms) override { log("rumble", ms); }
+  void allowNewConnections(bool allow) override {
+    if (allow != allow_new_) log("allow_new", allow ? 1 : 0);
+    allow_new_ = allow;
+  }
+
+ private:
+  void log(const char* what, unsigned value) {
+    out_.remote.push_back({clock_.millis(), std::string(what) + " " + std::to_string(value)});
+  }
+  Clock& clock_;
+  Capture& out_;
+  RemoteSample next_{};
+  uint32_t last_report_ms_ = 0;
+  bool have_report_ = false;
+  bool allow_new_ = true;  // the twin's scripted remote starts open too
+};
+
+// The console: lines typed by the caller, output split into lines.
+class ConsolePort final : public TextPort {
+ public:
+  ConsolePort(Clock& clock, Capture& out) : clock_(clock), out_(out) {}
+  void type(const std::string& line) {
+    if (pos_ == input_.size()) input_.clear(), pos_ = 0;
+    input_ += line;
+    input_ += '\n';
+  }
+  bool pending() const { return pos_ < input_.size(); }
+
+  int read() override { return pos_ < input_.size() ? static_cast<unsigned char>(input_[pos_++]) : -1; }
+  void write(const char* data, size_t len) override;
+  // Memory never pushes back (like the twin's file output in fast mode).
+  size_t writable() override { return 1u << 20; }
+
+ private:
+  void line(const char* text, size_t len);
+  Clock& clock_;
+  Capture& out_;
+  std::string input_;
+  size_t pos_ = 0;
+  std::string partial_;
+};
+
+// Today's one-blob store (hal.h); the keyed store of CONTRACTS.md 2 becomes
+// one blob per StoreKey plus a pollSave() that completes at once.
+class MemoryStore final : public SettingsStore {
+ public:
+  std::vector<uint8_t> blob;
+  bool has_blob = false;
+  uint32_t saves = 0;
+
+  size_t load(uint8_t* buf, size_t max_len) override {
+    if (!has_blob) return 0;
+    const size_t n = blob.size() < max_len ? blob.size() : max_len;
+    for (size_t i = 0; i < n; ++i) buf[i] = blob[i];
+    return n;
+  }
+  bool save(const uint8_t* buf, size_t len) override {
+    blob.assign(buf, buf + len);
+    has_blob = true;
+    ++saves;
+    return true;
+  }
+};
+
+class SerialSink final : public ServoSerial {
+ public:
+  SerialSink(Clock& clock, Capture& out) : clock_(clock), out_(out) {}
+  void write(const uint8_t* data, size_t len) override {
+    if (len == 0) return;
+    out_.serial_index.push_back({clock_.millis(), uint32_t(out_.serial.size()), uint32_t(len)});
+    out_.serial.insert(out_.serial.end(), data, data + len);
+  }
+  void setBaud(uint32_t baud) override { out_.serial_bauds.push_back(baud); }
+
+ private:
+  Clock& clock_;
+  Capture& out_;
+};
+
+class PwmSink final : public ServoPwm {
+ public:
+  PwmSink(Clock& clock, Capture& out) : clock_(clock), out_(out) {}
+  void writePulse(uint8_t output, uint16_t pulse_us) override {
+    out_.pwm.push_back({clock_.millis(), output, pulse_us});
+  }
+
+ private:
+  Clock& clock_;
+  Capture& out_;
+};
+
+}  // namespace wiiarm::host
