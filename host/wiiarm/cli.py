@@ -9,7 +9,37 @@ import importlib
 import pkgutil
 import sys
 
-from wiiarm import __version__, commands
+from wiiarm import __version__
+
+# Command -> (module in wiiarm.commands, one-line help). Only the module of
+# the command being run is imported, so `wiiarm --help` starts without numpy,
+# matplotlib or pyserial. tests/host/test_cli.py checks this table against
+# what the modules register; a command missing here still works (all modules
+# are then imported), it is only slower to start.
+COMMANDS = {
+    "backup": ("backup", "all parameters and the id to a JSON file"),
+    "restore": ("backup", "set all parameters from a backup"),
+    "bench": ("bench", "solver benchmark against Orocos KDL (not a test)"),
+    "demo": ("demo", "run the firmware twin on a scripted session and plot it"),
+    "export": ("export", "convert a recorded log to CSV"),
+    "gen": ("gen", "generate the C++ arm headers from the arm files"),
+    "fk": ("kin", "forward kinematics and Jacobian of the compiled solver"),
+    "ik": ("kin", "WDLS steps of the compiled solver toward a target"),
+    "params": ("params", "list the device's parameters"),
+    "get": ("params", "read parameters"),
+    "set": ("params", "change parameters (not saved)"),
+    "ports": ("ports", "list serial ports"),
+    "record": ("record", "record telemetry and events to a log"),
+    "replay": ("replay", "replay a telemetry log through the native firmware code"),
+    "tune-offline": ("replay", "replay a log over a range of a parameter"),
+    "save": ("save", "save the running settings on the device"),
+    "load": ("save", "re-read the saved settings"),
+    "defaults": ("save", "arm-file defaults (not saved)"),
+    "status": ("status", "mode, remote, pose, warnings"),
+    "mode": ("status", "show or set the control mode"),
+    "hold": ("status", "console emergency hold on/off"),
+    "tune": ("tune", "interactive console with completion"),
+}
 
 
 class UserError(Exception):
@@ -17,19 +47,45 @@ class UserError(Exception):
     traceback, exit code 2."""
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _command_word(argv):
+    """The subcommand argv asks for (first word not an option), or None."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word
+    return None
+
+
+def command_modules():
+    from wiiarm import commands
+    return sorted(info.name for info in pkgutil.iter_modules(commands.__path__))
+
+
+def build_parser(argv=None) -> argparse.ArgumentParser:
+    """The parser for argv: the full parser of the command argv names, the
+    others as placeholders that only carry their help. argv None: every
+    command module is registered (tests, documentation)."""
     parser = argparse.ArgumentParser(prog="wiiarm", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"wiiarm {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"wiiarm.commands.{info.name}")
-        module.register(sub)
+    word = None if argv is None else _command_word(argv)
+    if argv is None or (word is not None and word not in COMMANDS):
+        modules = command_modules()
+    elif word is not None:
+        modules = [COMMANDS[word][0]]
+    else:
+        modules = []
+    for name in modules:
+        importlib.import_module(f"wiiarm.commands.{name}").register(sub)
+    for name, (_, text) in COMMANDS.items():
+        if name not in sub.choices:
+            sub.add_parser(name, help=text, add_help=False)
     return parser
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(argv).parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except UserError as err:

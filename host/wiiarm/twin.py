@@ -1,15 +1,30 @@
-"""Running the native twin (firmware/src/twin) in fast mode and reading what
-it produced: console output (replies, E events, T telemetry), the serial
-servo byte stream and the remote log. The pty (real-time) mode is used by
-the device tests through tests/host/twin_fixtures.py."""
+"""The native twin: the firmware's application loop on the host.
+
+- `run_script`: a scripted Wii Remote session (.wiis, docs/twin.md) run
+  in-process on the extension (wiiarm._native.App), as fast as possible:
+  nothing is started, nothing is written to disk.
+- `run_script_program`, `run_replay`: the same through the twin program (the
+  one the package ships, or PlatformIO's), for cross-checks and for the
+  replay until it moves in-process.
+- `wiiarm-twin`: the twin program itself, e.g. `wiiarm-twin --arm lynx6
+  --script s.wiis --pty` for a fake board on a serial port (the device tests
+  use it through tests/host/twin_fixtures.py).
+
+A run is a TwinRun: decoded telemetry records (dicts as wiiarm.telemetry
+decodes them), events, console replies, the serial servo byte stream with its
+per-write index, PWM writes and what the firmware did to the remote."""
 
 import json
+import os
 import subprocess
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from wiiarm.cli import UserError
-from wiiarm.native import NativeBuildError, ensure_built
+from wiiarm.native import NativeBuildError, ensure_built, extension
 
 
 @dataclass
@@ -20,6 +35,8 @@ class TwinRun:
     ssc: bytes = b""                             # serial servo stream
     ssc_index: list = field(default_factory=list)  # (t_ms, offset, length) per write
     remote_log: list = field(default_factory=list)  # (t_ms, text)
+    pwm: list = field(default_factory=list)      # (t_ms, output, pulse_us) per write
+    settings: bytes = None                       # stored settings record at the end (in-process runs)
 
 
 def twin_binary():
@@ -28,6 +45,73 @@ def twin_binary():
     except NativeBuildError as err:
         raise UserError(str(err)) from err
 
+
+def _floats(a):
+    # float32 -> the shortest decimal that reads back to it, as telemetry.decode does
+    return [float(str(v)) for v in np.asarray(a, dtype=np.float32).ravel()]
+
+
+def telemetry_records(columns):
+    """The extension's telemetry columns -> record dicts (wiiarm.telemetry's form)."""
+    n = len(columns["t_ms"])
+    if n == 0:
+        return []
+    fl = {k: _floats(columns[k]) for k in ("target", "ee", "gripper", "lambda")}
+    q = np.asarray(columns["q"], dtype=np.float32)
+    joints = columns["joints"]
+    tick, t_ms, mode = columns["tick"].tolist(), columns["t_ms"].tolist(), columns["mode"].tolist()
+    conn, fresh, valid = (columns[k].tolist() for k in ("connected", "fresh", "accel_valid"))
+    buttons, accel = columns["buttons"].tolist(), columns["accel"].tolist()
+    flags, limits = columns["flags"].tolist(), columns["limit_mask"].tolist()
+    out = []
+    for i in range(n):
+        out.append({
+            "tick": tick[i], "t_ms": t_ms[i], "mode": mode[i], "connected": conn[i],
+            "fresh": fresh[i], "accel_valid": valid[i], "buttons": buttons[i], "accel": accel[i],
+            "target": fl["target"][3 * i:3 * i + 3], "ee": fl["ee"][3 * i:3 * i + 3],
+            "q": _floats(q[i, :joints[i]]), "gripper": fl["gripper"][i], "lambda": fl["lambda"][i],
+            "flags": flags[i], "limit_mask": limits[i],
+        })
+    return out
+
+
+def run_from_output(out):
+    """A TwinRun from what wiiarm._native.App returned (take())."""
+    return TwinRun(
+        ticks=telemetry_records(out["telemetry"]),
+        events=[json.loads(text) for _, text in out["events"]],
+        replies=[text for _, text in out["replies"]],
+        ssc=bytes(out["serial"]),
+        ssc_index=[tuple(int(v) for v in row) for row in out["serial_index"]],
+        remote_log=[(int(t), text) for t, text in out["remote"]],
+        pwm=[tuple(int(v) for v in row) for row in out["pwm"]],
+    )
+
+
+def run_script(arm, script, workdir=None, settings=None, pair=False, pwm=False):
+    """Runs a scripted session in-process as fast as possible; returns a
+    TwinRun. settings: a file holding the stored settings record (read at
+    boot, written back if the session saved); workdir: unused (the run is in
+    memory), kept for callers of the former subprocess version. pwm: attach
+    PWM outputs too (the twin program attaches them with --pwm-out)."""
+    native = extension()
+    stored = None
+    if settings is not None and Path(settings).exists():
+        stored = Path(settings).read_bytes()
+    try:
+        app = native.App(arm, settings=stored, pair=pair, pwm=pwm, script=str(script))
+    except ValueError as err:  # unknown arm, bad script (FILE:LINE: message)
+        raise UserError(str(err)) from err
+    run = run_from_output(app.run_script())
+    run.settings = app.settings
+    if settings is not None and app.saves:
+        tmp = Path(f"{settings}.tmp")
+        tmp.write_bytes(app.settings)
+        os.replace(tmp, settings)  # as the twin's file store: never half a record
+    return run
+
+
+# --- the twin program (subprocess) ----------------------------------------------
 
 def parse_console(text):
     from wiiarm.telemetry import TelemetryError, decode
@@ -54,6 +138,9 @@ def _collect(workdir, proc):
         run.ssc = ssc.read_bytes()
         run.ssc_index = [tuple(int(v) for v in line.split())
                          for line in (workdir / "ssc.bin.idx").read_text().splitlines() if line]
+    pwm = workdir / "pwm.txt"
+    if pwm.exists():
+        run.pwm = [tuple(int(v) for v in line.split()) for line in pwm.read_text().splitlines() if line]
     log = workdir / "remote.log"
     if log.exists():
         for line in log.read_text().splitlines():
@@ -62,13 +149,17 @@ def _collect(workdir, proc):
     return run
 
 
-def run_script(arm, script, workdir, settings=None, pair=False, timeout=120):
-    """Runs a scripted session as fast as possible; returns a TwinRun."""
+def run_script_program(arm, script, workdir, settings=None, pair=False, pwm=False, program=None,
+                       timeout=120):
+    """The same session through the twin program (subprocess, files in
+    workdir): the reference the in-process run is checked against."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    argv = [str(twin_binary()), "--arm", arm, "--script", str(script),
+    argv = [str(program or twin_binary()), "--arm", arm, "--script", str(script),
             "--console-out", str(workdir / "console.txt"), "--ssc-out", str(workdir / "ssc.bin"),
             "--remote-log", str(workdir / "remote.log")]
+    if pwm:
+        argv += ["--pwm-out", str(workdir / "pwm.txt")]
     if settings:
         argv += ["--settings", str(settings)]
     if pair:
@@ -108,3 +199,14 @@ def write_log(run, path):
         while pending is not None:
             log.event(pending)
             pending = next(events, None)
+
+
+def program_main():
+    """`wiiarm-twin ARGS`: the twin program the package ships (its options:
+    docs/twin.md, e.g. --arm lynx6 --script s.wiis --pty)."""
+    try:
+        binary = ensure_built("twin")
+    except NativeBuildError as err:
+        print(f"wiiarm-twin: error: {err}", file=sys.stderr)
+        return 2
+    os.execv(str(binary), [str(binary), *sys.argv[1:]])

@@ -1,18 +1,17 @@
-"""`wiiarm demo`: the main job without hardware. Runs the native twin (the
-firmware's own application loop) on the Lynx 6 with a bundled scripted Wii
-Remote session, decodes the Mini SSC II byte stream it sent, and writes a plot
-of the target against the end-effector path and of the joints against their
-limits."""
+"""`wiiarm demo`: the main job without hardware. Runs the firmware's own
+application loop in this process (the native twin, wiiarm._native) on the
+Lynx 6 with a bundled scripted Wii Remote session, decodes the Mini SSC II
+byte stream it sent, and writes a plot of the target against the end-effector
+path and of the joints against their limits."""
 
-import tempfile
 from pathlib import Path
 
-from wiiarm import ssc_decoder, twin
+from wiiarm import progress, ssc_decoder, twin
 from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
-from wiiarm.paths import ARMS_DIR
+from wiiarm.paths import ARMS_DIR, DATA_DIR
 
-SCRIPT = Path(__file__).resolve().parents[1] / "data" / "demo_lynx6.wiis"
+SCRIPT = DATA_DIR / "demo_lynx6.wiis"
 
 
 def summarize(run, arm):
@@ -38,12 +37,14 @@ def _run(args):
     arm = load_arm(ARMS_DIR / "lynx6.toml")
     script = Path(args.script) if args.script else SCRIPT
     out = Path(args.out)
-    with tempfile.TemporaryDirectory() as tmp:
-        run = twin.run_script("lynx6", script, tmp)
-    if not run.ticks:
-        raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
-    from wiiarm import plots  # matplotlib: only when the command runs
-    plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
+    with progress.task(f"WiiArm demo: the firmware's loop on {script.name}, then the plot") as bar:
+        bar.update(note="running the session")
+        run = twin.run_script("lynx6", script)
+        if not run.ticks:
+            raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
+        bar.update(note="plotting")
+        from wiiarm import plots  # matplotlib: only when the command runs
+        plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
     print(summarize(run, arm))
     print(f"wrote {out}")
     return 0
