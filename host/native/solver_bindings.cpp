@@ -236,7 +236,7 @@ void bindSolver(nb::module_& m) {
         "The generated descriptor of an arm as a dict: joints (name, type, dh, limits, home,\n"
         "max_speed, servo calibration), tool, gripper, teleop defaults, dh_hash. SI units.");
 
-  nb::enum_<StepFlag>(m, "StepFlag", nb::is_flag(), "StepReport.flags bits (ik_engine.h).")
+  nb::enum_<StepFlag>(m, "StepFlag", nb::is_flag(), nb::is_arithmetic(), "StepReport.flags bits (ik_engine.h).")
       .value("TARGET_CLAMPED", kTargetClamped)
       .value("AT_LIMIT", kAtLimit)
       .value("STEP_LIMITED", kStepLimited)

@@ -1,0 +1,268 @@
+"""The application loop in-process (wiiarm._native.App) against the twin
+program: the same scripted session must give the same telemetry, events,
+replies, servo bytes (serial and PWM), remote actions and saved settings, and
+the tick-by-tick API fed with recorded inputs must give what the twin's
+replay gives. Checked against PlatformIO's twin (the firmware's own build)
+and against the twin the package ships."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from wiiarm import ssc_decoder, twin
+from wiiarm.native import NativeBuildError, ensure_built, extension
+from wiiarm.paths import DATA_DIR
+
+native = extension()
+
+# Console commands, saving, a hold, all three modes, buttons-only mode, a
+# stranger refused, silence and reconnection, the gripper, PWM output.
+BUSY_SCRIPT = """\
+0.0  paired operator
+0.0  console set out.kind mini_ssc
+0.0  console telemetry on
+0.2  connect
+0.5  tilt 20 10 over 0.5
+0.6  noise 3
+1.5  console set ik.lambda 0.12
+1.6  console status
+2.0  press A
+2.4  release A
+2.5  console save
+3.0  tap MINUS
+3.2  tilt -15 25 over 0.4
+4.0  tap MINUS
+4.2  tilt 25 0 over 0.3
+4.6  console hold on
+5.0  console hold off
+5.2  tap HOME
+5.6  tap HOME
+6.0  silence
+6.6  resume
+7.0  disconnect
+7.2  connect stranger
+7.5  connect operator buttons
+7.8  press UP
+8.6  release UP
+9.0  console set out.kind pwm
+9.1  console set tlm.hz 25
+9.5  disconnect
+9.6  connect
+9.8  tilt 0 -20 over 0.3
+10.5 tap PLUS
+11.0 console get ik.lambda
+11.5 end
+"""
+
+FIELDS = ("ticks", "events", "replies", "ssc", "ssc_index", "remote_log", "pwm")
+
+
+def program(source):
+    try:
+        return ensure_built("twin", source=source)
+    except NativeBuildError as err:
+        if "not installed" in str(err):
+            pytest.skip(str(err))
+        raise
+
+
+@pytest.fixture(scope="module", params=["platformio", "auto"], ids=["pio-twin", "packaged-twin"])
+def twin_program(request):
+    return program(request.param)
+
+
+def assert_same_run(ours, theirs):
+    for f in FIELDS:
+        a, b = getattr(ours, f), getattr(theirs, f)
+        if a != b:
+            n = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
+            pytest.fail(f"{f} differ (lengths {len(a)} vs {len(b)}) first at {n}: "
+                        f"{a[n:n + 1]!r} vs {b[n:n + 1]!r}")
+
+
+@pytest.mark.parametrize("script_text", [None, BUSY_SCRIPT], ids=["demo", "busy"])
+def test_scripted_session_equals_the_twin_program(script_text, twin_program, tmp_path):
+    script = DATA_DIR / "demo_lynx6.wiis"
+    if script_text:
+        script = tmp_path / "busy.wiis"
+        script.write_text(script_text)
+    ours_settings, theirs_settings = tmp_path / "ours.bin", tmp_path / "theirs.bin"
+    ours = twin.run_script("lynx6", script, settings=ours_settings, pwm=True)
+    theirs = twin.run_script_program("lynx6", script, tmp_path / "prog", settings=theirs_settings,
+                                     pwm=True, program=twin_program)
+    assert len(ours.ticks) > 300 and ours.ssc
+    assert_same_run(ours, theirs)
+    if script_text:  # the session saved: the same record in both stores
+        assert ours.pwm, "out.kind pwm was set: PWM pulses expected"
+        assert ours_settings.read_bytes() == theirs_settings.read_bytes()
+        # and it boots again from that record in both
+        again = twin.run_script("lynx6", script, settings=ours_settings, pwm=True)
+        boot = next(e for e in again.events if e["event"] == "boot")
+        assert boot["settings"] == "ok"
+
+
+def test_pairing_and_refusal_equal_the_twin_program(tmp_path):
+    script = tmp_path / "stranger.wiis"
+    script.write_text("0.0 connect stranger\n1.0 disconnect\n1.5 connect other\n3.0 end\n")
+    ours = twin.run_script("lynx6", script, pair=True)
+    theirs = twin.run_script_program("lynx6", script, tmp_path, pair=True, program=program("auto"))
+    assert_same_run(ours, theirs)
+    assert (1500, "refused other") in ours.remote_log
+
+
+def replay_inputs(run):
+    """Per-tick remote input as the device recorded it (telemetry)."""
+    t = np.array([r["t_ms"] for r in run.ticks], dtype=np.uint32)
+    return dict(t_ms=t,
+                connected=np.array([r["connected"] for r in run.ticks]),
+                fresh=np.array([r["fresh"] for r in run.ticks]),
+                accel_valid=np.array([r["accel_valid"] for r in run.ticks]),
+                buttons=np.array([r["buttons"] for r in run.ticks], dtype=np.uint16),
+                accel=np.array([r["accel"] for r in run.ticks], dtype=np.int16))
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    work = tmp_path_factory.mktemp("rec")
+    script = work / "busy.wiis"
+    script.write_text(BUSY_SCRIPT)
+    return twin.run_script("lynx6", script)
+
+
+def test_fed_ticks_equal_the_twin_programs_replay(recorded, twin_program, tmp_path):
+    inp = replay_inputs(recorded)
+    console = ["set out.kind mini_ssc", "set ik.lambda 0.12", "telemetry on"]
+    lines = ["# wiiarm replay input v1"] + [f"console {c}" for c in console]
+    for i in range(len(inp["t_ms"])):
+        lines.append("tick {} {} {} {} {} {} {} {}".format(
+            inp["t_ms"][i], int(inp["connected"][i]), int(inp["fresh"][i]), int(inp["accel_valid"][i]),
+            inp["buttons"][i], *inp["accel"][i]))
+    lines.append("console status")
+    (tmp_path / "replay.txt").write_text("\n".join(lines) + "\n")
+    subprocess.run([str(twin_program), "--arm", "lynx6", "--replay", str(tmp_path / "replay.txt"),
+                    "--console-out", str(tmp_path / "console.txt"), "--ssc-out", str(tmp_path / "ssc.bin")],
+                   check=True, capture_output=True)
+    theirs = twin.parse_console((tmp_path / "console.txt").read_text())
+
+    app = native.App("lynx6", console_baud=0, pwm=False, start_ms=int(inp["t_ms"][0]))
+    out = app.run_ticks(**inp, console=[(0, c) for c in console] + [(len(inp["t_ms"]), "status")])
+    ours = twin.run_from_output(out)
+    assert ours.ticks == theirs.ticks
+    assert ours.replies == theirs.replies
+    assert ours.events == theirs.events
+    assert ours.ssc == (tmp_path / "ssc.bin").read_bytes()
+    assert len(ours.ticks) == len(inp["t_ms"])
+    # the per-tick arrays are the loop's output of the same ticks
+    ticks = out["ticks"]
+    np.testing.assert_array_equal(ticks["t_ms"], inp["t_ms"])
+    np.testing.assert_array_equal(ticks["q"][:, :5], np.array([r["q"] for r in ours.ticks], dtype=np.float32))
+    np.testing.assert_array_equal(ticks["flags"], [r["flags"] for r in ours.ticks])
+
+
+def test_tick_by_tick_equals_the_batch(recorded):
+    inp = replay_inputs(recorded)
+    n = 600
+    batch = native.App("lynx6", start_ms=int(inp["t_ms"][0]))
+    b = batch.run_ticks(**{k: v[:n] for k, v in inp.items()}, console=[(0, "telemetry on"), (250, "status")])
+    single = native.App("lynx6", start_ms=int(inp["t_ms"][0]))
+    records, replies, serial = [], [], b""
+    for i in range(n):
+        o = single.tick(int(inp["t_ms"][i]), bool(inp["connected"][i]), bool(inp["fresh"][i]),
+                        bool(inp["accel_valid"][i]), int(inp["buttons"][i]), inp["accel"][i],
+                        console=["telemetry on"] if i == 0 else ["status"] if i == 250 else [])
+        assert o["t_ms"] == inp["t_ms"][i]
+        records += twin.telemetry_records(o["telemetry"])
+        replies += [text for _, text in o["replies"]]
+        serial += o["serial"]
+        assert len(o["telemetry"]["t_ms"]) == 1, "telemetry is on: one record per tick"
+    assert records == twin.telemetry_records(b["telemetry"])
+    assert replies == [text for _, text in b["replies"]]
+    assert serial == b["serial"]
+
+
+def test_holds_put_the_arm_in_the_recorded_pose(recorded):
+    inp = replay_inputs(recorded)
+    early = recorded.ticks[60]  # an earlier pose, far from where the arm is at tick 305
+    q_hold = np.array(early["q"])
+    app = native.App("lynx6", start_ms=int(inp["t_ms"][0]))
+    out = app.run_ticks(**{k: v[:310] for k, v in inp.items()},
+                        holds=[(305, q_hold, early["mode"], early["gripper"], True)])
+    q = out["ticks"]["q"][:, :5]
+    assert np.abs(q[304] - q_hold).max() > 0.1, "the test needs a pose the arm is not in"
+    assert np.abs(q[305] - q_hold).max() < 0.05  # one control step from the held pose
+    assert out["ticks"]["mode"][305] == early["mode"]
+
+
+def test_settings_round_trip_and_bad_records():
+    app = native.App("lynx6")
+    assert app.settings is None
+    out = app.console(["set ik.lambda 0.2", "save"])
+    assert [t for _, t in out["replies"]][-1].startswith("ok")
+    record = app.settings
+    assert record and app.saves == 1
+    again = native.App("workpartner", settings=record)  # the record names its arm
+    assert again.arm == "lynx6"
+    assert [t for _, t in again.console(["get ik.lambda"])["replies"]] == ["ok ik.lambda 0.2"]
+    broken = bytearray(record)
+    broken[len(broken) // 2] ^= 0xFF
+    bad = native.App("workpartner", settings=bytes(broken))
+    boot = json.loads(bad.take()["events"][0][1])
+    assert bad.arm == "workpartner" and boot["settings"] != "ok" and "warning" in boot
+
+
+def test_console_replies_and_events_carry_their_time():
+    app = native.App("kesla2024", start_ms=1000)
+    o = app.tick(1500, True, True, True, 0, (0, 0, 104), console=["id"])
+    assert o["t_ms"] == 1500
+    (t, reply), = o["replies"]
+    assert t == 1500 and json.loads(reply)["arm"] == "kesla2024"
+    assert ("remote", 1500) in [(json.loads(e)["event"], t) for t, e in o["events"]]
+    assert app.joints == 4 and app.ticks == 1
+
+
+def test_bad_calls_are_clear_errors(tmp_path):
+    with pytest.raises(ValueError, match="unknown arm 'nosuch'"):
+        native.App("nosuch")
+    bad = tmp_path / "bad.wiis"
+    bad.write_text("0.0 connect\n1.0 wiggle\n")
+    with pytest.raises(ValueError, match="bad.wiis:2: unknown command 'wiggle'"):
+        native.App("lynx6", script=str(bad))
+    app = native.App("lynx6", start_ms=100)
+    with pytest.raises(ValueError, match="before the session's time"):
+        app.tick(50, True)
+    with pytest.raises(ValueError, match="no script"):
+        app.run_script()
+    with pytest.raises(ValueError, match="goes backwards at row 1"):
+        app.run_ticks(np.array([200, 150], np.uint32), *([np.ones(2, bool)] * 3),
+                      np.zeros(2, np.uint16), np.zeros((2, 3), np.int16))
+    with pytest.raises(ValueError, match="one row per tick"):
+        app.run_ticks(np.array([200, 210], np.uint32), *([np.ones(2, bool)] * 3),
+                      np.zeros(3, np.uint16), np.zeros((2, 3), np.int16))
+    with pytest.raises(ValueError, match="accel"):
+        app.tick(300, True, accel=(0, 0, 40000))
+    scripted = native.App("lynx6", script=str(DATA_DIR / "demo_lynx6.wiis"))
+    with pytest.raises(ValueError, match="driven by its script"):
+        scripted.tick(10, True)
+
+
+def test_wild_inputs_never_reach_a_servo_as_garbage():
+    """Saturated, flipping accelerometer and every button at once for 20 s:
+    the joints stay finite and inside the limits, the Mini SSC II stream
+    stays well formed."""
+    rng = np.random.default_rng(5)
+    n = 2000
+    app = native.App("lynx6")
+    app.console(["set out.kind mini_ssc", "telemetry on"])
+    out = app.run_ticks(np.arange(n, dtype=np.uint32) * 10, np.ones(n, bool), rng.random(n) < 0.7,
+                        np.ones(n, bool), rng.integers(0, 1 << 11, n).astype(np.uint16),
+                        rng.choice([-32768, -512, 0, 511, 32767], (n, 3)).astype(np.int16))
+    q = out["ticks"]["q"][:, :5]
+    assert np.isfinite(q).all()
+    info = native.arm_info("lynx6")
+    lo = np.array([j["min"] for j in info["joints"]], np.float32)
+    hi = np.array([j["max"] for j in info["joints"]], np.float32)
+    assert (q >= lo).all() and (q <= hi).all()
+    commands, errors = ssc_decoder.decode(out["serial"])
+    assert commands and errors == 0
