@@ -198,6 +198,32 @@ def build_inplace(reason="requested", force=False):
             p.touch()  # installed copies keep the build's mtime; mark them fresh
 
 
+def adopt_wheel(wheel):
+    """Uses the extension and programs of a wheel built from this checkout
+    as the in-place build (CI builds the wheel once and tests what ships).
+    Refused when the wheel is for another interpreter or older than the
+    sources."""
+    import zipfile
+    wheel = Path(wheel)
+    wanted = {f"wiiarm/{_extension_file().name}": _extension_file(),
+              **{f"wiiarm/_bin/{n}": BIN_DIR / n for n in PACKAGED}}
+    with zipfile.ZipFile(wheel) as zf:
+        names = set(zf.namelist())
+        missing = [m for m in wanted if m not in names]
+        if missing:
+            raise NativeBuildError(f"{wheel.name} has no {missing[0]} (a wheel for another Python?)")
+        newest_source = max(p.stat().st_mtime for p in _inplace_sources())
+        if wheel.stat().st_mtime < newest_source:
+            raise NativeBuildError(f"{wheel.name} is older than this checkout's sources: rebuild it")
+        BIN_DIR.mkdir(exist_ok=True)
+        for member, dest in wanted.items():
+            tmp = dest.with_name(dest.name + ".tmp")
+            tmp.write_bytes(zf.read(member))
+            tmp.chmod(0o755)
+            os.replace(tmp, dest)  # never a half-written module or program
+    print(f"native core in {PACKAGE_DIR}: adopted from {wheel.name}")
+
+
 # --- PlatformIO programs -----------------------------------------------------
 
 def _build_dir():
@@ -266,7 +292,10 @@ def main(argv=None):
     import argparse
     parser = argparse.ArgumentParser(prog="python3 -m wiiarm.native",
                                      description="Build the native core in place for this checkout.")
-    parser.add_argument("command", choices=["build", "status"])
+    parser.add_argument("command", choices=["build", "status", "adopt"],
+                        help="build: build what is stale; status: say if anything is; "
+                             "adopt WHEEL: take them from a wheel built from this checkout")
+    parser.add_argument("wheel", nargs="?", help="for adopt: the wheel file")
     parser.add_argument("--force", action="store_true", help="reconfigure and rebuild")
     args = parser.parse_args(argv)
     if CHECKOUT is None:
@@ -277,7 +306,11 @@ def main(argv=None):
         print(f"native core in {PACKAGE_DIR}: {'stale: ' + reason if reason else 'up to date'}")
         return 1 if reason else 0
     try:
-        if args.force:
+        if args.command == "adopt":
+            if not args.wheel:
+                parser.error("adopt needs the wheel file")
+            adopt_wheel(args.wheel)
+        elif args.force:
             build_inplace("--force", force=True)
         else:
             reason = inplace_stale()
