@@ -31,6 +31,21 @@ NumpyArray<T> newArray(std::initializer_list<size_t> shape) {
   return NumpyArray<T>(data, shape.size(), shape.begin(), owner);
 }
 
+// A new numpy float64 array of `shape` (numpy.empty, filled by the caller
+// through data): cheaper per call than exporting a C++ buffer, which is
+// what the small per-call results (p, J, q) want.
+struct FreshArray {
+  nb::object array;
+  double* data;
+};
+FreshArray freshArray(std::initializer_list<size_t> shape);
+
+// Reads a 1-D sequence of exactly n numbers into out: a numpy array of any
+// float or integer dtype (read through the buffer protocol, strides
+// respected), a list or tuple, or anything numpy.asarray takes. The fast path
+// of every per-call binding: no temporary array is made for numpy input.
+void readFloats(nb::handle obj, const char* what, size_t n, float* out);
+
 // A 1-D float64 view of `obj`: a numpy array (converted from another dtype
 // if needed) or anything numpy.asarray takes. `what` names the argument in
 // the error; expected > 0 checks the length.

@@ -6,7 +6,8 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
-#include <chrono>
+#include <time.h>
+
 #include <cmath>
 #include <string>
 
@@ -34,10 +35,8 @@ nb::list floats(const float* v, int n) {
 }
 
 JointArray jointArray(nb::handle obj, const char* what, int n) {
-  const DoubleVec v = toDoubleVec(obj, what, size_t(n));
-  const auto view = v.view();
   JointArray q{};
-  for (int i = 0; i < n; ++i) q[i] = float(view(i));
+  readFloats(obj, what, size_t(n), q.data());
   return q;
 }
 
@@ -46,16 +45,16 @@ struct Point {
 };
 
 Point point(nb::handle obj, const char* what) {
-  const DoubleVec d = toDoubleVec(obj, what, 3);
-  const auto view = d.view();
-  return {{float(view(0)), float(view(1)), float(view(2))}};
+  Point p;
+  readFloats(obj, what, 3, p.v);
+  return p;
 }
 
 // Arrays of kMaxJoints in IkParams, seen from Python as n values.
-NumpyArray<double> jointsOut(const JointArray& a, int n) {
-  auto out = newArray<double>({size_t(n)});
-  for (int i = 0; i < n; ++i) out.data()[i] = a[i];
-  return out;
+nb::object jointsOut(const JointArray& a, int n) {
+  FreshArray out = freshArray({size_t(n)});
+  for (int i = 0; i < n; ++i) out.data[i] = a[i];
+  return out.array;
 }
 
 // IkParams of one arm: the joint count travels with it so that arrays are
@@ -73,25 +72,35 @@ class Solver {
   int joints() const { return arm_.joints; }
   IkEngine& engine() { return solver_.engine(); }
 
-  NumpyArray<double> fk(nb::handle q_in) {
+  nb::object fk(nb::handle q_in) {
     const JointArray q = jointArray(q_in, "q", joints());
     float p[3];
     solver_.engine().forward(q, p);
-    auto out = newArray<double>({3});
-    for (int r = 0; r < 3; ++r) out.data()[r] = p[r];
-    return out;
+    FreshArray out = freshArray({3});
+    for (int r = 0; r < 3; ++r) out.data[r] = p[r];
+    return out.array;
   }
 
-  std::tuple<NumpyArray<double>, NumpyArray<double>> fkJacobian(nb::handle q_in) {
+  nb::object jacobianOnly(nb::handle q_in) {
     const JointArray q = jointArray(q_in, "q", joints());
     const int n = joints();
     float p[3], jac[3 * kMaxJoints];
     solver_.engine().forward(q, p, jac);
-    auto P = newArray<double>({3});
-    auto J = newArray<double>({3, size_t(n)});
-    for (int r = 0; r < 3; ++r) P.data()[r] = p[r];
-    for (int k = 0; k < 3 * n; ++k) J.data()[k] = jac[k];
-    return {P, J};
+    FreshArray J = freshArray({3, size_t(n)});
+    for (int k = 0; k < 3 * n; ++k) J.data[k] = jac[k];
+    return J.array;
+  }
+
+  nb::tuple fkJacobian(nb::handle q_in) {
+    const JointArray q = jointArray(q_in, "q", joints());
+    const int n = joints();
+    float p[3], jac[3 * kMaxJoints];
+    solver_.engine().forward(q, p, jac);
+    FreshArray P = freshArray({3});
+    FreshArray J = freshArray({3, size_t(n)});
+    for (int r = 0; r < 3; ++r) P.data[r] = p[r];
+    for (int k = 0; k < 3 * n; ++k) J.data[k] = jac[k];
+    return nb::make_tuple(P.array, J.array);
   }
 
   // Many configurations in one C++ loop: Q is m x n; returns P (m x 3), J (m x 3 x n).
@@ -116,7 +125,7 @@ class Solver {
   // One WDLS step from q toward target: (q after the step, report). The
   // solver keeps its weight history between steps, as on the device; reset()
   // forgets it.
-  std::tuple<NumpyArray<double>, StepReport> step(nb::handle q_in, nb::handle target_in,
+  std::tuple<nb::object, StepReport> step(nb::handle q_in, nb::handle target_in,
                                                   const ArmIkParams& prm) {
     checkParams(prm);
     JointArray q = jointArray(q_in, "q", joints());
@@ -126,7 +135,7 @@ class Solver {
   }
 
   // `steps` steps from q (history reset first): what `wiiarm ik` does.
-  std::tuple<NumpyArray<double>, StepReport, uint16_t> solve(nb::handle q_in, nb::handle target_in,
+  std::tuple<nb::object, StepReport, uint16_t> solve(nb::handle q_in, nb::handle target_in,
                                                              const ArmIkParams& prm, int steps) {
     checkParams(prm);
     if (steps < 1 || steps > 1000000) throw nb::value_error("steps must be 1..1000000");
@@ -299,7 +308,7 @@ void bindSolver(nb::module_& m) {
       .def_prop_ro("info", [](const Solver& s) { return armInfo(s.arm()); }, "arm_info() of this arm")
       .def("fk", &Solver::fk, "q"_a, "Tool point p(q), shape (3,).")
       .def("fk_jacobian", &Solver::fkJacobian, "q"_a, "(p, J): tool point (3,) and position Jacobian (3, n).")
-      .def("jacobian", [](Solver& s, nb::handle q) { return std::get<1>(s.fkJacobian(q)); }, "q"_a,
+      .def("jacobian", &Solver::jacobianOnly, "q"_a,
            "Position Jacobian dp/dq in the base frame, shape (3, n).")
       .def("fk_jacobian_many", &Solver::fkJacobianMany, "q"_a,
            "FK and Jacobian of every row of q (m, n) in one call: P (m, 3), J (m, 3, n).")
@@ -320,14 +329,17 @@ void bindSolver(nb::module_& m) {
     JointArray q = jointArray(q_in, "q", s.joints());
     float p[3], jac[3 * kMaxJoints];
     volatile float sink = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    // CPU time of this thread, as the Python side measures process CPU time:
+    // other load on the machine does not count.
+    timespec t0, t1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
     for (int k = 0; k < calls; ++k) {
       q[0] += 1e-7f;  // a new input each call, as from Python
       s.engine().forward(q, p, jac);
       sink = sink + p[0] + jac[0];
     }
-    const auto t1 = std::chrono::steady_clock::now();
-    return std::chrono::duration<double, std::nano>(t1 - t0).count() / calls;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+    return (double(t1.tv_sec - t0.tv_sec) * 1e9 + double(t1.tv_nsec - t0.tv_nsec)) / calls;
   });
 }
 

@@ -11,13 +11,21 @@ ARM = "lynx6"
 Q = np.array([0.1, 1.4, -1.2, -1.3, 1.0])
 
 
+# CPU time of this process, not wall time: the machine may be busy with
+# other work (builds, other engineers), which would otherwise count.
 def _best_ns(fn, calls, repeats=7):
     best = float("inf")
     for _ in range(repeats):
-        t0 = time.perf_counter_ns()
+        t0 = time.process_time_ns()
         fn(calls)
-        best = min(best, (time.perf_counter_ns() - t0) / calls)
+        best = min(best, (time.process_time_ns() - t0) / calls)
     return best
+
+
+def _cpu_s(fn):
+    t0 = time.process_time()
+    fn()
+    return time.process_time() - t0
 
 
 def solver_call_costs(calls=200_000):
@@ -62,9 +70,9 @@ def app_loop_rates(minutes=10):
         script = Path(tmp) / "long.wiis"
         script.write_text(long_session_script(minutes))
         app = native.App(ARM, script=str(script))
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         out = app.run_script()
-        scripted_s = time.perf_counter() - t0
+        scripted_s = time.process_time() - t0
     cols = out["telemetry"]
     n = len(cols["t_ms"])
     inputs = {k: np.ascontiguousarray(cols[k]) for k in ("t_ms", "connected", "fresh", "accel_valid",
@@ -74,19 +82,17 @@ def app_loop_rates(minutes=10):
         best = float("inf")
         for _ in range(3):
             a = native.App(ARM, console_baud=0, start_ms=int(inputs["t_ms"][0]))
-            t0 = time.perf_counter()
-            a.run_ticks(**inputs, console=console)
-            best = min(best, time.perf_counter() - t0)
+            best = min(best, _cpu_s(lambda: a.run_ticks(**inputs, console=console)))
         rates[label] = n / best
     a = native.App(ARM, start_ms=int(inputs["t_ms"][0]))
     k = min(n, 20_000)
     rows = list(zip(inputs["t_ms"][:k].tolist(), inputs["connected"][:k].tolist(),
                     inputs["fresh"][:k].tolist(), inputs["accel_valid"][:k].tolist(),
                     inputs["buttons"][:k].tolist(), inputs["accel"][:k].tolist()))
-    t0 = time.perf_counter()
-    for t, c, f, v, b, acc in rows:
-        a.tick(t, c, f, v, b, acc)
-    rates["per_tick_call_tps"] = k / (time.perf_counter() - t0)
+    def each():
+        for t, c, f, v, b, acc in rows:
+            a.tick(t, c, f, v, b, acc)
+    rates["per_tick_call_tps"] = k / _cpu_s(each)
     return rates
 
 
@@ -102,7 +108,9 @@ def render(m):
         "`wiiarm._native`, compiled from firmware/lib by host/CMakeLists.txt (nanobind,",
         "`-O2` as PlatformIO builds the twin), measured by `wiiarm.native_bench`.",
         "",
-        "Solver calls from Python, Lynx 6, best of 7 (a new numpy array comes back per call):",
+        "CPU time (not wall time, so other load does not count), best of 7.",
+        "",
+        "Solver calls from Python, Lynx 6 (new numpy arrays come back from every call):",
         "",
         "| call | ns/call | over the C++ call |",
         "|---|---:|---:|",
@@ -128,6 +136,9 @@ def render(m):
         f"| `App.tick` once per tick from Python | {lp['per_tick_call_tps']:.0f} |",
         "",
         "Goal for the replay: at least 300000 ticks/s (a 10-minute log in 0.2 s).",
+        "With telemetry on, the bitwise CRC-16 of firmware/lib/console/crc.cpp (run",
+        "twice per record: the firmware encodes, the host side decodes) is about a",
+        "third of the time (perf), base64 decoding a tenth.",
         "",
     ])
 
