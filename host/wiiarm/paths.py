@@ -16,10 +16,14 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
+def is_checkout(root: Path) -> bool:
+    markers = (root / "firmware" / "lib", root / "arms", root / "host" / "CMakeLists.txt")
+    return all(m.exists() for m in markers)
+
+
 def _checkout():
     root = PACKAGE_DIR.parents[1]
-    markers = (root / "firmware" / "lib", root / "arms", root / "host" / "CMakeLists.txt")
-    return root if PACKAGE_DIR == root / "host" / "wiiarm" and all(m.exists() for m in markers) else None
+    return root if PACKAGE_DIR == root / "host" / "wiiarm" and is_checkout(root) else None
 
 
 def _package_path(*parts):
@@ -31,15 +35,24 @@ CHECKOUT = _checkout()
 REPO = CHECKOUT
 DATA_DIR = _package_path("data")
 ARMS_DIR = CHECKOUT / "arms" if CHECKOUT else DATA_DIR / "arms"
-GENERATED_DIR = (CHECKOUT / "firmware" / "lib" / "arms" / "src" / "wiiarm" / "generated"
-                 if CHECKOUT else None)
+
+
+def generated_dir(root: Path) -> Path:
+    return root / "firmware" / "lib" / "arms" / "src" / "wiiarm" / "generated"
+
+
+GENERATED_DIR = generated_dir(CHECKOUT) if CHECKOUT else None
 
 
 def require_checkout(what: str) -> Path:
-    """The checkout root, or a UserError saying `what` needs one."""
-    if CHECKOUT is None:
-        from wiiarm.cli import UserError
-        raise UserError(f"{what} needs a checkout of the WiiArm repository (arms/ and firmware/); "
-                        f"this wiiarm is installed at {PACKAGE_DIR}: run it from a clone "
-                        "(PYTHONPATH=host python3 -m wiiarm ..., or pip install -e host)")
-    return CHECKOUT
+    """The checkout to work on: the one this package runs from, else the one
+    the current directory is in; a UserError saying `what` needs one."""
+    if CHECKOUT is not None:
+        return CHECKOUT
+    here = Path.cwd().resolve()
+    for root in (here, *here.parents):
+        if is_checkout(root):
+            return root
+    from wiiarm.cli import UserError
+    raise UserError(f"{what} needs a checkout of the WiiArm repository (arms/ and firmware/): run it "
+                    f"inside a clone; this wiiarm is installed at {PACKAGE_DIR}")

@@ -77,7 +77,12 @@ def test_gen_outside_a_checkout_says_so(tmp_path):
                           text=True, env=env, cwd=tmp_path)
     assert proc.returncode == 2
     assert "wiiarm gen" in proc.stderr and "needs a checkout of the WiiArm repository" in proc.stderr
-    # ... while the arm files are found as package data
+    # run inside a checkout, the installed wiiarm works on that checkout
+    proc = subprocess.run([sys.executable, "-m", "wiiarm", "gen", "--check"], capture_output=True,
+                          text=True, env=env, cwd=CHECKOUT / "firmware")
+    assert proc.returncode == 0, proc.stderr
+    assert str(CHECKOUT / "firmware" / "lib" / "arms") in proc.stdout
+    # ... and the arm files are found as package data
     code = "from wiiarm.paths import ARMS_DIR, CHECKOUT; print(CHECKOUT, ARMS_DIR)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
                          check=True).stdout.split()

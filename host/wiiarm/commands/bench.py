@@ -128,7 +128,7 @@ def measure_replay(minutes=10):
             "max_q_diff": diff["max_q_diff"]}
 
 
-def render(rows, state, tlm=None, rep=None):
+def render(rows, state, tlm=None, rep=None, native=None):
     cpu = "unknown CPU"
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
@@ -204,6 +204,9 @@ def render(rows, state, tlm=None, rep=None):
             "Python's JSON and base64 work dominates; the C++ loop is a small part.",
             "",
         ]
+    if native:
+        from wiiarm import native_bench
+        lines.append(native_bench.render(native))
     return "\n".join(lines)
 
 
@@ -211,7 +214,8 @@ def _run(args):
     rows, state = measure()
     tlm = measure_telemetry()
     rep = None if args.quick else measure_replay()
-    text = render(rows, state, tlm, rep)
+    from wiiarm import native_bench  # the extension in-process: binding cost, loop speed
+    text = render(rows, state, tlm, rep, native_bench.measure())
     print(text)
     if args.write:
         out = REPO / "docs" / "benchmarks.md"

@@ -15,7 +15,7 @@ def register(subparsers) -> None:
     p.add_argument("--check", action="store_true",
                    help="write nothing; exit 1 and list the stale, missing and extra "
                         "headers if the generated files are not up to date (for CI)")
-    p.add_argument("--arms-dir", type=Path, default=paths.ARMS_DIR,
+    p.add_argument("--arms-dir", type=Path, default=paths.ARMS_DIR if paths.CHECKOUT else None,
                    help="directory of arm files (default: %(default)s)")
     p.add_argument("--out-dir", type=Path, default=paths.GENERATED_DIR,
                    help="directory of generated headers (default: %(default)s)")
@@ -23,8 +23,11 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    if args.out_dir is None:  # installed package: there are no firmware headers to write
-        paths.require_checkout("wiiarm gen (it writes firmware/lib/arms/src/wiiarm/generated)")
+    installed = args.out_dir is None
+    if installed:  # an installed wiiarm: the checkout is the one we are in
+        root = paths.require_checkout("wiiarm gen (it writes firmware/lib/arms/src/wiiarm/generated)")
+        args.out_dir = paths.generated_dir(root)
+        args.arms_dir = args.arms_dir or root / "arms"
     # Every arm file is loaded and rendered before anything is written, so a
     # bad file leaves the previous headers in place.
     files = gen_headers.render(all_arms(args.arms_dir))
@@ -39,6 +42,8 @@ def run(args) -> int:
     drift = gen_headers.write(files, args.out_dir)
     if drift:
         _report(drift, args.out_dir, sys.stdout, verbs=("updated", "created", "removed"))
+        if installed:
+            print("the installed wiiarm still has the old arm data: pip install ./host again")
     else:
         print(f"{args.out_dir}: {len(files)} generated headers already up to date")
     return 0
