@@ -6,7 +6,6 @@ arguments and returns the exit code."""
 
 import argparse
 import importlib
-import pkgutil
 import sys
 
 from wiiarm import __version__
@@ -56,6 +55,7 @@ def _command_word(argv):
 
 
 def command_modules():
+    import pkgutil
     from wiiarm import commands
     return sorted(info.name for info in pkgutil.iter_modules(commands.__path__))
 

@@ -52,14 +52,32 @@ def extension():
     if _extension is None:
         if CHECKOUT is not None:
             ensure_inplace()
-        try:
-            from wiiarm import _native
-        except ImportError as err:
-            raise NativeBuildError(
-                f"the native core (wiiarm._native) is missing from {PACKAGE_DIR}: "
-                f"reinstall with `pip install ./host` ({err})") from err
-        _extension = _native
+            # This checkout's build, even when an editable install's finder
+            # would offer the copy it compiled at install time.
+            _extension = _load_file("wiiarm._native", _extension_file())
+        else:
+            try:
+                from wiiarm import _native
+            except ImportError as err:
+                raise NativeBuildError(
+                    f"the native core (wiiarm._native) is missing from {PACKAGE_DIR}: "
+                    f"reinstall with `pip install ./host` ({err})") from err
+            _extension = _native
     return _extension
+
+
+def _load_file(name, path):
+    import importlib.util
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except ImportError as err:
+        raise NativeBuildError(f"{path} does not load ({err}): python3 -m wiiarm.native build --force") from err
+    sys.modules[name] = module
+    return module
 
 
 def packaged_program(name):
@@ -182,20 +200,29 @@ def build_inplace(reason="requested", force=False):
         if not force and not inplace_stale():
             return  # another process built it while this one waited
         cmake, configure = _configure_args(build_dir)
+        import time
+        started = time.time()  # a source saved during the build stays newer than the outputs
         log = []
         with progress.task(f"building the native core in place ({reason})") as bar:
             steps = []
             if force or not _configured_for_this_python(build_dir):
                 steps.append(configure)
+            stage = build_dir / "stage"
             steps.append([cmake, "--build", str(build_dir)])
-            steps.append([cmake, "--install", str(build_dir), "--prefix", str(CHECKOUT / "host"),
-                          "--component", "native"])
+            steps.append([cmake, "--install", str(build_dir), "--prefix", str(stage), "--component", "native"])
             for argv in steps:
                 if _run_build(argv, bar, log) != 0:
                     raise NativeBuildError(f"building the native core failed ({' '.join(argv[:3])} ...):\n"
                                            + "".join(log[-60:]))
-        for p in _inplace_outputs():
-            p.touch()  # installed copies keep the build's mtime; mark them fresh
+        # Moved in one by one with a rename: an interrupted build never leaves
+        # half a module that looks newer than its sources.
+        BIN_DIR.mkdir(exist_ok=True)
+        for dest in _inplace_outputs():
+            staged = stage / dest.relative_to(CHECKOUT / "host")
+            tmp = dest.with_name(dest.name + ".tmp")
+            shutil.copy2(staged, tmp)
+            os.replace(tmp, dest)
+            os.utime(dest, (started, started))
 
 
 def adopt_wheel(wheel):
