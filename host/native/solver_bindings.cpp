@@ -306,6 +306,20 @@ void bindSolver(nb::module_& m) {
       .def_prop_ro("name", [](const Solver& s) { return std::string(s.arm().name); })
       .def_prop_ro("joints", &Solver::joints)
       .def_prop_ro("info", [](const Solver& s) { return armInfo(s.arm()); }, "arm_info() of this arm")
+      .def_prop_ro("limits",
+                   [](const Solver& s) {
+                     const JointLimits lim = mechanicalLimits(s.arm());
+                     const int n = s.joints();
+                     FreshArray lo = freshArray({size_t(n)}), hi = freshArray({size_t(n)});
+                     nb::list limited;
+                     for (int i = 0; i < n; ++i) {
+                       lo.data[i] = lim.min[i];
+                       hi.data[i] = lim.max[i];
+                       limited.append(bool(lim.limited[i]));
+                     }
+                     return nb::make_tuple(lo.array, hi.array, limited);
+                   },
+                   "The arm file's mechanical limits: (min, max, limited per joint), rad or m.")
       .def("fk", &Solver::fk, "q"_a, "Tool point p(q), shape (3,).")
       .def("fk_jacobian", &Solver::fkJacobian, "q"_a, "(p, J): tool point (3,) and position Jacobian (3, n).")
       .def("jacobian", &Solver::jacobianOnly, "q"_a,

@@ -2,4 +2,6 @@
 for parameters and kinematics; this package talks to them, it never
 re-implements them."""
 
-__version__ = "0.1.0"
+# 0.2.0: the native core in-process (a compiled package); pip upgrades a 0.1
+# install, which was pure Python, instead of keeping it.
+__version__ = "0.2.0"

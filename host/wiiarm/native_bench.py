@@ -96,8 +96,24 @@ def app_loop_rates(minutes=10):
     return rates
 
 
+def cli_startup_s(repeats=7):
+    """Wall time of `wiiarm --help` (interpreter start included), best of
+    `repeats`: the lazy command table keeps numpy and friends out of it."""
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "wiiarm", "--help"], env=env, check=True,
+                       stdout=subprocess.DEVNULL)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def measure():
-    return {"calls": solver_call_costs(), "loop": app_loop_rates()}
+    return {"calls": solver_call_costs(), "loop": app_loop_rates(), "startup_s": cli_startup_s()}
 
 
 def render(m):
@@ -139,6 +155,9 @@ def render(m):
         "With telemetry on, the bitwise CRC-16 of firmware/lib/console/crc.cpp (run",
         "twice per record: the firmware encodes, the host side decodes) is about a",
         "third of the time (perf), base64 decoding a tenth.",
+        "",
+        f"`python3 -m wiiarm --help` (wall time, interpreter start included, best of 7): "
+        f"{m['startup_s'] * 1000:.0f} ms (goal: under 200 ms).",
         "",
     ])
 

@@ -186,4 +186,9 @@ def test_arm_metadata_is_the_generated_descriptor(arm):
         assert ours["servo"]["channel"] == spec.servo.channel
     assert info["tool"] == pytest.approx(list(arm.tool))
     assert native.Solver(arm.name).info == info
+    lo, hi, limited = native.Solver(arm.name).limits
+    assert limited == [j.limited for j in arm.joints]
+    for i, spec in enumerate(arm.joints):
+        if spec.limited:
+            assert (lo[i], hi[i]) == (info["joints"][i]["min"], info["joints"][i]["max"])
     assert arm.name in native.arm_names()
