@@ -9,6 +9,7 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <atomic>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -147,6 +148,21 @@ uint32_t timeArg(int64_t t_ms) {
   return static_cast<uint32_t>(t_ms);
 }
 
+// One call at a time per App: run_ticks and run_script release the GIL (so
+// that several Apps, e.g. a parameter sweep, run in parallel threads), and a
+// second thread calling into the same App meanwhile gets an error instead of
+// a data race.
+class BusyGuard {
+ public:
+  explicit BusyGuard(std::atomic<bool>& busy) : busy_(busy) {
+    if (busy_.exchange(true)) throw std::runtime_error("this App is running in another thread");
+  }
+  ~BusyGuard() { busy_ = false; }
+
+ private:
+  std::atomic<bool>& busy_;
+};
+
 class PyApp {
  public:
   PyApp(const std::string& arm, std::optional<nb::bytes> settings, bool pair, int64_t console_baud,
@@ -175,6 +191,7 @@ class PyApp {
   }
 
   AppSession& s() { return *session_; }
+  std::atomic<bool>& busy() { return busy_; }
 
   nb::dict take() {
     std::vector<TimedLine> log = session_->takeScriptLog();
@@ -189,6 +206,7 @@ class PyApp {
     if (static_cast<int32_t>(in.t_ms - session_->now()) < 0)
       throw nb::value_error(("t_ms " + std::to_string(in.t_ms) + " is before the session's time " +
                              std::to_string(session_->now())).c_str());
+    BusyGuard guard(busy_);
     uint32_t ran;
     try {
       ran = session_->tick(in, console);
@@ -255,6 +273,7 @@ class PyApp {
     TickOutputs out{out_t.data(), out_q.data(), out_target.data(), out_ee.data(), out_gripper.data(),
                     out_lambda.data(), out_mode.data(), out_flags.data(), out_limits.data()};
     {
+      BusyGuard guard(busy_);
       nb::gil_scoped_release release;
       session_->runTicks(in.data(), n, lines, hold_list, out);
     }
@@ -274,9 +293,11 @@ class PyApp {
   }
 
   nb::dict runScript(int64_t end_ms) {
+    const uint32_t end = timeArg(end_ms);
+    BusyGuard guard(busy_);
     try {
       nb::gil_scoped_release release;
-      session_->runScript(timeArg(end_ms));
+      session_->runScript(end);
     } catch (const std::logic_error& e) {
       throw nb::value_error(e.what());
     }
@@ -309,6 +330,7 @@ class PyApp {
 
  private:
   std::unique_ptr<AppSession> session_;
+  std::atomic<bool> busy_{false};
 };
 
 }  // namespace
@@ -345,11 +367,13 @@ void bindApp(nb::module_& m) {
       .def("run_script", &PyApp::runScript, "end_ms"_a = 0,
            "Plays the script until end_ms (0: its end); returns take().")
       .def("console", [](PyApp& a, const std::vector<std::string>& lines) {
+             BusyGuard guard(a.busy());
              a.s().console(lines);
              return a.take();
            }, "lines"_a, "Types console lines and answers them, without a control tick; returns take().")
       .def("restore_pose", [](PyApp& a, nb::handle q, int mode, float gripper, bool keep_history) {
              if (mode < 0 || mode > 2) throw nb::value_error("mode must be 0, 1 or 2");
+             BusyGuard guard(a.busy());
              PoseHold p;
              const DoubleVec v = toDoubleVec(q, "q", size_t(a.s().joints()));
              for (int j = 0; j < a.s().joints(); ++j) p.q[j] = float(v.view()(j));

@@ -51,10 +51,21 @@ def extension():
     global _extension
     if _extension is None:
         if CHECKOUT is not None:
-            ensure_inplace()
             # This checkout's build, even when an editable install's finder
-            # would offer the copy it compiled at install time.
-            _extension = _load_file("wiiarm._native", _extension_file())
+            # would offer the copy it compiled at install time...
+            path = _extension_file()
+            try:
+                ensure_inplace()
+            except NativeBuildError as err:
+                # ... unless it cannot be built here (no nanobind or CMake):
+                # then what pip compiled (pip install -e) or an older build.
+                fallback = _compiled_elsewhere()
+                if fallback is None and not path.exists():
+                    raise
+                path = fallback / path.name if fallback else path
+                print(f"wiiarm: warning: using {path}, which may be older than the sources: {err}",
+                      file=sys.stderr)
+            _extension = _load_file("wiiarm._native", path)
         else:
             try:
                 from wiiarm import _native
@@ -84,10 +95,32 @@ def packaged_program(name):
     """Path of a program the package ships (twin, kin), or None."""
     if name not in PACKAGED:
         return None
-    if CHECKOUT is not None:
-        ensure_inplace()
     path = BIN_DIR / name
+    if CHECKOUT is not None:
+        try:
+            ensure_inplace()
+        except NativeBuildError as err:
+            fallback = _compiled_elsewhere()
+            if fallback is not None and (fallback / "_bin" / name).exists():
+                path = fallback / "_bin" / name
+            elif not path.exists():
+                raise
+            print(f"wiiarm: warning: using {path}, which may be older than the sources: {err}",
+                  file=sys.stderr)
     return path if path.exists() else None
+
+
+def _compiled_elsewhere():
+    """The package directory of a `wiiarm._native` that is not this
+    checkout's in-place build (what `pip install -e` compiled), or None."""
+    import importlib.util
+    try:
+        spec = importlib.util.find_spec("wiiarm._native")
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.origin or Path(spec.origin).parent == PACKAGE_DIR:
+        return None
+    return Path(spec.origin).parent
 
 
 # --- in-place build for a checkout ------------------------------------------

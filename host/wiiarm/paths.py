@@ -27,8 +27,10 @@ def _checkout():
 
 
 def _package_path(*parts):
-    # Wheels install unpacked, so the resource is a real directory.
-    return Path(str(resources.files("wiiarm").joinpath(*parts)))
+    # Wheels install unpacked, so the resource is a real directory; an
+    # editable install's multiplexed view falls back to the source tree.
+    res = resources.files("wiiarm").joinpath(*parts)
+    return res if isinstance(res, Path) else PACKAGE_DIR.joinpath(*parts)
 
 
 CHECKOUT = _checkout()

@@ -266,3 +266,21 @@ def test_wild_inputs_never_reach_a_servo_as_garbage():
     assert (q >= lo).all() and (q <= hi).all()
     commands, errors = ssc_decoder.decode(out["serial"])
     assert commands and errors == 0
+
+
+def test_apps_in_parallel_threads_give_what_they_give_alone(recorded):
+    """run_ticks releases the GIL: a sweep can run one App per thread."""
+    from concurrent.futures import ThreadPoolExecutor
+    inp = replay_inputs(recorded)
+
+    def run(lam):
+        app = native.App("lynx6", start_ms=int(inp["t_ms"][0]))
+        return app.run_ticks(**inp, console=[(0, f"set ik.lambda {lam}")])["ticks"]["q"]
+
+    lambdas = [0.02, 0.05, 0.1, 0.3]
+    alone = [run(lam) for lam in lambdas]
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(run, lambdas))
+    for a, b in zip(alone, together):
+        np.testing.assert_array_equal(a, b)
+    assert np.abs(alone[0] - alone[-1]).max() > 1e-3  # lambda mattered
