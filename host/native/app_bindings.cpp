@@ -143,6 +143,19 @@ RemoteSample sampleOf(bool connected, bool fresh, bool accel_valid, uint16_t but
   return s;
 }
 
+// A console line is one line: a line break inside would type two commands.
+const std::string& consoleLine(const std::string& line) {
+  for (char c : line)
+    if (c == '\n' || c == '\r' || c == '\0')
+      throw nb::value_error("console lines must not contain line breaks or NUL (one command per line)");
+  return line;
+}
+
+std::vector<std::string> consoleLines(const std::vector<std::string>& lines) {
+  for (const std::string& l : lines) consoleLine(l);
+  return lines;
+}
+
 uint32_t timeArg(int64_t t_ms) {
   if (t_ms < 0 || t_ms > 0xffffffffLL) throw nb::value_error("t_ms must be 0..2**32-1 milliseconds");
   return static_cast<uint32_t>(t_ms);
@@ -209,7 +222,7 @@ class PyApp {
     BusyGuard guard(busy_);
     uint32_t ran;
     try {
-      ran = session_->tick(in, console);
+      ran = session_->tick(in, consoleLines(console));
     } catch (const std::logic_error& e) {
       throw nb::value_error(e.what());
     }
@@ -245,7 +258,7 @@ class PyApp {
       if (tick > n) throw nb::value_error("run_ticks: a console line's tick index is past the end");
       if (!lines.empty() && tick < lines.back().tick)
         throw nb::value_error("run_ticks: console lines must be sorted by tick index");
-      lines.push_back({tick, line});
+      lines.push_back({tick, consoleLine(line)});
     }
     std::vector<HoldAt> hold_list;
     const int joints = session_->joints();
@@ -368,7 +381,7 @@ void bindApp(nb::module_& m) {
            "Plays the script until end_ms (0: its end); returns take().")
       .def("console", [](PyApp& a, const std::vector<std::string>& lines) {
              BusyGuard guard(a.busy());
-             a.s().console(lines);
+             a.s().console(consoleLines(lines));
              return a.take();
            }, "lines"_a, "Types console lines and answers them, without a control tick; returns take().")
       .def("restore_pose", [](PyApp& a, nb::handle q, int mode, float gripper, bool keep_history) {

@@ -284,3 +284,31 @@ def test_apps_in_parallel_threads_give_what_they_give_alone(recorded):
     for a, b in zip(alone, together):
         np.testing.assert_array_equal(a, b)
     assert np.abs(alone[0] - alone[-1]).max() > 1e-3  # lambda mattered
+
+
+def test_console_floods_and_garbage_are_answered_not_fatal():
+    app = native.App("lynx6")
+    with pytest.raises(ValueError, match="line breaks"):
+        app.console(["status\nsave"])
+    with pytest.raises(ValueError, match="line breaks"):
+        app.run_ticks(np.array([10], np.uint32), *([np.ones(1, bool)] * 3), np.zeros(1, np.uint16),
+                      np.zeros((1, 3), np.int16), console=[(0, "set ik.lambda 0.1\r")])
+    assert app.settings is None, "nothing refused may change anything"
+    out = app.console(["x" * 5000, "\u00e9\u00e9\u00e9", "set ik.lambda nan", "set ik.lambda 1e9"] + ["status"] * 3000)
+    replies = [t for _, t in out["replies"]]
+    assert len(replies) == 3004 and all(r.startswith("err") for r in replies[:4])
+    assert [t for _, t in app.console(["get ik.lambda"])["replies"]] == ["ok ik.lambda 0.05"]
+
+
+def test_nan_pose_holds_and_huge_settings_never_reach_a_servo():
+    big = bytes(range(256)) * 4096  # 1 MiB of garbage as a "stored record"
+    app = native.App("lynx6", settings=big)
+    assert json.loads(app.take()["events"][0][1])["settings"] != "ok"
+    app.console(["set out.kind mini_ssc"])
+    nan_q = [float("nan"), 1.0, float("inf"), -1.0, 0.5]
+    out = app.run_ticks(np.arange(200, dtype=np.uint32) * 10, np.ones(200, bool), np.ones(200, bool),
+                        np.ones(200, bool), np.zeros(200, np.uint16), np.tile([0, 0, 104], (200, 1)).astype(np.int16),
+                        holds=[(50, nan_q, 0, float("nan"), True), (120, nan_q, 2, 0.5, False)])
+    assert np.isfinite(out["ticks"]["q"]).all() and np.isfinite(out["ticks"]["gripper"]).all()
+    commands, errors = ssc_decoder.decode(out["serial"])
+    assert commands and errors == 0

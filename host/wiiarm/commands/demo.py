@@ -44,7 +44,10 @@ def _run(args):
             raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
         bar.update(note="plotting")
         from wiiarm import plots  # matplotlib: only when the command runs
-        plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
+        try:
+            plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
+        except OSError as err:  # read-only directory, full disk
+            raise UserError(f"cannot write the plot {out}: {err.strerror or err}") from err
     print(summarize(run, arm))
     print(f"wrote {out}")
     return 0
