@@ -75,6 +75,14 @@ FreshArray freshArray(std::initializer_list<size_t> shape) {
   return {arr, data};
 }
 
+nb::object copyOut(const float* src, std::initializer_list<size_t> shape) {
+  size_t n = 1;
+  for (size_t d : shape) n *= d;
+  FreshArray out = freshArray(shape);
+  for (size_t i = 0; i < n; ++i) out.data[i] = src[i];
+  return out.array;
+}
+
 void readFloats(nb::handle obj, const char* what, size_t n, float* out) {
   if (readBuffer(obj.ptr(), what, n, out)) return;
   if (PyList_Check(obj.ptr()) || PyTuple_Check(obj.ptr())) {

@@ -40,6 +40,10 @@ struct FreshArray {
 };
 FreshArray freshArray(std::initializer_list<size_t> shape);
 
+// A new float64 numpy array of `shape` holding the floats at src (row-major):
+// one line per result in the bindings, e.g. joint frames as (n + 1, 4, 4).
+nb::object copyOut(const float* src, std::initializer_list<size_t> shape);
+
 // Reads a 1-D sequence of exactly n numbers into out: a numpy array of any
 // float or integer dtype (read through the buffer protocol, strides
 // respected), a list or tuple, or anything numpy.asarray takes. The fast path

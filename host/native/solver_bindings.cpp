@@ -51,11 +51,7 @@ Point point(nb::handle obj, const char* what) {
 }
 
 // Arrays of kMaxJoints in IkParams, seen from Python as n values.
-nb::object jointsOut(const JointArray& a, int n) {
-  FreshArray out = freshArray({size_t(n)});
-  for (int i = 0; i < n; ++i) out.data[i] = a[i];
-  return out.array;
-}
+nb::object jointsOut(const JointArray& a, int n) { return copyOut(a.data(), {size_t(n)}); }
 
 // IkParams of one arm: the joint count travels with it so that arrays are
 // the arm's length in Python.
@@ -73,34 +69,21 @@ class Solver {
   IkEngine& engine() { return solver_.engine(); }
 
   nb::object fk(nb::handle q_in) {
-    const JointArray q = jointArray(q_in, "q", joints());
     float p[3];
-    solver_.engine().forward(q, p);
-    FreshArray out = freshArray({3});
-    for (int r = 0; r < 3; ++r) out.data[r] = p[r];
-    return out.array;
+    solver_.engine().forward(jointArray(q_in, "q", joints()), p);
+    return copyOut(p, {3});
   }
 
   nb::object jacobianOnly(nb::handle q_in) {
-    const JointArray q = jointArray(q_in, "q", joints());
-    const int n = joints();
     float p[3], jac[3 * kMaxJoints];
-    solver_.engine().forward(q, p, jac);
-    FreshArray J = freshArray({3, size_t(n)});
-    for (int k = 0; k < 3 * n; ++k) J.data[k] = jac[k];
-    return J.array;
+    solver_.engine().forward(jointArray(q_in, "q", joints()), p, jac);
+    return copyOut(jac, {3, size_t(joints())});
   }
 
   nb::tuple fkJacobian(nb::handle q_in) {
-    const JointArray q = jointArray(q_in, "q", joints());
-    const int n = joints();
     float p[3], jac[3 * kMaxJoints];
-    solver_.engine().forward(q, p, jac);
-    FreshArray P = freshArray({3});
-    FreshArray J = freshArray({3, size_t(n)});
-    for (int r = 0; r < 3; ++r) P.data[r] = p[r];
-    for (int k = 0; k < 3 * n; ++k) J.data[k] = jac[k];
-    return nb::make_tuple(P.array, J.array);
+    solver_.engine().forward(jointArray(q_in, "q", joints()), p, jac);
+    return nb::make_tuple(copyOut(p, {3}), copyOut(jac, {3, size_t(joints())}));
   }
 
   // Many configurations in one C++ loop: Q is m x n; returns P (m x 3), J (m x 3 x n).
@@ -326,8 +309,9 @@ void bindSolver(nb::module_& m) {
            "Position Jacobian dp/dq in the base frame, shape (3, n).")
       .def("fk_jacobian_many", &Solver::fkJacobianMany, "q"_a,
            "FK and Jacobian of every row of q (m, n) in one call: P (m, 3), J (m, 3, n).")
-      // Every joint frame (for drawing the arm) comes with the solver's
-      // frame API: bind it here as one more .def on Solver.
+      // Every joint frame (for drawing the arm) comes with the solver's frame
+      // API (solver-5d); then one more .def here, e.g. with frames(q, T):
+      //   float T[kMaxJoints + 1][16]; ... return copyOut(&T[0][0], {n + 1, 4, 4});
       .def("step", &Solver::step, "q"_a, "target"_a, "params"_a,
            "One WDLS control step: (q after the step, StepReport). Keeps the weight history.")
       .def("solve", &Solver::solve, "q"_a, "target"_a, "params"_a, "steps"_a = 1,
