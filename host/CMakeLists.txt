@@ -51,6 +51,7 @@ file(GLOB binding_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/*
 # NOMINSIZE: optimise the bindings for speed (per-call overhead), not size.
 nanobind_add_module(_native NOMINSIZE ${binding_sources})
 target_link_libraries(_native PRIVATE wiiarm_twin_parts wiiarm_firmware)
+target_compile_options(_native PRIVATE -Wall -Wextra)
 target_compile_definitions(_native PRIVATE WIIARM_PACKAGE_VERSION="${WIIARM_VERSION}")
 
 # --- install layout (the wheel's, or host/ for the in-place build) ---------

@@ -51,7 +51,7 @@ bool readBuffer(PyObject* obj, const char* what, size_t n, float* out) {
     wrongLength(what, n, got);
   }
   for (size_t i = 0; ok && i < n; ++i) {
-    double v;
+    double v = 0;
     ok = readElement(view.format, static_cast<const char*>(view.buf) + i * view.strides[0], v);
     out[i] = float(v);
   }
