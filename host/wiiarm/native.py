@@ -41,6 +41,11 @@ class NativeBuildError(RuntimeError):
     pass
 
 
+class BuildToolsMissing(NativeBuildError):
+    """The checkout cannot build at all here (no CMake or nanobind), as
+    opposed to a build that fails: only then may an older build be used."""
+
+
 # --- the extension and the packaged programs --------------------------------
 
 _extension = None
@@ -56,9 +61,10 @@ def extension():
             path = _extension_file()
             try:
                 ensure_inplace()
-            except NativeBuildError as err:
+            except BuildToolsMissing as err:
                 # ... unless it cannot be built here (no nanobind or CMake):
                 # then what pip compiled (pip install -e) or an older build.
+                # A build that fails (a compile error) is an error.
                 fallback = _compiled_elsewhere()
                 if fallback is None and not path.exists():
                     raise
@@ -99,7 +105,7 @@ def packaged_program(name):
     if CHECKOUT is not None:
         try:
             ensure_inplace()
-        except NativeBuildError as err:
+        except BuildToolsMissing as err:
             fallback = _compiled_elsewhere()
             if fallback is not None and (fallback / "_bin" / name).exists():
                 path = fallback / "_bin" / name
@@ -179,13 +185,13 @@ def _tool(name, module_attr):
 def _configure_args(build_dir):
     cmake = _tool("cmake", "CMAKE_BIN_DIR")
     if cmake is None:
-        raise NativeBuildError("building the native core needs CMake >= 3.18: apt-get install cmake, "
-                               "or pip install cmake")
+        raise BuildToolsMissing("building the native core needs CMake >= 3.18: apt-get install cmake, "
+                                "or pip install cmake")
     try:
         import nanobind
     except ImportError as err:
-        raise NativeBuildError("building the native core needs nanobind for this Python: "
-                               f"{sys.executable} -m pip install nanobind cmeel-eigen") from err
+        raise BuildToolsMissing("building the native core needs nanobind for this Python: "
+                                f"{sys.executable} -m pip install nanobind cmeel-eigen") from err
     args = [cmake, "-S", str(CHECKOUT / "host"), "-B", str(build_dir),
             f"-DPython_EXECUTABLE={sys.executable}", f"-Dnanobind_DIR={nanobind.cmake_dir()}",
             "-DCMAKE_BUILD_TYPE=Release"]

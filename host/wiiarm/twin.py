@@ -94,7 +94,10 @@ def run_script(arm, script, workdir=None, settings=None, pair=False, pwm=False):
     boot, written back if the session saved); workdir: unused (the run is in
     memory), kept for callers of the former subprocess version. pwm: attach
     PWM outputs too (the twin program attaches them with --pwm-out)."""
-    native = extension()
+    try:
+        native = extension()
+    except NativeBuildError as err:
+        raise UserError(str(err)) from err
     stored = None
     if settings is not None and Path(settings).exists():
         stored = Path(settings).read_bytes()
