@@ -14,6 +14,7 @@ A run is a TwinRun: decoded telemetry records (dicts as wiiarm.telemetry
 decodes them), events, console replies, the serial servo byte stream with its
 per-write index, PWM writes and what the firmware did to the remote."""
 
+import functools
 import json
 import os
 import subprocess
@@ -37,6 +38,14 @@ class TwinRun:
     remote_log: list = field(default_factory=list)  # (t_ms, text)
     pwm: list = field(default_factory=list)      # (t_ms, output, pulse_us) per write
     settings: bytes = None                       # stored settings record at the end (in-process runs)
+
+
+class TwinError(UserError):
+    """The twin program failed; `stderr` holds what it said."""
+
+    def __init__(self, message, stderr=""):
+        super().__init__(message)
+        self.stderr = stderr
 
 
 def twin_binary():
@@ -134,7 +143,8 @@ def parse_console(text):
 
 def _collect(workdir, proc):
     if proc.returncode != 0:
-        raise UserError(f"the twin failed (exit {proc.returncode}): {proc.stderr.strip()}")
+        raise TwinError(f"the twin failed (exit {proc.returncode}): {proc.stderr.strip()}",
+                        proc.stderr)
     run = parse_console((workdir / "console.txt").read_text())
     ssc = workdir / "ssc.bin"
     if ssc.exists():
@@ -181,6 +191,29 @@ def run_replay(arm, replay_input, workdir, timeout=600):
     return _collect(workdir, proc)
 
 
+@functools.lru_cache(maxsize=None)
+def param_entries(arm):
+    """The `params` entries of the native firmware for `arm` (its own table
+    with ranges and defaults), asked of the application loop in-process."""
+    try:
+        app = extension().App(arm)
+    except NativeBuildError as err:
+        raise UserError(str(err)) from err
+    except ValueError as err:  # unknown arm
+        raise TwinError(str(err)) from err
+    replies = [text for _, text in app.console(["params"])["replies"]]
+    table = next((json.loads(r) for r in replies if r.startswith('{"arm"') and '"params"' in r), None)
+    if table is None:
+        raise TwinError(f"the twin gave no parameter table for arm {arm}")
+    return tuple(table["params"])
+
+
+def param_table(arm):
+    """The native firmware's parameter table for `arm` (a ParamTable)."""
+    from wiiarm.paramtable import ParamTable
+    return ParamTable(list(param_entries(arm)), f"the firmware's parameter table ({arm})")
+
+
 def write_log(run, path):
     """A wiiarm log (logfile.py format) from a fast-mode twin run whose
     script asked for `id` and `params` before `telemetry on`: the same file
@@ -191,7 +224,7 @@ def write_log(run, path):
     if ident is None or table is None:
         raise UserError("the script must send 'console id' and 'console params' before 'console telemetry on'")
     values = {p["name"]: p["value"] for p in table["params"]}
-    with LogWriter(path, make_header(ident, values, source="twin")) as log:
+    with LogWriter(path, make_header(ident, values, table["params"], source="twin")) as log:
         events = iter(sorted(run.events, key=lambda e: e["t"]))
         pending = next(events, None)
         for tick in run.ticks:

@@ -37,16 +37,17 @@ def _run(args):
     arm = load_arm(ARMS_DIR / "lynx6.toml")
     script = Path(args.script) if args.script else SCRIPT
     out = Path(args.out)
+    from wiiarm import plots  # matplotlib: only when the command runs
+    plots.check_output(out)   # a missing directory is an error before the run, not after
     with progress.task(f"WiiArm demo: the firmware's loop on {script.name}, then the plot") as bar:
         bar.update(note="running the session")
         run = twin.run_script("lynx6", script)
         if not run.ticks:
             raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
         bar.update(note="plotting")
-        from wiiarm import plots  # matplotlib: only when the command runs
         try:
             plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
-        except OSError as err:  # read-only directory, full disk
+        except OSError as err:  # the disk filled up meanwhile
             raise UserError(f"cannot write the plot {out}: {err.strerror or err}") from err
     print(summarize(run, arm))
     print(f"wrote {out}")

@@ -18,6 +18,7 @@ from wiiarm import telemetry
 from wiiarm.cli import UserError
 from wiiarm.device import open_device, parse_value, port_options
 from wiiarm.logfile import LogWriter, make_header
+from wiiarm.safe_write import check_writable
 
 LINK_SHARE = 0.6  # kTelemetryLinkShare
 
@@ -141,7 +142,7 @@ class Recorder:
         self._step = decimation(self._ctl_hz, self._tlm_hz, self._joints, self._baud)
         if rate and self._ctl_hz and abs(self._ctl_hz / self._step - rate) > 1:
             self._step = max(1, round(self._ctl_hz / rate))
-        header = make_header(ident, values, port=dev.port, telemetry_hz=rate,
+        header = make_header(ident, values, entries, port=dev.port, telemetry_hz=rate,
                              ctl_hz=self._ctl_hz, tick_step=self._step)
         with self._lock:
             try:
@@ -301,8 +302,9 @@ def _progress_printer():
 
 
 def _run(args):
-    if args.seconds is not None and not args.seconds > 0:
-        raise UserError("--seconds must be > 0")
+    if args.seconds is not None and not (args.seconds > 0 and math.isfinite(args.seconds)):
+        raise UserError("--seconds must be a number > 0")
+    check_writable(args.log)  # before the device is touched
     show = _progress_printer()
     stop = threading.Event()
     previous = {}
