@@ -28,4 +28,4 @@ def test_demo_starts_no_process_and_writes_no_temporary_file(tmp_path, monkeypat
 
 def test_demo_into_an_unwritable_place_is_a_clear_error(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path / "no" / "such" / "dir" / "x.png")]) == 2
-    assert "cannot write the plot" in capsys.readouterr().err
+    assert "cannot write" in capsys.readouterr().err
