@@ -23,7 +23,7 @@ def register(subparsers) -> None:
     p.add_argument("--check", action="store_true",
                    help="write nothing; exit 1 and list the stale, missing and extra "
                         "files if the generated files are not up to date (for CI)")
-    p.add_argument("--arms-dir", type=Path, default=paths.ARMS_DIR,
+    p.add_argument("--arms-dir", type=Path, default=paths.ARMS_DIR if paths.CHECKOUT else None,
                    help="directory of arm files (default: %(default)s)")
     p.add_argument("--out-dir", type=Path, default=paths.GENERATED_DIR,
                    help="directory of generated headers (default: %(default)s)")
@@ -41,10 +41,17 @@ def _bounds(text: str, path: Path) -> types.ModuleType:
 
 
 def run(args) -> int:
-    if paths.REPO is None or args.out_dir is None:
-        raise UserError("wiiarm gen needs a checkout of the WiiArm repository (arms/ and firmware/)")
+    # From a checkout (PYTHONPATH=host, pip install -e) that checkout; from an
+    # installed wiiarm the checkout the current directory is in.
+    root = paths.require_checkout("wiiarm gen (it writes firmware/lib/arms/src/wiiarm/generated)")
+    installed = paths.CHECKOUT is None
+    if installed:
+        args.out_dir = args.out_dir or paths.generated_dir(root)
+        args.arms_dir = args.arms_dir or root / "arms"
+        if args.bounds_out == BOUNDS_MODULE:  # not the installed copy: the checkout's
+            args.bounds_out = root / "host" / "wiiarm" / gen_bounds.MODULE_NAME
     try:
-        bounds_text = gen_bounds.render(paths.REPO)
+        bounds_text = gen_bounds.render(root)
     except gen_bounds.BoundsSourceError as err:
         raise UserError(f"reading the firmware's parameter bounds: {err}") from err
     # Every arm file is loaded and rendered before anything is written, so a
@@ -67,6 +74,8 @@ def run(args) -> int:
     if drift or bounds_drift:
         _report(drift, args.out_dir, sys.stdout, verbs=("updated", "created", "removed"))
         _report(bounds_drift, bounds[0], sys.stdout, verbs=("updated", "created", "removed"))
+        if installed:
+            print("the installed wiiarm still has the old arm data: pip install ./host again")
     else:
         print(f"{args.out_dir}: {len(files)} generated headers already up to date")
     return 0
