@@ -3,46 +3,94 @@
 namespace wiiarm {
 
 void SendTracker::reset() {
-  for (int i = 0; i < kServoSlots; ++i) {
-    sent_[i] = false;
-    value_[i] = 0;
-    stamp_[i] = 0;
-  }
+  for (Entry& e : entries_) e = Entry{};
   next_stamp_ = 1;
+  clock_ = 0;
 }
 
-bool SendTracker::changed(int slot, uint16_t value) const {
-  if (slot < 0 || slot >= kServoSlots) return false;
-  return !sent_[slot] || value_[slot] != value;
+const SendTracker::Entry* SendTracker::find(uint8_t channel) const {
+  for (const Entry& e : entries_)
+    if (e.used && e.channel == channel) return &e;
+  return nullptr;
 }
 
-void SendTracker::markSent(int slot, uint16_t value) {
-  if (slot < 0 || slot >= kServoSlots) return;
-  sent_[slot] = true;
-  value_[slot] = value;
-  stamp_[slot] = next_stamp_++;
-  if (next_stamp_ == 0) {
-    // 2^32 sends (years at 100 Hz): restart the stamps keeping their order.
-    uint32_t order_stamp = 1;
-    uint8_t ord[kServoSlots];
-    uint8_t all = 0;
-    for (int i = 0; i < kServoSlots; ++i)
-      if (sent_[i]) all |= static_cast<uint8_t>(1u << i);
-    const int n = order(all, ord);
-    for (int k = 0; k < n; ++k) stamp_[ord[k]] = order_stamp++;
-    next_stamp_ = order_stamp;
+SendTracker::Entry& SendTracker::entry(uint8_t channel) {
+  ++clock_;
+  Entry* victim = nullptr;
+  for (Entry& e : entries_) {
+    if (e.used && e.channel == channel) {
+      e.touched = clock_;
+      return e;
+    }
+    if (!e.used) {
+      if (!victim || victim->used) victim = &e;
+    } else if (!victim || (victim->used && e.touched < victim->touched)) {
+      victim = &e;
+    }
   }
+  // A channel no servo map has used for the longest time is forgotten: its
+  // next command goes out unramped, as at start-up.
+  *victim = Entry{};
+  victim->used = true;
+  victim->channel = channel;
+  victim->touched = clock_;
+  return *victim;
 }
 
-int SendTracker::order(uint8_t candidates, uint8_t out[kServoSlots]) const {
+bool SendTracker::changed(uint8_t channel, uint16_t value) const {
+  const Entry* e = find(channel);
+  return e == nullptr || !e->sent || e->value != value;
+}
+
+void SendTracker::markSent(uint8_t channel, uint16_t value) {
+  Entry& e = entry(channel);
+  e.sent = true;
+  e.value = value;
+  e.stamp = next_stamp_++;
+  if (next_stamp_ == 0) restamp();
+}
+
+bool SendTracker::command(uint8_t channel, float* value) const {
+  const Entry* e = find(channel);
+  if (e == nullptr || !e->commanded) return false;
+  if (value) *value = e->command;
+  return true;
+}
+
+void SendTracker::setCommand(uint8_t channel, float value) {
+  Entry& e = entry(channel);
+  e.commanded = true;
+  e.command = value;
+}
+
+void SendTracker::restamp() {
+  // 2^32 sends (years at 100 Hz): restart the stamps keeping their order.
+  uint32_t next = 1;
+  for (;;) {
+    Entry* oldest = nullptr;
+    for (Entry& e : entries_)
+      if (e.used && e.sent && e.stamp >= next && (!oldest || e.stamp < oldest->stamp)) oldest = &e;
+    // Stamps already renumbered are < next; the remaining ones are all >= next.
+    if (!oldest) break;
+    oldest->stamp = next++;
+  }
+  next_stamp_ = next;
+}
+
+int SendTracker::order(uint8_t candidates, const uint8_t channels[kServoSlots], uint8_t out[kServoSlots]) const {
+  uint32_t stamp[kServoSlots] = {};
   int n = 0;
-  for (int i = 0; i < kServoSlots; ++i)
-    if (candidates & (1u << i)) out[n++] = static_cast<uint8_t>(i);
+  for (int i = 0; i < kServoSlots; ++i) {
+    if (!(candidates & (1u << i))) continue;
+    const Entry* e = find(channels[i]);
+    stamp[i] = e && e->sent ? e->stamp : 0;
+    out[n++] = static_cast<uint8_t>(i);
+  }
   // Insertion sort by stamp (stable: equal stamps, i.e. never sent, keep slot order).
   for (int a = 1; a < n; ++a) {
     const uint8_t s = out[a];
     int b = a - 1;
-    while (b >= 0 && stamp_[out[b]] > stamp_[s]) {
+    while (b >= 0 && stamp[out[b]] > stamp[s]) {
       out[b + 1] = out[b];
       --b;
     }
@@ -53,10 +101,13 @@ int SendTracker::order(uint8_t candidates, uint8_t out[kServoSlots]) const {
 
 void SerialBudget::configure(uint32_t baud, uint32_t period_us, uint16_t max_command_bytes,
                              uint8_t bits_per_byte) {
-  per_tick_ = static_cast<uint64_t>(baud) * period_us;
-  per_byte_ = static_cast<uint64_t>(bits_per_byte == 0 ? 10 : bits_per_byte) * 1000000u;
+  const uint64_t per_tick = static_cast<uint64_t>(baud) * period_us;
+  const uint64_t per_byte = static_cast<uint64_t>(bits_per_byte == 0 ? 10 : bits_per_byte) * 1000000u;
+  if (per_tick != per_tick_ || per_byte != per_byte_) credit_ = 0;  // another line: start afresh
+  per_tick_ = per_tick;
+  per_byte_ = per_byte;
   cap_ = per_tick_ + static_cast<uint64_t>(max_command_bytes) * per_byte_;
-  credit_ = 0;
+  if (credit_ > cap_) credit_ = cap_;
 }
 
 void SerialBudget::reset() { credit_ = 0; }

@@ -1,7 +1,11 @@
-// What each servo slot was last sent, and when, so the outputs send only the
-// channels that changed and -- when the serial line cannot carry every change
-// in one tick -- the most stale ones first. A slot that has to wait keeps its
-// old send stamp and therefore moves to the front: round robin, none starves.
+// What each servo *channel* was last sent, and when, and where its ramped
+// command stands -- kept per channel, not per slot, so that reconfiguring
+// the outputs (a calibration, a speed, another channel for a joint) never
+// forgets what a physical servo was told. The outputs send only the
+// channels that changed and -- when the serial line cannot carry every
+// change in one tick -- the most stale ones first. A channel that has to
+// wait keeps its old send stamp and therefore moves to the front: round
+// robin, none starves.
 #pragma once
 
 #include <cstddef>
@@ -13,20 +17,42 @@ namespace wiiarm {
 
 class SendTracker {
  public:
-  // Nothing sent yet: every valid slot counts as changed.
+  // Channels remembered: every slot of two complete servo maps (a remap
+  // keeps the old channels' state too) and room to spare.
+  static constexpr int kChannels = 2 * kServoSlots + 2;
+
+  // Nothing sent yet (start-up, or the board was power-cycled): every valid
+  // slot counts as changed and its first command is not ramped.
   void reset();
-  bool changed(int slot, uint16_t value) const;
-  void markSent(int slot, uint16_t value);
-  // The slots of `candidates` (bit i = slot i), most stale first (never sent
-  // before anything sent; then oldest send first; ties by slot index).
-  // Returns how many were written to out (at most kServoSlots).
-  int order(uint8_t candidates, uint8_t out[kServoSlots]) const;
+  bool changed(uint8_t channel, uint16_t value) const;
+  void markSent(uint8_t channel, uint16_t value);
+  // The ramped command of the channel (ServoOutputCore's slew): `known`
+  // false when nothing was ever commanded there since reset().
+  bool command(uint8_t channel, float* value) const;
+  void setCommand(uint8_t channel, float value);
+  // The slots of `candidates` (bit i = slot i, on channel channels[i]),
+  // most stale first (never sent before anything sent; then oldest send
+  // first; ties by slot index). Returns how many were written to out.
+  int order(uint8_t candidates, const uint8_t channels[kServoSlots], uint8_t out[kServoSlots]) const;
 
  private:
-  bool sent_[kServoSlots] = {};
-  uint16_t value_[kServoSlots] = {};
-  uint32_t stamp_[kServoSlots] = {};  // 0: never sent
+  struct Entry {
+    bool used = false;
+    uint8_t channel = 0;
+    bool sent = false;
+    uint16_t value = 0;
+    uint32_t stamp = 0;  // 0: never sent
+    bool commanded = false;
+    float command = 0.f;
+    uint32_t touched = 0;  // for eviction: least recently used goes first
+  };
+  const Entry* find(uint8_t channel) const;
+  Entry& entry(uint8_t channel);  // found or (re)allocated
+  void restamp();
+
+  Entry entries_[kChannels] = {};
   uint32_t next_stamp_ = 1;
+  uint32_t clock_ = 0;
 };
 
 // Byte budget of a serial line per control tick, with the unused part of a
@@ -35,7 +61,8 @@ class SendTracker {
 class SerialBudget {
  public:
   // bits_per_byte: 10 for 8N1. max_command_bytes: the largest single command,
-  // the most the carry-over may add on top of one tick's worth.
+  // the most the carry-over may add on top of one tick's worth. The carried
+  // credit survives a configure() with the same line speed and period.
   void configure(uint32_t baud, uint32_t period_us, uint16_t max_command_bytes,
                  uint8_t bits_per_byte = 10);
   void reset();          // drop the carry-over

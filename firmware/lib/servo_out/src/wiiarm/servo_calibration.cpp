@@ -9,24 +9,25 @@ namespace {
 struct Mapped {
   CalStatus status;
   long value;
+  float exact;
 };
 
 // Linear map of x from [x_a, x_b] onto [y_a, y_b], rounded; accepted only if
 // the rounded value lies between y_a and y_b (inclusive, either order).
 Mapped mapLinear(float x, float x_a, float x_b, long y_a, long y_b) {
   if (!std::isfinite(x_a) || !std::isfinite(x_b) || x_a == x_b || y_a == y_b)
-    return {CalStatus::kBadCalibration, 0};
-  if (!std::isfinite(x)) return {CalStatus::kNotFinite, 0};
+    return {CalStatus::kBadCalibration, 0, 0.f};
+  if (!std::isfinite(x)) return {CalStatus::kNotFinite, 0, 0.f};
   const float t = (x - x_a) / (x_b - x_a);
   const float y = static_cast<float>(y_a) + t * static_cast<float>(y_b - y_a);
-  if (!std::isfinite(y)) return {CalStatus::kOutOfRange, 0};
+  if (!std::isfinite(y)) return {CalStatus::kOutOfRange, 0, 0.f};
   // Far outside any valid range: refuse before lroundf could overflow.
-  if (std::fabs(y) > 1.0e6f) return {CalStatus::kOutOfRange, 0};
+  if (std::fabs(y) > 1.0e6f) return {CalStatus::kOutOfRange, 0, 0.f};
   const long r = std::lround(y);
   const long lo = y_a < y_b ? y_a : y_b;
   const long hi = y_a < y_b ? y_b : y_a;
-  if (r < lo || r > hi) return {CalStatus::kOutOfRange, r};
-  return {CalStatus::kOk, r};
+  if (r < lo || r > hi) return {CalStatus::kOutOfRange, r, y};
+  return {CalStatus::kOk, r, y};
 }
 
 bool rawPointsValid(uint8_t a, uint8_t b) { return a <= kMaxRawPosition && b <= kMaxRawPosition; }
@@ -36,13 +37,13 @@ bool pulsePointsValid(uint16_t a, uint16_t b) {
 }
 
 RawCommand toRaw(const Mapped& m) {
-  if (m.status != CalStatus::kOk) return {m.status, 0};
-  return {CalStatus::kOk, static_cast<uint8_t>(m.value)};
+  if (m.status != CalStatus::kOk) return {m.status, 0, 0.f};
+  return {CalStatus::kOk, static_cast<uint8_t>(m.value), m.exact};
 }
 
 PulseCommand toPulse(const Mapped& m) {
-  if (m.status != CalStatus::kOk) return {m.status, 0};
-  return {CalStatus::kOk, static_cast<uint16_t>(m.value)};
+  if (m.status != CalStatus::kOk) return {m.status, 0, 0.f};
+  return {CalStatus::kOk, static_cast<uint16_t>(m.value), m.exact};
 }
 
 float unmapLinear(float y, long y_a, long y_b, float x_a, float x_b) {
@@ -64,12 +65,12 @@ const char* calStatusName(CalStatus s) {
 }
 
 RawCommand jointToRaw(const ServoCalibration& c, float q) {
-  if (!rawPointsValid(c.raw_a, c.raw_b)) return {CalStatus::kBadCalibration, 0};
+  if (!rawPointsValid(c.raw_a, c.raw_b)) return {CalStatus::kBadCalibration, 0, 0.f};
   return toRaw(mapLinear(q, c.q_a, c.q_b, c.raw_a, c.raw_b));
 }
 
 PulseCommand jointToPulse(const ServoCalibration& c, float q) {
-  if (!pulsePointsValid(c.us_a, c.us_b)) return {CalStatus::kBadCalibration, 0};
+  if (!pulsePointsValid(c.us_a, c.us_b)) return {CalStatus::kBadCalibration, 0, 0.f};
   return toPulse(mapLinear(q, c.q_a, c.q_b, c.us_a, c.us_b));
 }
 
@@ -84,12 +85,12 @@ float pulseToJoint(const ServoCalibration& c, uint16_t us) {
 }
 
 RawCommand gripperToRaw(const GripperSpec& g, float fraction) {
-  if (!g.present || !rawPointsValid(g.raw_open, g.raw_closed)) return {CalStatus::kBadCalibration, 0};
+  if (!g.present || !rawPointsValid(g.raw_open, g.raw_closed)) return {CalStatus::kBadCalibration, 0, 0.f};
   return toRaw(mapLinear(fraction, 0.f, 1.f, g.raw_open, g.raw_closed));
 }
 
 PulseCommand gripperToPulse(const GripperSpec& g, float fraction) {
-  if (!g.present || !pulsePointsValid(g.us_open, g.us_closed)) return {CalStatus::kBadCalibration, 0};
+  if (!g.present || !pulsePointsValid(g.us_open, g.us_closed)) return {CalStatus::kBadCalibration, 0, 0.f};
   return toPulse(mapLinear(fraction, 0.f, 1.f, g.us_open, g.us_closed));
 }
 

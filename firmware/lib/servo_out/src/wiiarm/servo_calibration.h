@@ -34,12 +34,14 @@ constexpr uint16_t kMaxPulseUs = 2600;
 
 struct RawCommand {
   CalStatus status;
-  uint8_t raw;  // valid only when status == kOk
+  uint8_t raw;        // valid only when status == kOk
+  float exact = 0.f;  // raw before rounding (the outputs ramp in these units)
 };
 
 struct PulseCommand {
   CalStatus status;
-  uint16_t us;  // valid only when status == kOk
+  uint16_t us;        // valid only when status == kOk
+  float exact = 0.f;  // us before rounding
 };
 
 // Joint value (rad or m) -> Mini SSC II position.

@@ -2,6 +2,12 @@
 
 namespace wiiarm {
 
+ServoChannels channelsOf(const ServoFrame& f) {
+  ServoChannels c;
+  for (int i = 0; i < kServoSlots; ++i) c.ch[i] = f.slot[i].channel;
+  return c;
+}
+
 EncodeResult MiniSscEncoder::encode(const ServoFrame& f, size_t budget, uint8_t* out, size_t cap) {
   EncodeResult r;
   uint8_t candidates = 0;
@@ -12,11 +18,11 @@ EncodeResult MiniSscEncoder::encode(const ServoFrame& f, size_t budget, uint8_t*
       r.refused_mask |= static_cast<uint8_t>(1u << i);
       continue;
     }
-    if (tracker_.changed(i, s.raw)) candidates |= static_cast<uint8_t>(1u << i);
+    if (tracker_.changed(s.channel, s.raw)) candidates |= static_cast<uint8_t>(1u << i);
   }
   const size_t limit = budget < cap ? budget : cap;
   uint8_t ord[kServoSlots];
-  const int n = tracker_.order(candidates, ord);
+  const int n = tracker_.order(candidates, channelsOf(f).ch, ord);
   for (int k = 0; k < n; ++k) {
     const int i = ord[k];
     if (out == nullptr || r.bytes + kCommandBytes > limit) {
@@ -27,7 +33,7 @@ EncodeResult MiniSscEncoder::encode(const ServoFrame& f, size_t budget, uint8_t*
     out[r.bytes++] = kSync;
     out[r.bytes++] = s.channel;
     out[r.bytes++] = s.raw;
-    tracker_.markSent(i, s.raw);
+    tracker_.markSent(s.channel, s.raw);
     r.sent_mask |= static_cast<uint8_t>(1u << i);
   }
   return r;
@@ -60,11 +66,11 @@ EncodeResult Ssc32Encoder::encode(const ServoFrame& f, size_t budget, char* out,
       r.refused_mask |= static_cast<uint8_t>(1u << i);
       continue;
     }
-    if (tracker_.changed(i, s.pulse_us)) candidates |= static_cast<uint8_t>(1u << i);
+    if (tracker_.changed(s.channel, s.pulse_us)) candidates |= static_cast<uint8_t>(1u << i);
   }
   const size_t limit = budget < cap ? budget : cap;
   uint8_t ord[kServoSlots];
-  const int n = tracker_.order(candidates, ord);
+  const int n = tracker_.order(candidates, channelsOf(f).ch, ord);
   size_t used = 0;
   for (int k = 0; k < n; ++k) {
     const int i = ord[k];
@@ -77,7 +83,7 @@ EncodeResult Ssc32Encoder::encode(const ServoFrame& f, size_t budget, char* out,
       break;
     }
     for (size_t c = 0; c < len; ++c) out[used++] = cmd[c];
-    tracker_.markSent(i, s.pulse_us);
+    tracker_.markSent(s.channel, s.pulse_us);
     r.sent_mask |= static_cast<uint8_t>(1u << i);
   }
   if (used > 0) out[used++] = '\r';

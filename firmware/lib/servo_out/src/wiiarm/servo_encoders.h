@@ -6,7 +6,7 @@
 // group command ended by a carriage return, e.g. "#0P1500#1P1200\r".
 //
 // Both encoders send only the slots whose command changed since it was last
-// sent, most stale first, and stop at the first one that does not fit in the
+// sent to that channel, most stale first, and stop at the first one that does not fit in the
 // byte budget (so a long command is never overtaken by shorter ones: the
 // budget delays a servo, it never starves it).
 #pragma once
@@ -18,6 +18,12 @@
 #include "wiiarm/servo_frame.h"
 
 namespace wiiarm {
+
+// Each slot's channel, as SendTracker::order() takes them.
+struct ServoChannels {
+  uint8_t ch[kServoSlots] = {};
+};
+ServoChannels channelsOf(const ServoFrame& f);
 
 struct EncodeResult {
   size_t bytes = 0;          // written to the buffer
@@ -37,6 +43,7 @@ class MiniSscEncoder {
   void reset() { tracker_.reset(); }
   // Uses each slot's raw position. budget: bytes the line may take now.
   EncodeResult encode(const ServoFrame& f, size_t budget, uint8_t* out, size_t cap);
+  SendTracker& tracker() { return tracker_; }
 
  private:
   SendTracker tracker_;
@@ -53,6 +60,7 @@ class Ssc32Encoder {
   void reset() { tracker_.reset(); }
   // Uses each slot's pulse width; one group command (with its '\r') or nothing.
   EncodeResult encode(const ServoFrame& f, size_t budget, char* out, size_t cap);
+  SendTracker& tracker() { return tracker_; }
 
  private:
   SendTracker tracker_;

@@ -21,9 +21,11 @@ ServoFrame computeServoFrame(const ServoMap& map, const JointArray& q, float gri
     const RawCommand r = jointToRaw(c, q[i]);
     s.raw_status = r.status;
     s.raw = r.raw;
+    s.raw_exact = r.exact;
     const PulseCommand p = jointToPulse(c, q[i]);
     s.pulse_status = p.status;
     s.pulse_us = p.us;
+    s.pulse_exact = p.exact;
   }
   f.count = static_cast<uint8_t>(joints);
   if (map.gripper.present) {
@@ -33,9 +35,11 @@ ServoFrame computeServoFrame(const ServoMap& map, const JointArray& q, float gri
     const RawCommand r = gripperToRaw(map.gripper, gripper_fraction);
     s.raw_status = r.status;
     s.raw = r.raw;
+    s.raw_exact = r.exact;
     const PulseCommand p = gripperToPulse(map.gripper, gripper_fraction);
     s.pulse_status = p.status;
     s.pulse_us = p.us;
+    s.pulse_exact = p.exact;
     f.gripper_slot = static_cast<int8_t>(joints);
     f.count = static_cast<uint8_t>(joints + 1);
   }

@@ -35,6 +35,8 @@ struct ServoSlot {
   uint8_t raw = 0;             // valid when raw_status == kOk
   CalStatus pulse_status = CalStatus::kBadCalibration;
   uint16_t pulse_us = 0;       // valid when pulse_status == kOk
+  float raw_exact = 0.f;       // the same before rounding
+  float pulse_exact = 0.f;
 };
 
 struct ServoFrame {

@@ -1,8 +1,39 @@
 #include "wiiarm/servo_output.h"
 
+#include <cmath>
 #include <cstring>
 
 namespace wiiarm {
+
+namespace {
+
+// A command within this of the wanted one (relative, then absolute in servo
+// units) is not a ramp: float rounding of a joint moving exactly at its
+// speed, and control periods rounded to whole microseconds.
+constexpr float kRampSlackRel = 1e-3f;
+constexpr float kRampSlackAbs = 1e-3f;
+
+bool sameCal(const ServoCalibration& a, const ServoCalibration& b) {
+  return a.channel == b.channel && a.q_a == b.q_a && a.q_b == b.q_b && a.raw_a == b.raw_a &&
+         a.raw_b == b.raw_b && a.us_a == b.us_a && a.us_b == b.us_b;
+}
+
+}  // namespace
+
+bool operator==(const ServoMap& a, const ServoMap& b) {
+  if (a.joints != b.joints) return false;
+  for (int i = 0; i < a.joints && i < kMaxJoints; ++i)
+    if (!sameCal(a.joint[i], b.joint[i])) return false;
+  const GripperSpec &g = a.gripper, &h = b.gripper;
+  return g.present == h.present && (!g.present || (g.channel == h.channel && g.raw_open == h.raw_open &&
+                                                    g.raw_closed == h.raw_closed && g.us_open == h.us_open &&
+                                                    g.us_closed == h.us_closed && g.speed == h.speed));
+}
+
+bool operator==(const ServoOutputConfig& a, const ServoOutputConfig& b) {
+  return a.kind == b.kind && a.baud == b.baud && a.period_us == b.period_us && a.pwm_outputs == b.pwm_outputs &&
+         a.max_speed == b.max_speed && a.gripper_speed == b.gripper_speed;
+}
 
 const char* outputKindName(OutputKind k) {
   switch (k) {
@@ -89,7 +120,6 @@ ConfigError ServoOutputCore::configure(const ServoMap& map, const ServoOutputCon
                                                      ? Ssc32Encoder::kMaxCommandBytes + 1
                                                      : MiniSscEncoder::kCommandBytes);
   budget_.configure(cfg_.baud, cfg_.period_us, max_cmd);
-  resend();
   return err;
 }
 
@@ -112,11 +142,61 @@ void ServoOutputCore::noteRefusals(uint8_t mask, bool use_raw) {
   }
 }
 
+float ServoOutputCore::rampPerTick(int slot, bool use_raw) const {
+  float span = 0.f, span_value = 1.f, speed = 0.f;
+  if (slot < map_.joints) {
+    const ServoCalibration& c = map_.joint[slot];
+    span = use_raw ? float(c.raw_b) - float(c.raw_a) : float(c.us_b) - float(c.us_a);
+    span_value = c.q_b - c.q_a;
+    speed = cfg_.max_speed[slot];
+  } else if (map_.gripper.present) {
+    const GripperSpec& g = map_.gripper;
+    span = use_raw ? float(g.raw_closed) - float(g.raw_open) : float(g.us_closed) - float(g.us_open);
+    speed = cfg_.gripper_speed;  // span_value 1: the whole travel
+  }
+  if (!(speed > 0.f) || !std::isfinite(speed) || span_value == 0.f || !std::isfinite(span_value)) return 0.f;
+  const float rate = std::fabs(span / span_value) * speed * (float(cfg_.period_us) * 1e-6f);
+  return std::isfinite(rate) ? rate : 0.f;
+}
+
+uint8_t ServoOutputCore::rampCommands(SendTracker& tracker, bool use_raw) {
+  uint8_t ramping = 0;
+  for (int i = 0; i < frame_.count; ++i) {
+    ServoSlot& s = frame_.slot[i];
+    const CalStatus st = use_raw ? s.raw_status : s.pulse_status;
+    if (!s.present || st != CalStatus::kOk) continue;
+    const float want = use_raw ? s.raw_exact : s.pulse_exact;
+    float cmd = want;
+    const float rate = rampPerTick(i, use_raw);
+    if (tracker.command(s.channel, &cmd) && rate > 0.f) {
+      const float d = want - cmd;
+      if (std::fabs(d) <= rate * (1.f + kRampSlackRel) + kRampSlackAbs) {
+        cmd = want;
+      } else {
+        cmd += d > 0.f ? rate : -rate;
+        ramping |= static_cast<uint8_t>(1u << i);
+      }
+    } else {
+      cmd = want;  // first command since start-up / resend(), or no speed: as wanted
+    }
+    tracker.setCommand(s.channel, cmd);
+    if (cmd == want) continue;  // the frame's own rounding stands
+    // Between the last command and the wanted one, both valid: in range.
+    const long r = std::lround(cmd);
+    if (use_raw)
+      s.raw = static_cast<uint8_t>(r);
+    else
+      s.pulse_us = static_cast<uint16_t>(r);
+  }
+  return ramping;
+}
+
 void ServoOutputCore::step(const JointArray& q, float gripper_fraction) {
   frame_ = computeServoFrame(map_, q, gripper_fraction);
   status_.refused_mask = 0;
   status_.sent_mask = 0;
   status_.pending_mask = 0;
+  status_.ramping_mask = 0;
   serial_len_ = 0;
   pwm_count_ = 0;
   ++status_.updates;
@@ -127,6 +207,13 @@ void ServoOutputCore::step(const JointArray& q, float gripper_fraction) {
   for (int i = 0; i < frame_.count; ++i) {
     const CalStatus s = use_raw ? frame_.slot[i].raw_status : frame_.slot[i].pulse_status;
     if (frame_.slot[i].present && s != CalStatus::kOk) refused |= static_cast<uint8_t>(1u << i);
+  }
+
+  switch (kind) {
+    case OutputKind::kNone: break;
+    case OutputKind::kMiniSsc: status_.ramping_mask = rampCommands(mini_ssc_.tracker(), true); break;
+    case OutputKind::kSsc32: status_.ramping_mask = rampCommands(ssc32_.tracker(), false); break;
+    case OutputKind::kPwm: status_.ramping_mask = rampCommands(pwm_tracker_, false); break;
   }
 
   EncodeResult r;
@@ -143,9 +230,9 @@ void ServoOutputCore::step(const JointArray& q, float gripper_fraction) {
       for (int i = 0; i < frame_.count; ++i) {
         const ServoSlot& s = frame_.slot[i];
         if (!s.present || s.pulse_status != CalStatus::kOk) continue;
-        if (!pwm_tracker_.changed(i, s.pulse_us)) continue;
+        if (!pwm_tracker_.changed(s.channel, s.pulse_us)) continue;
         pwm_writes_[pwm_count_++] = PwmWrite{s.channel, s.pulse_us};
-        pwm_tracker_.markSent(i, s.pulse_us);
+        pwm_tracker_.markSent(s.channel, s.pulse_us);
         r.sent_mask |= static_cast<uint8_t>(1u << i);
       }
       break;

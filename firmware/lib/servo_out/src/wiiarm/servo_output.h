@@ -8,6 +8,15 @@
 // serial output stays within the line's byte budget per tick (most stale
 // channels first). No heap.
 //
+// No servo jumps: with speeds configured (the app always gives them), every
+// channel's command moves by at most its joint's speed per tick in servo
+// units -- counts_per_unit x max_speed x period -- from what that channel
+// was last commanded, whatever asks for more: a calibration change with q
+// fixed, another arm, a reconfigured channel. Such a ramp shows in
+// status().ramping_mask. What each channel was sent survives configure():
+// reconfiguring never resets the send schedule or forgets a servo's
+// position; only resend() does (the board was power-cycled).
+//
 // Layering: wiiarm_app (hal.h) depends on this library, so this header only
 // forward-declares ServoSerial / ServoPwm; ServoOutput's update() is a
 // template member instantiated where it is called, i.e. next to hal.h.
@@ -36,7 +45,14 @@ struct ServoOutputConfig {
   uint32_t baud = 9600;        // serial boards: the UART's rate (Mini SSC II: 2400 or 9600 by jumper)
   uint32_t period_us = 10000;  // control tick (100 Hz)
   uint8_t pwm_outputs = 8;     // PWM: channels must be below this
+  // Fastest a servo's command may move: joint speed (rad/s or m/s, the
+  // joint's vmax) and gripper speed (travel fraction/s); 0 = no ramp.
+  JointArray max_speed{};
+  float gripper_speed = 0.f;
 };
+
+bool operator==(const ServoOutputConfig& a, const ServoOutputConfig& b);
+bool operator==(const ServoMap& a, const ServoMap& b);
 
 enum class ConfigError : uint8_t {
   kNone = 0,
@@ -56,6 +72,7 @@ struct ServoOutputStatus {
   uint8_t refused_mask = 0;  // slots refused (bit i = slot i, see servo_frame.h)
   uint8_t sent_mask = 0;     // slots sent
   uint8_t pending_mask = 0;  // changed slots waiting for budget
+  uint8_t ramping_mask = 0;  // slots whose command is still ramping toward the wanted one
   // Since configure():
   uint32_t updates = 0;
   uint32_t refused_total = 0;  // slot-ticks refused
@@ -76,12 +93,14 @@ class ServoOutputCore {
                                              ? Ssc32Encoder::kMaxFrameBytes
                                              : MiniSscEncoder::kMaxFrameBytes;
 
-  // Validates channels for the kind and resets what was sent (everything goes
-  // out again on the next update). On error the output is disabled (kNone).
+  // Validates channels for the kind. What each channel was sent is kept (a
+  // channel whose command is unchanged is not sent again; a changed one
+  // ramps from where it was). On error the output is disabled (kNone).
   ConfigError configure(const ServoMap& map, const ServoOutputConfig& cfg, bool have_serial, bool have_pwm);
   // One tick: afterwards serialBytes()/pwmWrites() hold what to emit now.
   void step(const JointArray& q, float gripper_fraction);
-  // Forget what was sent (e.g. the servo board was power-cycled).
+  // Forget what was sent (e.g. the servo board was power-cycled): everything
+  // goes out again on the next update, unramped.
   void resend();
 
   const uint8_t* serialBytes() const { return buf_; }
@@ -97,6 +116,10 @@ class ServoOutputCore {
  private:
   ConfigError validate(bool have_serial, bool have_pwm, int8_t* bad_slot) const;
   void noteRefusals(uint8_t mask, bool use_raw);
+  // Moves each slot's command toward the frame's at most one tick's ramp;
+  // returns the slots still ramping.
+  uint8_t rampCommands(SendTracker& tracker, bool use_raw);
+  float rampPerTick(int slot, bool use_raw) const;  // servo units per tick, 0 = unlimited
 
   ServoMap map_{};
   ServoOutputConfig cfg_{};

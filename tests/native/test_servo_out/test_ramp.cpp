@@ -1,0 +1,265 @@
+// No servo jumps and no servo freezes when the outputs are reconfigured:
+// the send schedule and every channel's last command survive configure(),
+// and a command that would jump (calibration changed with q fixed, another
+// arm, output switched off and on) ramps at the joint's speed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <vector>
+
+#include "servo_test_support.h"
+#include "wiiarm/generated/arm_kesla2024.h"
+
+using namespace wiiarm;
+using namespace wiiarm::testing;
+
+namespace {
+
+using Bytes = std::vector<uint8_t>;
+
+// Every Mini SSC command of one write: channel -> position.
+std::map<int, int> commandsOf(const Bytes& b) {
+  std::map<int, int> m;
+  for (size_t i = 0; i + 2 < b.size(); i += 3) m[b[i + 1]] = b[i + 2];
+  return m;
+}
+
+// The app's configuration: each joint's speed from the arm file.
+ServoOutputConfig withSpeeds(const ArmDescriptor& arm, OutputKind kind, uint32_t baud = 115200) {
+  ServoOutputConfig c = cfgOf(kind, baud);
+  for (int i = 0; i < arm.joints; ++i) c.max_speed[i] = arm.joint[i].max_speed;
+  c.gripper_speed = arm.gripper.present ? arm.gripper.speed : 0.f;
+  return c;
+}
+
+// Counts per tick the waist may move once raw_b is 100: 100 counts over
+// 180 deg (the calibration the ramp goes to) at 90 deg/s, 10 ms.
+constexpr float kWaistPerTick = 100.f / 180.f * 90.f * 0.01f;
+
+struct Rig {
+  RecordingSerial serial;
+  ServoOutput out{&serial, nullptr};
+  ServoMap map = servoMapOf(kArmLynx6);
+  ServoOutputConfig cfg;
+  std::map<int, int> pos;  // what the board holds
+  explicit Rig(uint32_t baud = 115200, OutputKind kind = OutputKind::kMiniSsc)
+      : cfg(withSpeeds(kArmLynx6, kind, baud)) {
+    EXPECT_EQ(out.configure(map, cfg), ConfigError::kNone);
+  }
+  std::map<int, int> tick(const JointArray& q, float g = 0.f) {
+    serial.clear();
+    out.update(q, g);
+    const auto sent = commandsOf(serial.bytes);
+    for (const auto& kv : sent) pos[kv.first] = kv.second;
+    return sent;
+  }
+};
+
+}  // namespace
+
+TEST(Reconfigure, EveryTickKeepsTheRoundRobin) {
+  // The hostile tester's flood: a parameter change every tick reconfigured the
+  // outputs, the send schedule restarted and slots 3..5 never got a command
+  // at 9600 baud. Now each moving servo still goes out every other tick.
+  Rig rig(9600);
+  JointArray q = lynxHome();
+  int stale[6] = {};  // ticks a servo's wanted position has not been sent
+  int worst = 0, sends = 0;
+  for (int t = 1; t <= 200; ++t) {
+    // up to 0.75 deg per tick, inside every joint's range and speed
+    for (int j = 0; j < 5; ++j) q[j] = lynxHome()[j] + 15.f * kDeg * std::sin(0.05f * float(t + 10 * j));
+    const float g = 0.5f + 0.4f * std::sin(0.02f * float(t));
+    ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+    sends += int(rig.tick(q, g).size());
+    const ServoFrame want = computeServoFrame(rig.map, q, g);
+    for (int i = 0; i < want.count; ++i) {
+      const int ch = want.slot[i].channel;
+      stale[ch] = rig.pos[ch] == want.slot[i].raw ? 0 : stale[ch] + 1;
+      worst = std::max(worst, stale[ch]);
+    }
+  }
+  EXPECT_LE(worst, 1) << "a moving servo waited more than a tick for the line";
+  EXPECT_GT(sends, 400);
+}
+
+TEST(Reconfigure, UnchangedChannelsAreNotSentAgain) {
+  Rig rig;
+  rig.tick(lynxHome());
+  ServoMap m = rig.map;
+  m.joint[2].raw_b = 190;  // elbow recalibrated
+  ASSERT_EQ(rig.out.configure(m, rig.cfg), ConfigError::kNone);
+  const auto sent = rig.tick(lynxHome());
+  ASSERT_EQ(sent.size(), 1u) << "only the recalibrated servo moves";
+  EXPECT_EQ(sent.begin()->first, 2);
+}
+
+TEST(Ramp, CalibrationChangeWithQFixedRampsAtTheJointSpeed) {
+  Rig rig;
+  const JointArray q = lynxHome();  // waist at 0 deg: raw 127
+  rig.tick(q);
+  ASSERT_EQ(rig.pos[0], 127);
+  rig.map.joint[0].raw_b = 100;  // 0 deg is now raw 50
+  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  int prev = 127, ticks = 0;
+  while (rig.pos[0] != 50 && ticks < 1000) {
+    rig.tick(q);
+    ++ticks;
+    ASSERT_LE(std::abs(rig.pos[0] - prev), int(std::ceil(kWaistPerTick)) + 1) << "tick " << ticks;
+    if (rig.pos[0] != 50) {
+      EXPECT_TRUE(rig.out.status().ramping_mask & 1u) << "tick " << ticks;
+    }
+    prev = rig.pos[0];
+  }
+  EXPECT_EQ(rig.pos[0], 50);
+  // 77 counts at 0.5 counts per tick: about 154 ticks, never one.
+  EXPECT_NEAR(ticks, 77.f / kWaistPerTick, 2.f);
+  rig.tick(q);
+  EXPECT_EQ(rig.out.status().ramping_mask, 0);
+}
+
+TEST(Ramp, GripperCalibrationRampsAtTheGripperSpeed) {
+  Rig rig;
+  rig.tick(lynxHome(), 0.f);  // open: raw 60
+  rig.map.gripper.raw_open = 100;
+  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  // travel 100..120 = 20 counts per unit at 1/s: 0.2 counts per tick.
+  rig.tick(lynxHome(), 0.f);
+  EXPECT_TRUE(rig.out.status().ramping_mask & (1u << 5));
+  int ticks = 1;
+  while (rig.pos[5] != 100 && ticks < 5000) {
+    rig.tick(lynxHome(), 0.f);
+    ++ticks;
+  }
+  EXPECT_NEAR(ticks, 40.f / 0.2f, 3.f);
+}
+
+TEST(Ramp, NormalMotionAtFullSpeedIsNeverRamped) {
+  // q moving exactly at every joint's speed, the gripper at its speed: the
+  // command is the calibration's rounding of q, tick by tick.
+  Rig rig;
+  JointArray q = lynxHome();
+  float g = 0.f;
+  const float step = kArmLynx6.joint[0].max_speed * 0.01f;
+  for (int t = 0; t < 80; ++t) {
+    for (int j = 0; j < 5; ++j) q[j] += (j % 2 ? -step : step) * 0.999999f;
+    g = std::fmin(1.f, g + kArmLynx6.gripper.speed * 0.01f);
+    rig.tick(q, g);
+    ASSERT_EQ(rig.out.status().ramping_mask, 0) << "tick " << t;
+    for (int i = 0; i < rig.out.frame().count; ++i)
+      ASSERT_EQ(rig.out.frame().slot[i].raw, computeServoFrame(rig.map, q, g).slot[i].raw);
+  }
+}
+
+TEST(Ramp, AnotherArmRampsFromWhatEachChannelHolds) {
+  Rig rig;
+  rig.tick(lynxHome());
+  const std::map<int, int> before = rig.pos;
+  ServoOutputConfig kc = withSpeeds(kArmKesla2024, OutputKind::kMiniSsc);
+  ASSERT_EQ(rig.out.configure(servoMapOf(kArmKesla2024), kc), ConfigError::kNone);
+  JointArray kq{};
+  for (int i = 0; i < kArmKesla2024.joints; ++i) kq[i] = kArmKesla2024.joint[i].home;
+  const ServoFrame want = computeServoFrame(servoMapOf(kArmKesla2024), kq, 0.f);
+  std::map<int, int> prev = rig.pos;
+  for (int t = 0; t < 3000; ++t) {
+    rig.tick(kq);
+    for (int i = 0; i < want.count; ++i) {
+      const int ch = want.slot[i].channel;
+      const ServoCalibration& c = kArmKesla2024.joint[i].servo;
+      const float per_tick = std::fabs((float(c.raw_b) - float(c.raw_a)) / (c.q_b - c.q_a)) *
+                             kArmKesla2024.joint[i].max_speed * 0.01f;
+      ASSERT_LE(std::abs(rig.pos[ch] - prev[ch]), int(std::ceil(per_tick)) + 1) << "channel " << ch;
+    }
+    prev = rig.pos;
+  }
+  for (int i = 0; i < want.count; ++i) EXPECT_EQ(rig.pos[want.slot[i].channel], want.slot[i].raw);
+  EXPECT_EQ(rig.pos[5], before.at(5)) << "the Lynx gripper's channel is no servo of the Kesla: untouched";
+}
+
+TEST(Ramp, OutputOffAndOnAgainRampsFromTheLastCommand) {
+  Rig rig;
+  JointArray q = lynxHome();
+  rig.tick(q);
+  rig.cfg.kind = OutputKind::kNone;
+  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  q[0] = 60.f * kDeg;  // the arm model moved while nothing was driven
+  for (int t = 0; t < 10; ++t) rig.tick(q);
+  EXPECT_EQ(rig.pos[0], 127);
+  rig.cfg.kind = OutputKind::kMiniSsc;
+  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  rig.tick(q);
+  EXPECT_LE(std::abs(rig.pos[0] - 127), 2) << "no jump to the new pose";
+  EXPECT_TRUE(rig.out.status().ramping_mask & 1u);
+}
+
+TEST(Ramp, ResendForgetsAndStartsUnramped) {
+  Rig rig;
+  rig.tick(lynxHome());
+  rig.map.joint[0].raw_b = 100;
+  rig.out.configure(rig.map, rig.cfg);
+  rig.out.resend();  // the board was power-cycled: its servos are wherever it puts them
+  const auto sent = rig.tick(lynxHome());
+  EXPECT_EQ(sent.at(0), 50);
+  EXPECT_EQ(sent.size(), 6u);
+}
+
+TEST(Ramp, WithoutSpeedsCommandsAreImmediate) {
+  RecordingSerial serial;
+  ServoOutput out(&serial, nullptr);
+  ServoMap map = servoMapOf(kArmLynx6);
+  ASSERT_EQ(out.configure(map, cfgOf(OutputKind::kMiniSsc)), ConfigError::kNone);
+  out.update(lynxHome(), 0.f);
+  map.joint[0].raw_b = 100;
+  out.configure(map, cfgOf(OutputKind::kMiniSsc));
+  serial.clear();
+  out.update(lynxHome(), 0.f);
+  EXPECT_EQ(commandsOf(serial.bytes).at(0), 50);
+}
+
+TEST(Ramp, PulsesRampInMicroseconds) {
+  RecordingPwm pwm;
+  ServoOutput out(nullptr, &pwm);
+  ServoMap map = servoMapOf(kArmLynx6);
+  ServoOutputConfig cfg = withSpeeds(kArmLynx6, OutputKind::kPwm);
+  ASSERT_EQ(out.configure(map, cfg), ConfigError::kNone);
+  out.update(lynxHome(), 0.f);
+  ASSERT_EQ(pwm.calls[0], (std::pair<uint8_t, uint16_t>(0, 1500)));
+  map.joint[0].us_b = 2000;  // 0 deg is now 1250 us
+  out.configure(map, cfg);
+  // 2000 us over 180 deg at 90 deg/s: 10 us per tick.
+  const float per_tick = 2000.f / 180.f * 90.f * 0.01f;
+  int prev = 1500, last = 1500;
+  for (int t = 0; t < 100; ++t) {
+    pwm.calls.clear();
+    out.update(lynxHome(), 0.f);
+    for (const auto& c : pwm.calls)
+      if (c.first == 0) last = c.second;
+    ASSERT_LE(std::abs(last - prev), int(std::ceil(per_tick)) + 1);
+    prev = last;
+  }
+  EXPECT_EQ(last, 1250);
+}
+
+TEST(Ramp, ChannelMovedToAFreeOutputStartsThereUnramped) {
+  // A joint rewired to a channel nothing was ever sent on: that servo's
+  // position is unknown, as at power-up; the old channel keeps its command.
+  Rig rig;
+  rig.tick(lynxHome());
+  rig.map.joint[0].channel = 7;
+  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  const auto sent = rig.tick(lynxHome());
+  EXPECT_EQ(sent.at(7), 127);
+  EXPECT_EQ(sent.count(0), 0u);
+}
+
+TEST(SendTracker, ForgetsOnlyTheLongestUnusedChannels) {
+  SendTracker t;
+  for (int ch = 0; ch < 40; ++ch) t.markSent(static_cast<uint8_t>(ch), 100);
+  EXPECT_FALSE(t.changed(39, 100));
+  EXPECT_TRUE(t.changed(0, 100)) << "the oldest is forgotten first";
+  uint8_t channels[kServoSlots] = {39, 38, 0, 0, 0, 0, 0};
+  uint8_t ord[kServoSlots];
+  EXPECT_EQ(t.order(0x03, channels, ord), 2);
+  EXPECT_EQ(ord[0], 1) << "channel 38 was sent before 39";
+}
