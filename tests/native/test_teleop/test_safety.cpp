@@ -431,17 +431,6 @@ TEST(Config, BadValuesAreRefusedOrSanitized) {
   for (float v : r.out->q) EXPECT_TRUE(std::isfinite(v));
 }
 
-TEST(Config, NarrowedLimitsClampQ) {
-  Rig r(test::lynx());
-  r.tick();
-  IkParams p = r.ctl.ikParams();
-  p.limits.max[0] = -0.2f;  // waist at 0 is now outside
-  ASSERT_TRUE(r.ctl.configure(r.ctl.config(), p));
-  EXPECT_EQ(r.ctl.output().q[0], -0.2f);
-  r.tick();
-  EXPECT_LE(r.out->q[0], -0.2f);
-}
-
 TEST(ResetPose, NonFiniteAndOutOfRangeAreRepaired) {
   Rig r(test::lynx());
   JointArray q{NAN, 100.f, -100.f, INFINITY, 0.5f, 0.f};

@@ -12,10 +12,10 @@ namespace wiiarm {
 
 struct TeleopConfig {
   uint16_t control_hz = 100;        // fixed control rate, independent of report arrival
-  // No report for this long while connected: target stops, arm holds. 0 = off.
-  // Only meaningful in accel mode: without the accelerometer a Wii Remote
-  // reports only on button changes, so an idle (or steadily held) remote
-  // also "times out" -- which is the safe side (motion stops).
+  // No report for this long from a remote that reports continuously
+  // (accelerometer mode): target stops, arm holds. Never off (at least
+  // kMinInputTimeoutMs). A remote without the accelerometer reports only on
+  // button changes; for it only the link state counts (teleop_controller.cpp).
   uint16_t input_timeout_ms = 300;
   float tilt_deadzone_deg = 6.f;    // tilt below this (from the rest pose) is ignored
   float tilt_full_deg = 35.f;       // tilt that gives full speed (> dead zone)
@@ -31,12 +31,16 @@ struct TeleopConfig {
   uint16_t rumble_ms = 200;         // pulse length when a joint reaches a limit; 0 = no rumble
 };
 
+// The shortest input-loss timeout: a few report periods (100 Hz) of radio jitter.
+constexpr uint16_t kMinInputTimeoutMs = 50;
+
 // The arm file's teleop defaults (speeds, gripper speed) on top of TeleopConfig{}.
 TeleopConfig teleopConfigFor(const ArmDescriptor& arm);
 
 // A copy where every out-of-range or non-finite field is replaced by its
 // default, so a bad console value can never produce NaN or a stuck loop:
-// control_hz in 1..1000, speeds >= 0, tilt_full_deg > tilt_deadzone_deg.
+// control_hz in 1..1000, speeds >= 0, tilt_full_deg > tilt_deadzone_deg,
+// input_timeout_ms >= kMinInputTimeoutMs.
 TeleopConfig sanitized(const TeleopConfig& cfg);
 
 }  // namespace wiiarm

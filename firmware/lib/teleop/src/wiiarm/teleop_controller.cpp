@@ -49,6 +49,7 @@ TeleopController::TeleopController(const ArmDescriptor& arm, IkEngine& engine)
   dt_ = 1.f / float(cfg_.control_hz);
   ik_ = defaultIkParams(arm, dt_);
   ik_.active_mask = ikMask(arm, n_, ik_.active_mask);
+  ik_set_ = ik_;
   tilt_.configure(cfg_);
   JointArray home{};
   for (int i = 0; i < n_; ++i) home[i] = arm.joint[i].home;
@@ -61,12 +62,15 @@ bool TeleopController::configure(const TeleopConfig& cfg, const IkParams& ik) {
   tilt_.configure(cfg_);
   const bool ok = ikParamsValid(ik, n_);
   if (ok) {
-    ik_ = ik;
-    ik_.active_mask = ikMask(arm_, n_, ik.active_mask);
-    const JointArray before = q_;
-    clampToLimits(q_);
-    if (before != q_) engine_.reset();
-    forwardEe();
+    ik_set_ = ik;
+    ik_set_.active_mask = ikMask(arm_, n_, ik.active_mask);
+    ik_ = ik_set_;
+    // The limits in force start wide enough to hold q (rampLimits closes them in).
+    for (int i = 0; i < n_; ++i) {
+      if (!ik_.limits.limited[i]) continue;
+      ik_.limits.min[i] = std::fmin(ik_.limits.min[i], q_[i]);
+      ik_.limits.max[i] = std::fmax(ik_.limits.max[i], q_[i]);
+    }
     limits_.reset(q_, ik_.limits, n_);
   }
   // New speeds or limits: continue home from here at the new rate (no jump).
@@ -78,7 +82,10 @@ bool TeleopController::configure(const TeleopConfig& cfg, const IkParams& ik) {
 void TeleopController::resetPose(const JointArray& q, bool keep_solver_history) {
   JointArray qn{};
   for (int i = 0; i < n_; ++i) qn[i] = std::isfinite(q[i]) ? q[i] : arm_.joint[i].home;
-  clampToLimits(qn);
+  // A new pose by definition (boot, another arm, replay): no ramp; the servo
+  // outputs ramp whatever this moves on the servos.
+  ik_.limits = ik_set_.limits;
+  clampToLimits(qn, ik_.limits);
   q_ = qn;
   if (!keep_solver_history) engine_.reset();
   homing_ = false;
@@ -118,9 +125,34 @@ void TeleopController::recenter(bool new_rest) {
   if (new_rest) tilt_.captureRest();
 }
 
-void TeleopController::clampToLimits(JointArray& q) const {
+void TeleopController::clampToLimits(JointArray& q, const JointLimits& lim) const {
   for (int i = 0; i < n_; ++i)
-    if (ik_.limits.limited[i]) q[i] = clampf(q[i], ik_.limits.min[i], ik_.limits.max[i]);
+    if (lim.limited[i]) q[i] = clampf(q[i], lim.min[i], lim.max[i]);
+}
+
+bool TeleopController::rampingLimits() const {
+  for (int i = 0; i < n_; ++i)
+    if (ik_.limits.limited[i] &&
+        (ik_.limits.min[i] != ik_set_.limits.min[i] || ik_.limits.max[i] != ik_set_.limits.max[i]))
+      return true;
+  return false;
+}
+
+bool TeleopController::rampLimits() {
+  if (!rampingLimits()) return false;
+  for (int i = 0; i < n_; ++i) {
+    if (!ik_.limits.limited[i]) continue;
+    // A joint without a speed limit ramps at the home speed.
+    const float step = ik_set_.max_step[i] > 0.f ? ik_set_.max_step[i] : cfg_.home_speed * dt_;
+    float& lo = ik_.limits.min[i];
+    float& hi = ik_.limits.max[i];
+    const float want_lo = ik_set_.limits.min[i], want_hi = ik_set_.limits.max[i];
+    lo = lo < want_lo - step ? lo + step : want_lo;
+    hi = hi > want_hi + step ? hi - step : want_hi;
+  }
+  const JointArray before = q_;
+  clampToLimits(q_, ik_.limits);
+  return before != q_;
 }
 
 bool TeleopController::linkFault(const RemoteSample& in, uint32_t now_ms, uint16_t* flags) const {
@@ -128,7 +160,11 @@ bool TeleopController::linkFault(const RemoteSample& in, uint32_t now_ms, uint16
     *flags |= kFlagDisconnected;
     return true;
   }
-  if (cfg_.input_timeout_ms == 0) return false;
+  // A remote without the accelerometer reports only when a button changes,
+  // so a held button is no reason to stop: its link state decides. One that
+  // reports continuously (accelerometer mode) and falls silent has lost its
+  // input, and that check cannot be switched off (sanitized() floors it).
+  if (!in.accel_valid) return false;
   // Wrap-safe age; a report stamped "in the future" (clock skew) is fresh.
   const int32_t age = int32_t(now_ms - in.last_report_ms);
   if (age > int32_t(cfg_.input_timeout_ms)) {
@@ -274,7 +310,7 @@ void TeleopController::startHoming() {
   home_to_ = q_;
   for (int i = 0; i < n_; ++i)
     if (std::isfinite(arm_.joint[i].home)) home_to_[i] = arm_.joint[i].home;
-  clampToLimits(home_to_);
+  clampToLimits(home_to_, ik_set_.limits);
   // Duration from the slowest joint; all joints then move proportionally
   // and arrive together, none faster than home_speed or its own speed limit.
   float duration = 0.f;
@@ -296,7 +332,7 @@ void TeleopController::stepHoming() {
   if (arrived) home_s_ = 1.f;
   for (int i = 0; i < n_; ++i)
     q_[i] = arrived ? home_to_[i] : home_from_[i] + home_s_ * (home_to_[i] - home_from_[i]);
-  clampToLimits(q_);
+  clampToLimits(q_, ik_.limits);
   if (arrived) {
     homing_ = false;
     engine_.reset();  // q moved without the solver: forget its weight history
@@ -313,11 +349,20 @@ void TeleopController::finish(bool operator_driving, const JointArray& q_before)
       q_ = q_before;
       break;
     }
+  // Narrowed limits close in by one step (not while held: nothing moves then).
+  const bool ramping = rampingLimits();
+  const bool pushed = !held() && rampLimits();
   forwardEe();
+  // The target follows a pushed arm (also where the operator steers it: the
+  // tilt then moves it on from there), so widening the limits later does not
+  // pull the arm back to where it was.
+  if (pushed) recenter(false);
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(target_[i])) target_[i] = ee_[i];
 
-  const uint8_t fired = limits_.update(q_, ik_.limits, n_, operator_driving);
+  // A joint pushed by a closing limit is not the operator reaching one: no rumble.
+  const uint8_t fired = limits_.update(q_, ik_.limits, n_, operator_driving && !ramping);
+  if (ramping) out_.flags |= kFlagRamping;
   if (fired && cfg_.rumble_ms > 0) out_.rumble_ms = cfg_.rumble_ms;
   if (held()) out_.flags |= kFlagHold;
   if (homing_) out_.flags |= kFlagHoming;

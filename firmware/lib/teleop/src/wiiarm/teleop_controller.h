@@ -8,9 +8,14 @@
 //
 // Precedence per tick: link fault (disconnected / input lost) > emergency
 // hold > homing > operator motion. In every case q stays finite and inside
-// the IkParams limits, and nothing jumps: whenever the arm's driver changes
+// the limits in force, and nothing jumps: whenever the arm's driver changes
 // (mode entry, re-center, hold released, home reached, link back) the target
 // is put on the end effector and the tilt rest pose is captured again.
+//
+// Limits narrowed past the pose (configure) never move q in one tick: the
+// limits in force start at the pose and close in on the new ones at each
+// joint's max_step per tick, pushing q along (kFlagRamping meanwhile). The
+// ramp runs in every state but an emergency hold, which freezes it too.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +40,9 @@ enum TeleopFlag : uint16_t {
   kFlagAtLimit = 1u << 6,        // some joint sits on a limit (see limit_mask)
   kFlagStepLimited = 1u << 7,    // IK step scaled down by the per-joint speed limits
   kFlagIkRejected = 1u << 8,     // the solver refused its input (q unchanged)
+  // q is being brought into narrowed limits at the joints' speeds; the
+  // application also sets it while a servo command ramps (servo_output.h).
+  kFlagRamping = 1u << 9,
 };
 
 struct TeleopOutput {
@@ -60,8 +68,8 @@ class TeleopController {
   // Live parameter change; state (q, mode, target, hold) is kept. Invalid
   // IkParams (non-finite, lambda <= 0, min >= max on a limited joint) are
   // refused (returns false, previous ones stay). The wrist-rotate joint is
-  // always removed from active_mask. If new limits exclude q, q is clamped
-  // into them (a visible move, as narrowing a limit implies).
+  // always removed from active_mask. If new limits exclude q, q does not
+  // move now: the following ticks ramp it into them (see above).
   bool configure(const TeleopConfig& cfg, const IkParams& ik);
 
   // Startup / settings load: q (clamped to the limits; non-finite entries
@@ -82,13 +90,20 @@ class TeleopController {
   bool homing() const { return homing_; }
   float dt() const { return dt_; }
   const TeleopConfig& config() const { return cfg_; }
-  const IkParams& ikParams() const { return ik_; }
+  // As configured; the solver works with limitsInForce() instead, which
+  // differ while q ramps into narrowed limits.
+  const IkParams& ikParams() const { return ik_set_; }
+  const JointLimits& limitsInForce() const { return ik_.limits; }
+  bool rampingLimits() const;
 
  private:
   // Target onto the end effector; new_rest: also a new tilt rest pose.
   void recenter(bool new_rest);
   void forwardEe();
-  void clampToLimits(JointArray& q) const;
+  void clampToLimits(JointArray& q, const JointLimits& lim) const;
+  // Limits in force one step closer to the configured ones, q pushed along;
+  // true when q moved.
+  bool rampLimits();
   bool linkFault(const RemoteSample& in, uint32_t now_ms, uint16_t* flags) const;
   void startHoming();
   void stepHoming();
@@ -104,7 +119,8 @@ class TeleopController {
   const ArmDescriptor& arm_;
   IkEngine& engine_;
   TeleopConfig cfg_{};
-  IkParams ik_{};
+  IkParams ik_set_{};  // as configured
+  IkParams ik_{};      // what the solver and every clamp use: ik_set_ but the limits in force
   float dt_ = 0.01f;
   int n_ = 0;
 
