@@ -139,9 +139,41 @@ TEST(TextOut, FlagsOverflowInsteadOfWritingPastTheEnd) {
 TEST(TextOut, JsonStringsAreEscaped) {
   char buf[64];
   TextOut t(buf, sizeof buf);
-  t.str("a\"b\\c\x01\xff");
-  EXPECT_STREQ(buf, "\"a\\\"b\\\\c\\u0001\\u00ff\"");
+  t.str("a\"b\\c\x01\x7f\xff");
+  EXPECT_STREQ(buf, "\"a\\\"b\\\\c\\u0001\\u007f\\ufffd\"");
   EXPECT_TRUE(test::Json::valid(buf));
+}
+
+TEST(TextOut, Utf8TextBecomesItsCodePoints) {
+  // An arm title from a UTF-8 arm file (the generator writes its bytes as
+  // octal escapes): "Käsi €" and an astral character, as a JSON parser must
+  // read them back -- one \u escape per code point, surrogate pairs above U+FFFF.
+  char buf[96];
+  TextOut t(buf, sizeof buf);
+  t.str("K\303\244si \342\202\254 \360\237\246\276");
+  EXPECT_STREQ(buf, "\"K\\u00e4si \\u20ac \\ud83e\\uddbe\"");
+  EXPECT_TRUE(test::Json::valid(buf));
+}
+
+TEST(TextOut, BrokenUtf8IsReplacedNeverMisread) {
+  struct Case {
+    const char* in;
+    const char* out;
+  } cases[] = {
+      {"\303", "\"\\ufffd\""},                       // truncated at the end
+      {"\303x", "\"\\ufffdx\""},                     // continuation missing
+      {"\300\200", "\"\\ufffd\\ufffd\""},          // overlong NUL
+      {"\355\240\200", "\"\\ufffd\\ufffd\\ufffd\""},  // a surrogate encoded
+      {"\364\220\200\200", "\"\\ufffd\\ufffd\\ufffd\\ufffd\""},  // above U+10FFFF
+      {"\200", "\"\\ufffd\""},                       // lone continuation byte
+  };
+  for (const Case& c : cases) {
+    char buf[64];
+    TextOut t(buf, sizeof buf);
+    t.str(c.in);
+    EXPECT_STREQ(buf, c.out);
+    EXPECT_TRUE(test::Json::valid(buf));
+  }
 }
 
 TEST(JsonChecker, RejectsWhatAParserRejects) {

@@ -15,7 +15,9 @@ class TextOut {
   void raw(const char* s);
   void raw(const char* s, size_t n);
   void ch(char c);
-  void str(const char* s);   // JSON string: quotes, escapes \" \\ and control bytes
+  // JSON string, 7-bit clean: quotes, escapes \" \\ and control bytes, and
+  // non-ASCII UTF-8 as \u escapes of its code points (invalid bytes: U+FFFD).
+  void str(const char* s);
   void num(float v);         // JSON number, null when not finite
   void integer(int64_t v);
   void boolean(bool v) { raw(v ? "true" : "false"); }
