@@ -14,7 +14,7 @@ IDLE = ["600 end"]
 
 TUNED = [
     ("ik.lambda", "0.125"), ("tilt.deadzone", "10"), ("tilt.full", "50"),
-    ("j1.min", "3"), ("j1.max", "4"), ("j2.vmax", "2.5"), ("out.kind", "ssc32"),
+    ("j1.min", "3"), ("j1.max", "4"), ("j2.vmax", "1.2"), ("out.kind", "ssc32"),
     ("tlm.hz", "50"), ("grip.us_open", "1000"),
 ]
 

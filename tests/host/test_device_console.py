@@ -207,7 +207,7 @@ def test_cli_commands(twin_factory, capsys, monkeypatch):
     assert run("hold", "on")[1] == "hold on\n"
     assert run("hold")[1] == "on\n"
     assert run("hold", "off")[1] == "hold off\n"
-    assert run("save")[1] == "saved 320 bytes\n"
+    assert run("save")[1] == "saved 316 bytes\n"
     assert run("status", "--check")[0] == 0
     assert run("load")[1] == "loaded lynx6\n"
     assert run("defaults")[1] == "defaults lynx6 (not saved)\n"

@@ -1,10 +1,16 @@
-// SettingsStore on a file: the twin's stand-in for NVS. Written to a
-// temporary file and renamed, so a crash mid-save never leaves half a record
-// (the record's CRC would catch it anyway).
+// SettingsStore on files: the twin's stand-in for NVS. Each key is a file
+// (kSettings: PATH, kPairing: PATH.pairing), written to PATH.tmp and renamed,
+// so a crash or a full disk mid-save never leaves half a record and never
+// touches the stored one; a failed write removes its temporary file.
+//
+// Writes complete at the first pollSave() after beginSave(), or after
+// `delay_ms` of twin time (a slow NVS commit), or fail (tests: --store-delay-ms,
+// --store-fail).
 #pragma once
 
-#include <cstdio>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "wiiarm/hal.h"
 
@@ -12,29 +18,34 @@ namespace wiiarm::twin {
 
 class FileStore final : public SettingsStore {
  public:
-  explicit FileStore(std::string path) : path_(std::move(path)) {}
+  // path empty: nothing is stored and every save fails.
+  FileStore(std::string path, Clock& clock);
 
-  size_t load(uint8_t* buf, size_t max_len) override {
-    if (path_.empty()) return 0;
-    FILE* f = std::fopen(path_.c_str(), "rb");
-    if (!f) return 0;
-    const size_t n = std::fread(buf, 1, max_len, f);
-    std::fclose(f);
-    return n;
-  }
+  // Why PATH cannot serve as the settings store ("" when it can): a
+  // directory, a missing or unwritable directory, an unreadable file.
+  static std::string problemWith(const std::string& path);
 
-  bool save(const uint8_t* buf, size_t len) override {
-    if (path_.empty()) return false;
-    const std::string tmp = path_ + ".tmp";
-    FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) return false;
-    const bool ok = std::fwrite(buf, 1, len, f) == len;
-    if (std::fclose(f) != 0 || !ok) return false;
-    return std::rename(tmp.c_str(), path_.c_str()) == 0;
-  }
+  size_t load(StoreKey key, uint8_t* buf, size_t max_len) override;
+  bool beginSave(StoreKey key, const uint8_t* buf, size_t len) override;
+  SaveState pollSave() override;
+
+  void setDelayMs(uint32_t ms) { delay_ms_ = ms; }
+  void setFail(bool fail) { fail_ = fail; }
+  const std::string& lastError() const { return last_error_; }
 
  private:
+  std::string fileOf(StoreKey key) const;
+  bool write(const std::string& file, const std::vector<uint8_t>& data);
+
   std::string path_;
+  Clock& clock_;
+  uint32_t delay_ms_ = 0;
+  bool fail_ = false;
+  bool busy_ = false;
+  StoreKey key_ = StoreKey::kSettings;
+  std::vector<uint8_t> pending_;
+  uint32_t due_ms_ = 0;
+  std::string last_error_;
 };
 
 }  // namespace wiiarm::twin

@@ -61,23 +61,53 @@ class FakePort : public TextPort {
   void clear() { out.clear(); }
 };
 
+// An in-memory store with both keys. Writes complete at the first pollSave()
+// after `delay_polls` further polls (0: at once, like the twin's file); a
+// failing write changes nothing, as the contract says.
 class FakeStore : public SettingsStore {
  public:
-  std::vector<uint8_t> blob;
+  std::vector<uint8_t> blob;     // StoreKey::kSettings
+  std::vector<uint8_t> pairing;  // StoreKey::kPairing
   bool fail_save = false;
-  int saves = 0;
+  int delay_polls = 0;
+  int saves = 0;          // writes that completed, either key
+  int settings_saves = 0;
+  int pairing_saves = 0;
+  int begun = 0;
+  bool refuse_begin = false;
 
-  size_t load(uint8_t* buf, size_t max_len) override {
-    const size_t n = blob.size() < max_len ? blob.size() : max_len;
-    if (n) std::memcpy(buf, blob.data(), n);
+  size_t load(StoreKey key, uint8_t* buf, size_t max_len) override {
+    const std::vector<uint8_t>& b = key == StoreKey::kSettings ? blob : pairing;
+    const size_t n = b.size() < max_len ? b.size() : max_len;
+    if (n) std::memcpy(buf, b.data(), n);
     return n;
   }
-  bool save(const uint8_t* buf, size_t len) override {
-    ++saves;
-    if (fail_save) return false;
-    blob.assign(buf, buf + len);
+  bool beginSave(StoreKey key, const uint8_t* buf, size_t len) override {
+    if (busy_ || refuse_begin) return false;
+    ++begun;
+    busy_ = true;
+    key_ = key;
+    pending_.assign(buf, buf + len);
+    wait_ = delay_polls;
     return true;
   }
+  SaveState pollSave() override {
+    if (!busy_) return SaveState::kIdle;
+    if (wait_-- > 0) return SaveState::kBusy;
+    busy_ = false;
+    if (fail_save) return SaveState::kFailed;
+    (key_ == StoreKey::kSettings ? blob : pairing) = pending_;
+    ++saves;
+    ++(key_ == StoreKey::kSettings ? settings_saves : pairing_saves);
+    return SaveState::kDone;
+  }
+  bool inFlight() const { return busy_; }
+
+ private:
+  bool busy_ = false;
+  StoreKey key_ = StoreKey::kSettings;
+  std::vector<uint8_t> pending_;
+  int wait_ = 0;
 };
 
 class FakeDelegate : public ConsoleDelegate {
@@ -135,15 +165,17 @@ struct Rig {
     console.begin(now);
     port.clear();
   }
-  // Sends text and returns the reply lines it produced.
+  // Sends text and returns the reply lines it produced (polling until a
+  // `save` has its reply).
   std::vector<std::string> send(const std::string& text) {
     port.clear();
     size_t done = 0;
-    while (done < text.size()) {
+    for (int guard = 0; done < text.size() && guard < 100000; ++guard) {
       const size_t n = console.feed(text.data() + done, text.size() - done, ++now);
       done += n;
       if (n == 0) console.flush();
     }
+    for (int guard = 0; console.waiting() && guard < 100000; ++guard) console.poll(++now);
     console.flush();
     return port.replies();
   }

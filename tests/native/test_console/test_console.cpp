@@ -386,31 +386,40 @@ TEST(Console, TelemetryAtBoot) {
   EXPECT_TRUE(c.telemetryWriter().enabled());
 }
 
-TEST(Console, SetPairedPatchesTheStoredRecordOnly) {
+TEST(Console, SetPairedStoresTheFlagUnderItsOwnKeyOnly) {
   Rig r;
   r.one("save");
+  const auto saved = r.store.blob;
   r.one("set ik.lambda 0.4");  // unsaved tuning
   EXPECT_TRUE(r.console.setPaired(true, 77));
+  r.console.poll(78);
   EXPECT_TRUE(r.console.settings().paired);
-  Settings stored;
-  ASSERT_EQ(decodeSettings(r.store.blob.data(), r.store.blob.size(), &findArm, stored), LoadResult::kOk);
-  EXPECT_TRUE(stored.paired);
-  EXPECT_FLOAT_EQ(stored.lambda, 0.05f);  // not saved behind the user's back
+  EXPECT_EQ(r.store.blob, saved) << "the settings record is not written for the flag";
+  bool paired = false;
+  ASSERT_EQ(decodePairing(r.store.pairing.data(), r.store.pairing.size(), paired), LoadResult::kOk);
+  EXPECT_TRUE(paired);
   EXPECT_EQ(r.delegate.changed.back(), "bt.paired");
-  // defaults reset tuning, not the pairing state.
+  // defaults and load reset tuning, not the pairing state.
   r.one("defaults");
+  EXPECT_TRUE(r.console.settings().paired);
+  r.one("load");
   EXPECT_TRUE(r.console.settings().paired);
 }
 
-TEST(Console, SetPairedWithNothingStoredSavesDefaultsNotTheTuning) {
+TEST(Console, SetPairedWithNothingStoredWritesNoSettings) {
   Rig r;                       // empty store: first boot
   r.one("set ik.lambda 0.4");  // unsaved tuning
   EXPECT_TRUE(r.console.setPaired(true, 77));
-  Settings stored;
-  ASSERT_EQ(decodeSettings(r.store.blob.data(), r.store.blob.size(), &findArm, stored), LoadResult::kOk);
-  EXPECT_TRUE(stored.paired);
-  EXPECT_FLOAT_EQ(stored.lambda, defaultSettings(test::lynx()).lambda);
+  r.console.poll(78);
+  EXPECT_TRUE(r.store.blob.empty()) << "no settings record behind the user's back";
+  EXPECT_EQ(r.store.pairing_saves, 1);
   EXPECT_FLOAT_EQ(r.console.settings().lambda, 0.4f);  // still running, still unsaved
+  // and the next boot knows
+  test::FakePort p2;
+  test::FakeDelegate d2;
+  Console c2(p2, r.store, d2, test::registryConfig(), test::lynx());
+  c2.begin(0);
+  EXPECT_TRUE(c2.settings().paired);
 }
 
 TEST(Console, EventsWaitWhileParamsStream) {

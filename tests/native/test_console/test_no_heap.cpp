@@ -47,17 +47,27 @@ class StaticPort : public TextPort {
 
 class StaticStore : public SettingsStore {
  public:
-  uint8_t blob[kSettingsMaxRecord];
-  size_t n = 0;
-  size_t load(uint8_t* buf, size_t max) override {
-    const size_t k = n < max ? n : max;
-    std::memcpy(buf, blob, k);
-    return k;
+  uint8_t blob[2][kSettingsMaxRecord];
+  size_t n[2] = {0, 0};
+  bool busy = false;
+  size_t load(StoreKey key, uint8_t* buf, size_t max) override {
+    const int k = static_cast<int>(key);
+    const size_t m = n[k] < max ? n[k] : max;
+    std::memcpy(buf, blob[k], m);
+    return m;
   }
-  bool save(const uint8_t* buf, size_t len) override {
-    std::memcpy(blob, buf, len);
-    n = len;
+  bool beginSave(StoreKey key, const uint8_t* buf, size_t len) override {
+    if (busy || len > kSettingsMaxRecord) return false;
+    const int k = static_cast<int>(key);
+    std::memcpy(blob[k], buf, len);
+    n[k] = len;
+    busy = true;
     return true;
+  }
+  SaveState pollSave() override {
+    if (!busy) return SaveState::kIdle;
+    busy = false;
+    return SaveState::kDone;
   }
 };
 
@@ -96,7 +106,7 @@ TEST(ConsoleNoHeap, SessionAllocatesNothing) {
       console.poll(++now);
       console.telemetry(rec);
     }
-    for (int k = 0; k < 1000 && console.busy(); ++k) console.poll(++now);
+    for (int k = 0; k < 1000 && console.waiting(); ++k) console.poll(++now);
   }
   console.emitEvent(now, "mode", "\"mode\":\"joint\"");
   console.setPaired(true, now);

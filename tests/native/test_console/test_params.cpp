@@ -246,7 +246,7 @@ TEST(ParamTable, AcceptedTeleopValuesSurviveTeleopSanitizing) {
   Settings s = t.defaults();
   ASSERT_EQ(t.set(s, "tilt.full", "6.5", nullptr), ParamError::kOk);
   ASSERT_EQ(t.set(s, "tilt.filter", "0", nullptr), ParamError::kOk);
-  ASSERT_EQ(t.set(s, "in.timeout", "0", nullptr), ParamError::kOk);
+  ASSERT_EQ(t.set(s, "in.timeout", "50", nullptr), ParamError::kOk);
   ASSERT_EQ(t.set(s, "speed.prismatic", "0", nullptr), ParamError::kOk);
   ASSERT_EQ(t.set(s, "ctl.hz", "500", nullptr), ParamError::kOk);
   const TeleopConfig c = sanitized(s.teleop);

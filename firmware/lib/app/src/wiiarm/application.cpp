@@ -71,7 +71,7 @@ void Application::begin(bool pair_requested) {
   ports_.remote.allowNewConnections(allow_new_);
   allow_new_sent_ = true;
   if (pair_requested) console_.emitEvent(now, "pairing", "\"open\":true");
-  next_tick_ms_ = now;
+  next_tick_us_ = ports_.clock.micros();
   started_ = true;
 }
 
@@ -88,9 +88,10 @@ void Application::applySettings() {
   const Settings& s = console_.settings();
   const ArmDescriptor& arm = console_.arm();
   const TeleopConfig cfg = sanitized(s.teleop);
-  period_ms_ = cfg.control_hz > 0 ? 1000u / cfg.control_hz : 10u;
-  if (period_ms_ == 0) period_ms_ = 1;
-  const float dt = float(period_ms_) / 1000.f;
+  // Scheduled in microseconds: 300 Hz runs at 300.03 Hz, not at 333 (a 3 ms
+  // period), so the target moves at speed.linear, not 11 % faster.
+  period_us_ = controlPeriodUs(cfg.control_hz);
+  const float dt = 1.f / float(cfg.control_hz);
   teleop_->configure(cfg, toIkParams(s, arm, dt));
 
   if (ports_.servo_serial && s.servo_baud != serial_baud_) {
@@ -100,9 +101,20 @@ void Application::applySettings() {
   ServoOutputConfig out;
   out.kind = s.output;
   out.baud = s.servo_baud;
-  out.period_us = period_ms_ * 1000u;
+  out.period_us = period_us_;
   out.pwm_outputs = ports_.pwm_outputs;
-  const ConfigError err = servo_.configure(servoMapFor(arm, s), out);
+  // No servo command moves faster than its joint may (gripper: speed.gripper),
+  // whatever asks for more: a calibration change, a load, another arm.
+  for (int i = 0; i < arm.joints && i < kMaxJoints; ++i) out.max_speed[i] = s.joint[i].max_speed;
+  out.gripper_speed = cfg.gripper_speed;
+  const ServoMap map = servoMapFor(arm, s);
+  // Reconfigured only when something the outputs use changed: a `set` of a
+  // tuning value every tick must not disturb the send schedule.
+  if (servo_configured_ && map == servo_map_ && out == servo_cfg_) return;
+  servo_map_ = map;
+  servo_cfg_ = out;
+  servo_configured_ = true;
+  const ConfigError err = servo_.configure(map, out);
   servo_warning_ = nullptr;
   if (err != ConfigError::kNone) {
     // The outputs stay silent rather than drive a servo on a wrong channel.
@@ -117,14 +129,15 @@ void Application::poll() {
   if (!started_) return;
   const uint32_t now = ports_.clock.millis();
   console_.poll(now);
-  if (static_cast<int32_t>(now - next_tick_ms_) < 0) return;
+  const uint32_t now_us = ports_.clock.micros();
+  if (static_cast<int32_t>(now_us - next_tick_us_) < 0) return;
   controlTick(now);
-  next_tick_ms_ += period_ms_;
-  if (static_cast<int32_t>(now - next_tick_ms_) >= static_cast<int32_t>(period_ms_)) {
+  next_tick_us_ += period_us_;
+  if (static_cast<int32_t>(now_us - next_tick_us_) >= static_cast<int32_t>(period_us_)) {
     // More than a period behind (a long flash write, a debugger): skip the
     // missed ticks instead of running them back to back.
     ++stats_.late_ticks;
-    next_tick_ms_ = now + period_ms_;
+    next_tick_us_ = now_us + period_us_;
   }
 }
 
@@ -132,8 +145,8 @@ void Application::serviceConsole() {
   if (started_) console_.poll(ports_.clock.millis());
 }
 
-uint32_t Application::msUntilNextTick() {
-  const int32_t d = static_cast<int32_t>(next_tick_ms_ - ports_.clock.millis());
+uint32_t Application::usUntilNextTick() {
+  const int32_t d = static_cast<int32_t>(next_tick_us_ - ports_.clock.micros());
   return d > 0 ? static_cast<uint32_t>(d) : 0u;
 }
 
@@ -157,14 +170,19 @@ void Application::controlTick(uint32_t now) {
     leds_sent_ = -1;  // resend on the next connection
   }
   servo_.update(out.q, out.gripper);
-  announceChanges(out, now);
-  sendTelemetry(sample, out, now);
+  const uint16_t flags = flagsOf(out);
+  announceChanges(out, flags, now);
+  sendTelemetry(sample, out, flags, now);
   ++stats_.ticks;
 }
 
-// Mode and hold changes (from the remote or the console) as events, so a
-// log shows why the arm stopped or started to move differently.
-void Application::announceChanges(const TeleopOutput& out, uint32_t now) {
+uint16_t Application::flagsOf(const TeleopOutput& out) const {
+  return static_cast<uint16_t>(out.flags | (servo_.status().ramping_mask ? kFlagRamping : 0));
+}
+
+// Mode, hold and ramp changes (from the remote or the console) as events, so
+// a log shows why the arm stopped or started to move differently.
+void Application::announceChanges(const TeleopOutput& out, uint16_t flags, uint32_t now) {
   const int mode = static_cast<int>(out.mode);
   if (mode != mode_sent_) {
     char fields[40];
@@ -176,6 +194,12 @@ void Application::announceChanges(const TeleopOutput& out, uint32_t now) {
   if (held != hold_sent_) {
     if (hold_sent_ >= 0) console_.emitEvent(now, "hold", held ? "\"on\":true" : "\"on\":false");
     hold_sent_ = held;
+  }
+  // Narrowed limits or a new calibration being ramped into (no jump).
+  const int ramping = (flags & kFlagRamping) ? 1 : 0;
+  if (ramping != ramp_sent_) {
+    if (ramp_sent_ >= 0 || ramping) console_.emitEvent(now, "ramp", ramping ? "\"on\":true" : "\"on\":false");
+    ramp_sent_ = ramping;
   }
 }
 
@@ -195,7 +219,7 @@ void Application::updatePairing(const RemoteSample& s, uint32_t now) {
   }
 }
 
-void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint32_t now) {
+void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
   TelemetryRecord r;
   r.tick = stats_.ticks;
   r.t_ms = now;
@@ -204,7 +228,7 @@ void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, 
   r.fresh = s.fresh;
   r.accel_valid = s.accel_valid;
   r.limit_mask = out.limit_mask;
-  r.flags = out.flags;
+  r.flags = flags;
   r.buttons = s.buttons;
   for (int i = 0; i < 3; ++i) {
     r.accel[i] = s.accel[i];
@@ -244,7 +268,8 @@ void Application::fillStatus(ConsoleStatus& st) {
     st.ee[i] = out.ee[i];
   }
   st.gripper = out.gripper;
-  st.flags = out.flags;
+  st.flags = flagsOf(out);
+  st.late_ticks = stats_.late_ticks;
   // The console adds its own (settings) warning; these are the app's.
   st.warning_count = 0;
   if (servo_warning_) st.warnings[st.warning_count++] = servo_warning_;

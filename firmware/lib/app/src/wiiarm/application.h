@@ -53,8 +53,11 @@ class Application final : private ConsoleDelegate {
   // The console alone, no control tick (the twin's replay uses it to run
   // every recorded command before the tick they precede).
   void serviceConsole();
-  // Milliseconds until the next control tick is due (to yield that long).
-  uint32_t msUntilNextTick();
+  // Microseconds until the next control tick is due (to yield that long).
+  uint32_t usUntilNextTick();
+  uint32_t msUntilNextTick() { return usUntilNextTick() / 1000u; }
+  // The control period in use, µs (1e6 / ctl.hz rounded; teleop_config.h).
+  uint32_t periodUs() const { return period_us_; }
   // Replay: put the arm in a recorded pose and mode (keep_solver_history:
   // while holding a log's pose tick by tick, see the twin's replay).
   void restorePose(const JointArray& q, Mode mode, float gripper, bool keep_solver_history = false);
@@ -78,8 +81,9 @@ class Application final : private ConsoleDelegate {
   void applySettings();                    // Settings -> controller, servos, telemetry
   void controlTick(uint32_t now);
   void updatePairing(const RemoteSample& s, uint32_t now);
-  void announceChanges(const TeleopOutput& out, uint32_t now);
-  void sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint32_t now);
+  void announceChanges(const TeleopOutput& out, uint16_t flags, uint32_t now);
+  void sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now);
+  uint16_t flagsOf(const TeleopOutput& out) const;  // teleop's, plus ramping servos
 
   AppPorts ports_;
   AppInfo info_;
@@ -90,15 +94,19 @@ class Application final : private ConsoleDelegate {
   ServoOutput servo_;
   AppStats stats_;
 
-  uint32_t period_ms_ = 10;
-  uint32_t next_tick_ms_ = 0;
+  uint32_t period_us_ = 10000;
+  uint32_t next_tick_us_ = 0;
   bool started_ = false;
   bool was_connected_ = false;
   bool allow_new_ = true;
   bool allow_new_sent_ = false;
   int leds_sent_ = -1;
-  int mode_sent_ = -1;  // last mode / hold state announced as an event
+  int mode_sent_ = -1;  // last mode / hold / ramp state announced as an event
   int hold_sent_ = -1;
+  int ramp_sent_ = -1;
+  bool servo_configured_ = false;  // servo_ holds servo_map_ / servo_cfg_
+  ServoMap servo_map_{};
+  ServoOutputConfig servo_cfg_{};
   uint32_t serial_baud_ = 0;  // last out.baud given to the serial port
   const char* servo_warning_ = nullptr;
 };

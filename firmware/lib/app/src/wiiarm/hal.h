@@ -15,6 +15,9 @@ class Clock {
  public:
   virtual ~Clock() = default;
   virtual uint32_t millis() = 0;
+  // Free-running microseconds (wraps every ~71.6 min; compare with
+  // wrap-safe signed differences). ESP32: esp_timer_get_time() truncated.
+  virtual uint32_t micros() = 0;
 };
 
 class RemoteLink {
@@ -59,13 +62,33 @@ class TextPort {
   virtual size_t writable() = 0;
 };
 
-// One opaque settings blob (NVS on the ESP32, a file in the twin).
+// What the device persists, each under its own key, so that an unusable
+// settings record is never overwritten just to store the pairing flag.
+enum class StoreKey : uint8_t { kSettings = 0, kPairing = 1 };
+
+enum class SaveState : uint8_t {
+  kIdle = 0,  // no write in flight, no result pending
+  kBusy,      // the last accepted beginSave() is still being written
+  kDone,      // it was written (reported once, then kIdle)
+  kFailed,    // it failed (reported once, then kIdle); the stored data is unchanged
+};
+
+// Opaque blobs by key (NVS on the ESP32, files in the twin).
 class SettingsStore {
  public:
   virtual ~SettingsStore() = default;
-  // Bytes read into buf (0: nothing stored).
-  virtual size_t load(uint8_t* buf, size_t max_len) = 0;
-  virtual bool save(const uint8_t* buf, size_t len) = 0;
+  // Bytes of `key` read into buf; 0: nothing stored under it. Cheap enough to
+  // call from a console command (implementations may keep a RAM copy that
+  // they update when a write completes); never allocates after start-up.
+  virtual size_t load(StoreKey key, uint8_t* buf, size_t max_len) = 0;
+  // Starts writing `len` bytes under `key`; the bytes are copied before it
+  // returns, the write itself may happen later (ESP32: a low-priority task,
+  // because nvs_set_blob/nvs_commit stall for milliseconds). false: refused
+  // now (a write is in flight, or len is too large); nothing changes.
+  virtual bool beginSave(StoreKey key, const uint8_t* buf, size_t len) = 0;
+  // Called by the console every poll. kDone/kFailed are returned exactly once
+  // per accepted beginSave(), then kIdle.
+  virtual SaveState pollSave() = 0;
 };
 
 }  // namespace wiiarm

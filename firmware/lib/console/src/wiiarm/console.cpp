@@ -29,17 +29,20 @@ Console::Console(TextPort& port, SettingsStore& store, ConsoleDelegate& delegate
 LoadResult Console::begin(uint32_t now_ms) {
   now_ = now_ms;
   uint8_t buf[kSettingsMaxRecord];
-  const size_t n = store_.load(buf, sizeof buf);
+  const size_t n = store_.load(StoreKey::kSettings, buf, sizeof buf);
   const ArmDescriptor* arm = fallback_;
   Settings s;
-  const LoadResult r = loadOrDefaults(buf, n, config_.find_arm, *fallback_, s, arm);
+  LoadDetail detail;
+  const LoadResult r = loadOrDefaults(buf, n, config_.find_arm, *fallback_, s, arm, &detail);
   arm_ = arm;
   std::memcpy(&settings_, &s, sizeof settings_);
   table_ = ParamTable(*arm_);
-  warning_ = r == LoadResult::kOk ? "" : loadResultWarning(r);
+  stored_ = r;
+  setWarning(r, detail);
+  readPairing(detail);
   configureTelemetry();
   tlm_.setEnabled(settings_.telemetry_at_boot);
-  char fields[200];
+  char fields[400];
   TextOut f(fields, sizeof fields);
   f.raw("\"settings\":");
   f.str(loadResultName(r));
@@ -49,16 +52,62 @@ LoadResult Console::begin(uint32_t now_ms) {
     f.raw(",\"warning\":");
     f.str(warning_);
   }
-  emitEvent(now_ms, "boot", fields);
+  if (pairing_warning_[0]) {
+    f.raw(",\"pairing_warning\":");
+    f.str(pairing_warning_);
+  }
+  emitEvent(now_ms, "boot", f.overflow() ? "\"settings\":\"?\"" : fields);
   flush();
   return r;
 }
 
-void Console::applySettings(const Settings& s, const ArmDescriptor& arm, bool keep_paired) {
+void Console::setWarning(LoadResult r, const LoadDetail& d) {
+  TextOut w(warning_, sizeof warning_);
+  w.raw(loadResultWarning(r));
+  if (r == LoadResult::kMigrated && d.adjusted[0]) {
+    w.raw(" (adjusted: ");
+    w.raw(d.adjusted);
+    w.ch(')');
+  }
+  if (w.overflow()) {  // cannot happen with the sentences above; keep the first one whole
+    TextOut again(warning_, sizeof warning_);
+    again.raw(loadResultWarning(r));
+  }
+}
+
+// The pairing flag at boot: its own record; before that existed (settings
+// record version 1) the flag inside the settings record.
+void Console::readPairing(const LoadDetail& settings_detail) {
+  uint8_t buf[kPairingRecordSize + 16];
+  const size_t n = store_.load(StoreKey::kPairing, buf, sizeof buf);
+  bool paired = false;
+  const LoadResult r = decodePairing(buf, n, paired);
+  pairing_warning_ = "";
+  pairing_writable_ = true;
+  if (r == LoadResult::kOk) {
+    settings_.paired = paired;
+  } else if (r == LoadResult::kEmpty) {
+    settings_.paired = settings_detail.has_paired && settings_detail.paired;
+    // Migrated from the settings record: store it under its key now, so a
+    // `save` (which writes the new record, without the flag) cannot lose it.
+    pairing_dirty_ = settings_detail.has_paired;
+  } else {
+    // Unreadable: a remote may have been paired; keep strangers out (the
+    // pair button or `pair` opens the window).
+    settings_.paired = true;
+    const bool framed = r == LoadResult::kNewerVersion || r == LoadResult::kOldVersion ||
+                        r == LoadResult::kInvalidValue;
+    pairing_writable_ = !framed;
+    pairing_warning_ = framed ? "the stored pairing record is from other firmware: kept, new remotes locked out"
+                              : "the stored pairing record is corrupt: new remotes locked out until paired again";
+  }
+}
+
+void Console::applySettings(const Settings& s, const ArmDescriptor& arm) {
   const bool arm_changed = &arm != arm_;
   const bool paired = settings_.paired;
   std::memcpy(&settings_, &s, sizeof settings_);
-  if (keep_paired) settings_.paired = paired;
+  settings_.paired = paired;
   if (arm_changed) {
     arm_ = &arm;
     table_ = ParamTable(arm);
@@ -86,9 +135,10 @@ void Console::configureTelemetry() {
 
 void Console::poll(uint32_t now_ms) {
   now_ = now_ms;
+  serviceStore();
   flush();
   // Bounded per call so a flood of input cannot starve the control tick.
-  for (int budget = 256; budget > 0 && !busy(); --budget) {
+  for (int budget = 256; budget > 0 && !waiting(); --budget) {
     const int c = port_.read();
     if (c < 0) break;
     byte(static_cast<char>(c));
@@ -98,10 +148,72 @@ void Console::poll(uint32_t now_ms) {
 
 size_t Console::feed(const char* data, size_t len, uint32_t now_ms) {
   now_ = now_ms;
+  serviceStore();
   flush();
   size_t i = 0;
-  while (i < len && !busy()) byte(data[i++]);
+  while (i < len && !waiting()) byte(data[i++]);
   return i;
+}
+
+// --- the store -------------------------------------------------------------
+
+void Console::serviceStore() {
+  if (inflight_ != StoreOp::kNone) {
+    const SaveState st = store_.pollSave();
+    if (st == SaveState::kDone || st == SaveState::kFailed) {
+      const StoreOp op = inflight_;
+      inflight_ = StoreOp::kNone;
+      if (op == StoreOp::kSettings) {
+        finishSave(st == SaveState::kDone, "the settings store could not write the record");
+      } else if (st == SaveState::kFailed) {
+        char fields[96];
+        TextOut f(fields, sizeof fields);
+        f.raw("\"key\":\"pairing\",\"error\":\"write failed\"");
+        emitEvent(now_, "store", fields);
+        pairing_warning_ = "the pairing flag could not be stored";
+      } else {
+        pairing_warning_ = "";
+      }
+    } else if (st == SaveState::kIdle) {
+      inflight_ = StoreOp::kNone;  // a store that lost track: never wait forever
+      if (save_waiting_ && !save_queued_) finishSave(false, "the settings store gave no result");
+    }
+  }
+  if (inflight_ != StoreOp::kNone) return;
+  if (save_queued_) {
+    save_queued_ = false;
+    if (store_.beginSave(StoreKey::kSettings, save_buf_, save_len_))
+      inflight_ = StoreOp::kSettings;
+    else
+      finishSave(false, "the settings store refused the record");
+    return;
+  }
+  if (pairing_dirty_ && pairing_writable_) {
+    uint8_t buf[kPairingRecordSize];
+    const size_t n = encodePairing(settings_.paired, buf, sizeof buf);
+    if (store_.beginSave(StoreKey::kPairing, buf, n)) {
+      inflight_ = StoreOp::kPairing;
+      pairing_dirty_ = false;
+    }  // refused: tried again at the next poll
+  }
+}
+
+void Console::finishSave(bool ok, const char* why) {
+  save_waiting_ = false;
+  if (!ok) {
+    TextOut t = beginLine();
+    t.raw("err store_failed ");
+    t.raw(why);
+    t.raw("; the stored settings are unchanged");
+    commitLine(t);
+    return;
+  }
+  warning_[0] = '\0';
+  stored_ = LoadResult::kOk;
+  TextOut t = beginLine();
+  t.raw("ok saved ");
+  t.integer(static_cast<int64_t>(save_len_));
+  commitLine(t);
 }
 
 void Console::byte(char ch) {
@@ -334,24 +446,16 @@ TelemetryWriter::Outcome Console::telemetry(const TelemetryRecord& r) { return t
 
 bool Console::setPaired(bool paired, uint32_t now_ms) {
   now_ = now_ms;
-  uint8_t buf[kSettingsMaxRecord];
-  const size_t n = store_.load(buf, sizeof buf);
-  Settings stored;
-  const bool have = decodeSettings(buf, n, config_.find_arm, stored) == LoadResult::kOk;
   settings_.paired = paired;
-  // Only the flag changes in the store: on top of the stored record, or of
-  // the arm's defaults when there is none (never the running, unsaved tuning).
-  Settings target = have ? stored : defaultSettings(*arm_);
-  target.paired = paired;
-  const size_t len = encodeSettings(target, buf, sizeof buf);
-  const bool ok = len != 0 && store_.save(buf, len);
+  pairing_dirty_ = true;
   char fields[64];
   TextOut f(fields, sizeof fields);
   f.raw("\"param\":\"bt.paired\",\"value\":");
   f.boolean(paired);
   emitEvent(now_ms, "param", fields);
   delegate_.onParamChanged("bt.paired");
-  return ok;
+  serviceStore();
+  return pairing_writable_;
 }
 
 }  // namespace wiiarm

@@ -7,7 +7,9 @@
 // Never blocks: replies go into a fixed output buffer that is drained as
 // fast as TextPort::writable() allows; while a reply is pending no further
 // input is read (the port's receive buffer holds it), and telemetry records
-// that would interleave with a reply are dropped and counted.
+// that would interleave with a reply are dropped and counted. `save` starts
+// the store's write and replies when the store reports completion; input
+// waits meanwhile, the control loop does not.
 #pragma once
 
 #include <cstddef>
@@ -39,6 +41,7 @@ struct ConsoleStatus {
   float ee[3] = {};
   float gripper = 0.f;
   uint16_t flags = 0;         // TeleopOutput::flags (TeleopFlag), as in telemetry
+  uint32_t late_ticks = 0;    // control ticks that ran more than a period late
   uint8_t warning_count = 0;
   const char* warnings[kStatusMaxWarnings] = {};  // static strings
 };
@@ -88,6 +91,8 @@ class Console {
   void flush();
   // Output (reply, stream or events) still waiting for the port.
   bool busy() const;
+  // No input is read now: output waits, or a `save` waits for the store.
+  bool waiting() const { return busy() || save_waiting_; }
 
   // An asynchronous event line: E {"t":now,"event":kind[,fields]}.
   // `fields` is JSON object content without braces, e.g. "\"mode\":\"joint\"".
@@ -95,16 +100,23 @@ class Console {
   void emitEvent(uint32_t now_ms, const char* kind, const char* fields);
   // Once per control tick; sends, skips (decimation/off) or drops the record.
   TelemetryWriter::Outcome telemetry(const TelemetryRecord& r);
-  // Persists the paired flag (patching the stored record if there is a valid
-  // one, so unsaved tuning is not saved behind the user's back).
+  // The paired flag, stored under its own key (StoreKey::kPairing) as soon
+  // as the store is free: the settings record is never written for it, so
+  // unsaved tuning is not saved behind the user's back and a stored record
+  // this firmware cannot use is kept. false: it cannot be stored (the stored
+  // pairing record is of a newer firmware and is kept).
   bool setPaired(bool paired, uint32_t now_ms);
 
   const Settings& settings() const { return settings_; }
+  // The stored settings record as last read or written ("ok", "migrated",
+  // "empty", "newer_version", ...).
+  LoadResult storedSettings() const { return stored_; }
   const ArmDescriptor& arm() const { return *arm_; }
   const ParamTable& table() const { return table_; }
   const TelemetryWriter& telemetryWriter() const { return tlm_; }
   uint32_t eventsDropped() const { return events_dropped_; }
   const char* warning() const { return warning_; }  // "" when none
+  const char* pairingWarning() const { return pairing_warning_; }  // "" when none
 
  private:
   friend struct ConsoleCommands;
@@ -119,8 +131,12 @@ class Console {
   void replyErr(const char* code, const char* message);
   void replyOk(const char* text);
 
-  // keep_paired: bt.paired is device state, not tuning; defaults/arm keep it.
-  void applySettings(const Settings& s, const ArmDescriptor& arm, bool keep_paired);
+  // bt.paired is device state, not tuning: load, defaults and arm keep it.
+  void applySettings(const Settings& s, const ArmDescriptor& arm);
+  void setWarning(LoadResult r, const LoadDetail& d);
+  void readPairing(const LoadDetail& settings_detail);
+  void serviceStore();
+  void finishSave(bool ok, const char* why);
   void announceSettings(const char* source);
   void configureTelemetry();
   void startParamsStream();
@@ -136,8 +152,20 @@ class Console {
   Settings settings_;
   ParamTable table_;
   TelemetryWriter tlm_;
-  const char* warning_ = "";
+  char warning_[224] = "";
+  const char* pairing_warning_ = "";
+  LoadResult stored_ = LoadResult::kEmpty;
   uint32_t now_ = 0;
+
+  // The store: one write at a time, ours.
+  enum class StoreOp : uint8_t { kNone, kSettings, kPairing };
+  StoreOp inflight_ = StoreOp::kNone;
+  bool save_waiting_ = false;  // a `save` awaits its reply (input paused)
+  bool save_queued_ = false;   // ... and its record waits for the store to be free
+  size_t save_len_ = 0;
+  uint8_t save_buf_[kSettingsMaxRecord];
+  bool pairing_dirty_ = false;    // the flag waits to be stored
+  bool pairing_writable_ = true;  // false: a framed but unusable pairing record is kept
 
   char line_[kConsoleLineSize];
   size_t line_len_ = 0;

@@ -78,6 +78,12 @@ void ConsoleCommands::set(Console& c, int, char** argv) {
   t.ch(' ');
   c.table_.writeText(c.settings_, i, t);
   c.commitLine(t);
+  ParamInfo info{};
+  c.table_.info(i, info);
+  if (info.device_state) {  // bt.paired: stored now, under its own key
+    c.setPaired(c.settings_.paired, c.now_);
+    return;
+  }
   c.configureTelemetry();
   c.delegate_.onParamChanged(argv[1]);
   char fields[96];
@@ -90,48 +96,51 @@ void ConsoleCommands::set(Console& c, int, char** argv) {
 }
 
 void ConsoleCommands::save(Console& c, int, char**) {
-  uint8_t buf[kSettingsMaxRecord];
-  const size_t n = encodeSettings(c.settings_, buf, sizeof buf);
-  if (n == 0 || !c.store_.save(buf, n)) {
-    c.replyErr("store_failed", "the settings store refused the record");
+  const size_t n = encodeSettings(c.settings_, c.save_buf_, sizeof c.save_buf_);
+  if (n == 0) {
+    c.replyErr("store_failed", "the settings record does not fit (a bug; please report)");
     return;
   }
-  c.warning_ = "";
-  TextOut t = c.beginLine();
-  t.raw("ok saved ");
-  t.integer(static_cast<int64_t>(n));
-  c.commitLine(t);
+  // The reply comes when the store reports the write (serviceStore); no
+  // further command is read until then, the control loop runs on.
+  c.save_len_ = n;
+  c.save_queued_ = true;
+  c.save_waiting_ = true;
+  c.serviceStore();
 }
 
 void ConsoleCommands::load(Console& c, int, char**) {
   uint8_t buf[kSettingsMaxRecord];
-  const size_t n = c.store_.load(buf, sizeof buf);
+  const size_t n = c.store_.load(StoreKey::kSettings, buf, sizeof buf);
   Settings s;
-  const LoadResult r = decodeSettings(buf, n, c.config_.find_arm, s);
-  if (r != LoadResult::kOk) {
+  LoadDetail detail;
+  const LoadResult r = decodeSettings(buf, n, c.config_.find_arm, s, &detail);
+  if (!usable(r)) {
     // Keep what is running: a bad record must not wipe live tuning.
-    char msg[128];
+    char msg[160];
     TextOut m(msg, sizeof msg);
     m.raw(loadResultName(r));
     m.raw(": ");
-    m.raw(loadResultWarning(r));
-    m.raw(" (nothing changed)");
+    m.raw(loadResultReason(r));
+    if (r != LoadResult::kEmpty) m.raw("; the running settings stay");
     c.replyErr("load_failed", msg);
     return;
   }
   const ArmDescriptor* arm = c.config_.find_arm(s.arm);
-  c.applySettings(s, *arm, false);
-  c.warning_ = "";
+  c.applySettings(s, *arm);
+  c.stored_ = r;
+  c.setWarning(r, detail);
   TextOut t = c.beginLine();
   t.raw("ok loaded ");
   t.raw(arm->name);
+  if (r == LoadResult::kMigrated) t.raw(" (from older firmware: save to keep it in the new format)");
   c.commitLine(t);
   c.announceSettings("load");
 }
 
 void ConsoleCommands::defaults(Console& c, int, char**) {
   Settings s = c.table_.defaults();
-  c.applySettings(s, *c.arm_, true);
+  c.applySettings(s, *c.arm_);
   TextOut t = c.beginLine();
   t.raw("ok defaults ");
   t.raw(c.arm_->name);
@@ -147,7 +156,7 @@ void ConsoleCommands::arm(Console& c, int, char** argv) {
     return;
   }
   Settings s = defaultSettings(*a);
-  c.applySettings(s, *a, true);
+  c.applySettings(s, *a);
   TextOut t = c.beginLine();
   t.raw("ok arm ");
   t.raw(a->name);
@@ -178,6 +187,13 @@ void ConsoleCommands::status(Console& c, int, char**) {
   t.num(st.gripper);
   t.raw(",\"flags\":");
   t.integer(st.flags);
+  // The rate the loop really runs at (scheduled in whole microseconds).
+  t.raw(",\"ctl_hz\":");
+  t.num(1e6f / static_cast<float>(controlPeriodUs(c.settings_.teleop.control_hz)));
+  t.raw(",\"late_ticks\":");
+  t.integer(st.late_ticks);
+  t.raw(",\"settings\":");
+  t.str(loadResultName(c.stored_));
   t.raw(",\"telemetry\":");
   t.boolean(c.tlm_.enabled());
   t.raw(",\"tlm_sent\":");
@@ -188,8 +204,10 @@ void ConsoleCommands::status(Console& c, int, char**) {
   t.integer(c.events_dropped_);
   t.raw(",\"warnings\":[");
   bool first = true;
-  if (c.warning_[0]) {
-    t.str(c.warning_);
+  for (const char* w : {static_cast<const char*>(c.warning_), c.pairing_warning_}) {
+    if (!w[0]) continue;
+    if (!first) t.ch(',');
+    t.str(w);
     first = false;
   }
   for (int i = 0; i < st.warning_count && i < kStatusMaxWarnings; ++i) {
@@ -212,7 +230,7 @@ void ConsoleCommands::telemetry(Console& c, int, char** argv) {
   TextOut t = c.beginLine();
   t.raw(on ? "ok telemetry on " : "ok telemetry off ");
   // The rate records actually go out at, after decimation.
-  t.num(static_cast<float>(c.settings_.teleop.control_hz) / c.tlm_.decimation());
+  t.num(1e6f / static_cast<float>(controlPeriodUs(c.settings_.teleop.control_hz)) / c.tlm_.decimation());
   c.commitLine(t);
 }
 
@@ -236,7 +254,7 @@ void ConsoleCommands::id(Console& c, int, char**) {
   t.integer(c.table_.count());
   // Changes whenever the table's names or types do: a host may cache `params` by it.
   t.raw(",\"table_hash\":\"");
-  t.hex8(param_layout::hash(c.settings_));
+  t.hex8(param_layout::tableHash(c.settings_));
   t.raw("\",\"baud\":");
   t.integer(c.config_.baud);
   t.ch('}');

@@ -56,8 +56,9 @@ const Def kDefs[] = {
      "how far the target may lead the end effector (0 = no clamp)"},
     {"ctl.hz", S::kGlobal, T::kInt, D::kFixed, "Hz", 10.f, 500.f, false, WA_FIELD(teleop.control_hz),
      "control loop rate"},
-    {"in.timeout", S::kGlobal, T::kInt, D::kFixed, "ms", 0.f, 10000.f, false, WA_FIELD(teleop.input_timeout_ms),
-     "no remote report for this long: the target stops and the arm holds (0 = off)"},
+    {"in.timeout", S::kGlobal, T::kInt, D::kFixed, "ms", float(kMinInputTimeoutMs), 10000.f, false,
+     WA_FIELD(teleop.input_timeout_ms),
+     "accelerometer mode: no report for this long and the arm holds (button-only remotes: the link state)"},
     {"tilt.deadzone", S::kGlobal, T::kFloat, D::kFixed, "deg", 0.f, 45.f, false, WA_FIELD(teleop.tilt_deadzone_deg),
      "tilt from the rest pose that is ignored"},
     {"tilt.full", S::kGlobal, T::kFloat, D::kFixed, "deg", 0.f, 90.f, true, WA_FIELD(teleop.tilt_full_deg),
@@ -90,8 +91,6 @@ const Def kDefs[] = {
      "telemetry record rate, decimated from ctl.hz to fit the link"},
     {"tlm.boot", S::kGlobal, T::kBool, D::kFixed, "", 0.f, 1.f, false, WA_FIELD(telemetry_at_boot),
      "stream telemetry from boot"},
-    {"bt.paired", S::kGlobal, T::kBool, D::kFixed, "", 0.f, 1.f, false, WA_FIELD(paired),
-     "a remote was paired: no pairing window at boot (false to re-pair)"},
 
     {"min", S::kJointLimit, T::kFloat, D::kJointLimit, nullptr, 0.f, 0.f, false, WA_FIELD(joint[j].min),
      "lower limit, inside the mechanical range"},
@@ -99,7 +98,7 @@ const Def kDefs[] = {
      "upper limit, inside the mechanical range"},
 
     {"vmax", S::kJoint, T::kFloat, D::kJointSpeed, nullptr, 0.f, 0.f, true, WA_FIELD(joint[j].max_speed),
-     "speed limit (per step: vmax / ctl.hz)"},
+     "speed limit, at most the arm file's max_speed (per step: vmax / ctl.hz)"},
     {"q_a", S::kJoint, T::kFloat, D::kJointValue, nullptr, 0.f, 0.f, false, WA_FIELD(joint[j].q_a),
      "calibration point a: joint value"},
     {"q_b", S::kJoint, T::kFloat, D::kJointValue, nullptr, 0.f, 0.f, false, WA_FIELD(joint[j].q_b),
@@ -121,13 +120,16 @@ const Def kDefs[] = {
      "gripper open, pulse width"},
     {"grip.us_closed", S::kGripper, T::kInt, D::kFixed, "us", 400.f, 2600.f, false, WA_FIELD(gripper.us_closed),
      "gripper closed, pulse width"},
+
+    {"bt.paired", S::kDevice, T::kBool, D::kFixed, "", 0.f, 1.f, false, WA_FIELD(paired),
+     "a remote was paired: no pairing window at boot (false to re-pair); stored at once, not by save"},
 };
 #undef WA_FIELD
 
-// The scopes are contiguous in kDefs: [global][limit][joint][gripper].
+// The scopes are contiguous in kDefs: [global][limit][joint][gripper][device].
 struct Sections {
-  int global = 0, limit = 0, joint = 0, gripper = 0;
-  int limit_start = 0, joint_start = 0, gripper_start = 0;
+  int global = 0, limit = 0, joint = 0, gripper = 0, device = 0;
+  int limit_start = 0, joint_start = 0, gripper_start = 0, device_start = 0;
 };
 Sections sections() {
   Sections s;
@@ -137,17 +139,30 @@ Sections sections() {
       case Scope::kJointLimit: ++s.limit; break;
       case Scope::kJoint: ++s.joint; break;
       case Scope::kGripper: ++s.gripper; break;
+      case Scope::kDevice: ++s.device; break;
     }
   }
   s.limit_start = s.global;
   s.joint_start = s.limit_start + s.limit;
   s.gripper_start = s.joint_start + s.joint;
+  s.device_start = s.gripper_start + s.gripper;
   return s;
+}
+
+// Entries of the settings record (everything but the device section).
+int recordCount(const Settings& shape) {
+  const Sections sec = sections();
+  int n = sec.global;
+  for (int j = 0; j < shape.joints && j < kMaxJoints; ++j) n += (limited(shape, j) ? sec.limit : 0) + sec.joint;
+  if (shape.has_gripper) n += sec.gripper;
+  return n;
 }
 
 }  // namespace
 
 bool limited(const Settings& shape, int j) { return (shape.limited_mask >> j) & 1u; }
+
+int globalCount() { return sections().global; }
 
 bool locate(const Settings& shape, int index, Slot& out) {
   if (index < 0) return false;
@@ -167,8 +182,15 @@ bool locate(const Settings& shape, int index, Slot& out) {
     }
     i -= per;
   }
-  if (shape.has_gripper && i < sec.gripper) {
-    out = {&kDefs[sec.gripper_start + i], -1};
+  if (shape.has_gripper) {
+    if (i < sec.gripper) {
+      out = {&kDefs[sec.gripper_start + i], -1};
+      return true;
+    }
+    i -= sec.gripper;
+  }
+  if (i < sec.device) {
+    out = {&kDefs[sec.device_start + i], -1};
     return true;
   }
   return false;
@@ -226,6 +248,7 @@ void fillInfo(const ArmDescriptor& arm, const Slot& slot, ParamInfo& out) {
   out.description = d.desc;
   out.enum_names = d.names;
   out.enum_count = d.name_count;
+  out.device_state = d.scope == Scope::kDevice;
   if (slot.joint < 0) return;
   const int j = slot.joint;
   const bool p = prismatic(arm, j);
@@ -244,7 +267,8 @@ void fillInfo(const ArmDescriptor& arm, const Slot& slot, ParamInfo& out) {
     case Dim::kJointSpeed:
       out.unit = p ? "m/s" : "rad/s";
       out.min = 0.f;
-      out.max = p ? kPrismaticSpeedMax : kRevoluteSpeedMax;
+      // The arm file is the mechanical truth: raising a speed means editing it.
+      out.max = arm.joint[j].max_speed > 0.f ? arm.joint[j].max_speed : (p ? kPrismaticSpeedMax : kRevoluteSpeedMax);
       break;
   }
 }
@@ -255,17 +279,13 @@ using namespace param_detail;
 
 namespace param_layout {
 
-int count(const Settings& shape) {
-  const Sections sec = sections();
-  int n = sec.global;
-  for (int j = 0; j < shape.joints && j < kMaxJoints; ++j) n += (limited(shape, j) ? sec.limit : 0) + sec.joint;
-  if (shape.has_gripper) n += sec.gripper;
-  return n;
-}
+int count(const Settings& shape) { return recordCount(shape); }
 
-uint32_t hash(const Settings& shape) {
+int tableCount(const Settings& shape) { return recordCount(shape) + sections().device; }
+
+namespace {
+uint32_t hashOf(const Settings& shape, int n) {
   uint32_t h = 0;
-  const int n = count(shape);
   for (int i = 0; i < n; ++i) {
     Slot slot{};
     locate(shape, i, slot);
@@ -277,6 +297,11 @@ uint32_t hash(const Settings& shape) {
   }
   return h;
 }
+}  // namespace
+
+uint32_t hash(const Settings& shape) { return hashOf(shape, count(shape)); }
+
+uint32_t tableHash(const Settings& shape) { return hashOf(shape, tableCount(shape)); }
 
 uint32_t rawBits(const Settings& s, int index) {
   Slot slot{};
@@ -291,15 +316,19 @@ uint32_t rawBits(const Settings& s, int index) {
   return static_cast<uint32_t>(static_cast<int32_t>(v));
 }
 
-double fromBits(const Settings& shape, int index, uint32_t bits) {
-  Slot slot{};
-  if (!locate(shape, index, slot)) return NAN;
-  if (slot.def->type == ParamType::kFloat) {
+double fromBits(ParamType type, uint32_t bits) {
+  if (type == ParamType::kFloat) {
     float f;
     std::memcpy(&f, &bits, 4);
     return f;
   }
   return static_cast<int32_t>(bits);
+}
+
+double fromBits(const Settings& shape, int index, uint32_t bits) {
+  Slot slot{};
+  if (!locate(shape, index, slot)) return NAN;
+  return fromBits(slot.def->type, bits);
 }
 
 void put(Settings& s, int index, double v) {

@@ -12,7 +12,9 @@ namespace param_detail {
 
 // Which entries exist: globals always, joint entries per joint, limit
 // entries only on limited joints, gripper entries only with a gripper.
-enum class Scope : uint8_t { kGlobal, kJointLimit, kJoint, kGripper };
+// kDevice: device state rather than tuning, last in the table and not in
+// the settings record (the pairing flag has its own store key).
+enum class Scope : uint8_t { kGlobal, kJointLimit, kJoint, kGripper, kDevice };
 // Where unit and range come from: the entry itself, or the joint's type
 // (rad vs m) and, for limits, the arm's mechanical range.
 enum class Dim : uint8_t { kFixed, kJointValue, kJointLimit, kJointSpeed };
@@ -46,6 +48,7 @@ constexpr float kRawMax = 254.f;               // 255 is the Mini SSC II sync by
 constexpr float kTiltRampMin = 0.5f;           // deg, the narrowest ramp teleop_config.cpp accepts
 
 bool limited(const Settings& shape, int j);
+int globalCount();  // entries before the first joint's
 // Table index -> definition (and joint) for settings of this shape.
 bool locate(const Settings& shape, int index, Slot& out);
 void writeName(const Slot& slot, char* out);  // kParamNameSize bytes

@@ -160,7 +160,7 @@ const char* paramErrorCode(ParamError e) {
 
 
 ParamTable::ParamTable(const ArmDescriptor& arm)
-    : arm_(&arm), defaults_(defaultSettings(arm)), count_(param_layout::count(defaults_)) {}
+    : arm_(&arm), defaults_(defaultSettings(arm)), count_(param_layout::tableCount(defaults_)) {}
 
 int ParamTable::find(const char* name) const {
   if (!name) return -1;

@@ -6,7 +6,8 @@
 //
 // Order and names (also the record layout): the global entries, then for
 // each joint i < arm.joints the per-joint entries `j<i>.<suffix>` (min/max
-// only on limited joints), then `grip.*` if the arm has a gripper.
+// only on limited joints), then `grip.*` if the arm has a gripper; last the
+// device state (`bt.paired`), which the settings record does not hold.
 #pragma once
 
 #include <cstddef>
@@ -36,6 +37,7 @@ struct ParamInfo {
   const char* description;
   const char* const* enum_names;  // kEnum only: value i is enum_names[i]
   uint8_t enum_count;
+  bool device_state;         // not tuning, not in the settings record (bt.paired)
 };
 
 enum class ParamError : uint8_t {
@@ -88,13 +90,18 @@ class ParamTable {
 // Record layout, from the shape fields of Settings alone (joints,
 // limited_mask, has_gripper), so settings.cpp can encode without the arm.
 namespace param_layout {
-int count(const Settings& shape);
-// CRC-32 over every name and type in order: changes whenever the table does.
+int count(const Settings& shape);       // entries in the settings record
+int tableCount(const Settings& shape);  // ... plus the device state: the console's table
+// CRC-32 over every name and type of the record, in order: changes whenever
+// the record's layout does.
 uint32_t hash(const Settings& shape);
+// The same over the whole table (`id` reports it: a host caches `params` by it).
+uint32_t tableHash(const Settings& shape);
 // The value as stored in the record: float bits, or the integer.
 uint32_t rawBits(const Settings& s, int index);
 // The record's 32 bits as the value they stand for (before checkValue).
 double fromBits(const Settings& shape, int index, uint32_t bits);
+double fromBits(ParamType type, uint32_t bits);
 void put(Settings& s, int index, double v);  // v already checked
 }  // namespace param_layout
 

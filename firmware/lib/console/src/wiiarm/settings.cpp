@@ -5,21 +5,12 @@
 #include "wiiarm/arm_model.h"
 #include "wiiarm/crc.h"
 #include "wiiarm/param_table.h"
+#include "wiiarm/record_frame.h"
 
 namespace wiiarm {
 namespace {
 
-void put16(uint8_t* p, uint16_t v) {
-  p[0] = static_cast<uint8_t>(v);
-  p[1] = static_cast<uint8_t>(v >> 8);
-}
-void put32(uint8_t* p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
-}
-uint16_t get16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
-uint32_t get32(const uint8_t* p) {
-  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
-}
+using namespace record_frame;
 
 // Payload: arm name, table hash, one u32 per parameter.
 constexpr size_t kPayloadFixed = kArmNameSize + 4;
@@ -28,17 +19,56 @@ size_t payloadSize(const Settings& shape) {
   return kPayloadFixed + 4u * static_cast<size_t>(param_layout::count(shape));
 }
 
-// The arm named by a record whose framing and CRC are good (any content).
+// The record's arm name (NUL-terminated, zero padding only, as
+// encodeSettings writes it: an accepted record is always the canonical
+// encoding of what it decodes to); nullptr if malformed.
+const char* armName(const uint8_t* payload, size_t plen, char (&name)[kArmNameSize]) {
+  if (plen < kPayloadFixed) return nullptr;
+  std::memcpy(name, payload, kArmNameSize);
+  const char* nul = static_cast<const char*>(std::memchr(name, '\0', kArmNameSize));
+  if (nul == nullptr) return nullptr;
+  for (const char* p = nul; p < name + kArmNameSize; ++p)
+    if (*p != '\0') return nullptr;
+  return name;
+}
+
+// The arm named by a record whose framing and CRC are good (any version,
+// any content): its defaults are what the user's servos are wired for.
 const ArmDescriptor* recordArm(const uint8_t* buf, size_t len, ArmFinder find) {
-  if (len < kSettingsHeaderSize || get32(buf) != kSettingsMagic || get16(buf + 4) != kSettingsVersion)
-    return nullptr;
-  const size_t plen = get16(buf + 6);
-  if (plen < kPayloadFixed || len < kSettingsHeaderSize + plen + 4) return nullptr;
-  if (crc::crc32(buf, kSettingsHeaderSize + plen) != get32(buf + kSettingsHeaderSize + plen)) return nullptr;
+  Frame f;
+  if (read(buf, len, kSettingsMagic, f) != FrameResult::kOk || find == nullptr) return nullptr;
   char name[kArmNameSize];
-  std::memcpy(name, buf + kSettingsHeaderSize, kArmNameSize);
-  if (std::memchr(name, '\0', kArmNameSize) == nullptr || find == nullptr) return nullptr;
-  return find(name);
+  return armName(f.payload, f.plen, name) ? find(name) : nullptr;
+}
+
+LoadResult resultOf(FrameResult r) {
+  switch (r) {
+    case FrameResult::kOk: return LoadResult::kOk;
+    case FrameResult::kEmpty: return LoadResult::kEmpty;
+    case FrameResult::kTruncated: return LoadResult::kTruncated;
+    case FrameResult::kBadMagic: return LoadResult::kBadMagic;
+    case FrameResult::kBadCrc: return LoadResult::kBadCrc;
+  }
+  return LoadResult::kBadMagic;
+}
+
+// The current version's payload.
+LoadResult decodeCurrent(const uint8_t* p, size_t plen, const ArmDescriptor& arm, Settings& out) {
+  const ParamTable table(arm);
+  Settings candidate;
+  std::memcpy(&candidate, &table.defaults(), sizeof candidate);
+  if (get32(p + kArmNameSize) != param_layout::hash(candidate)) return LoadResult::kOldVersion;
+  if (plen != payloadSize(candidate)) return LoadResult::kInvalidValue;
+  const int n = param_layout::count(candidate);
+  for (int i = 0; i < n; ++i) {
+    const double v = param_layout::fromBits(candidate, i, get32(p + kPayloadFixed + 4 * i));
+    // Checked before it is stored: 300 would wrap in a uint8_t field.
+    if (table.checkValue(i, v, nullptr) != ParamError::kOk) return LoadResult::kInvalidValue;
+    param_layout::put(candidate, i, v);
+  }
+  if (table.validate(candidate, nullptr) != ParamError::kOk) return LoadResult::kInvalidValue;
+  std::memcpy(&out, &candidate, sizeof out);
+  return LoadResult::kOk;
 }
 
 }  // namespace
@@ -107,6 +137,7 @@ IkParams toIkParams(const Settings& s, const ArmDescriptor& arm, float dt) {
 const char* loadResultName(LoadResult r) {
   switch (r) {
     case LoadResult::kOk: return "ok";
+    case LoadResult::kMigrated: return "migrated";
     case LoadResult::kEmpty: return "empty";
     case LoadResult::kBadMagic: return "bad_magic";
     case LoadResult::kBadCrc: return "bad_crc";
@@ -122,83 +153,78 @@ const char* loadResultName(LoadResult r) {
 const char* loadResultWarning(LoadResult r) {
   switch (r) {
     case LoadResult::kOk: return "";
+    case LoadResult::kMigrated:
+      return "stored settings are from older firmware: converted, save to store them in the new format";
     case LoadResult::kEmpty: return "no saved settings: using the arm file defaults";
     case LoadResult::kBadMagic: return "stored settings are not a settings record: using defaults";
     case LoadResult::kBadCrc: return "stored settings are corrupt (CRC): using defaults";
     case LoadResult::kTruncated: return "stored settings are truncated: using defaults";
-    case LoadResult::kOldVersion: return "stored settings are from older firmware: using defaults, re-tune and save";
-    case LoadResult::kNewerVersion: return "stored settings are from newer firmware: using defaults";
-    case LoadResult::kUnknownArm: return "stored settings name an arm this firmware lacks: using defaults";
-    case LoadResult::kInvalidValue: return "stored settings hold an invalid value: using defaults";
+    case LoadResult::kOldVersion:
+      return "stored settings are from older firmware and cannot be converted: using defaults, the record is kept "
+             "until you save";
+    case LoadResult::kNewerVersion:
+      return "stored settings are from newer firmware: using defaults, the record is kept until you save";
+    case LoadResult::kUnknownArm:
+      return "stored settings name an arm this firmware lacks: using defaults, the record is kept until you save";
+    case LoadResult::kInvalidValue:
+      return "stored settings hold an invalid value: using defaults, the record is kept until you save";
   }
   return "";
 }
 
-size_t settingsRecordSize(const Settings& s) { return kSettingsHeaderSize + payloadSize(s) + 4; }
+const char* loadResultReason(LoadResult r) {
+  switch (r) {
+    case LoadResult::kOk: return "the stored record is fine";
+    case LoadResult::kMigrated: return "the stored record is from older firmware";
+    case LoadResult::kEmpty: return "nothing is saved on this device";
+    case LoadResult::kBadMagic: return "the stored data is not a settings record";
+    case LoadResult::kBadCrc: return "the stored record is corrupt (CRC)";
+    case LoadResult::kTruncated: return "the stored record is truncated";
+    case LoadResult::kOldVersion: return "the stored record is from older firmware and cannot be converted";
+    case LoadResult::kNewerVersion: return "the stored record is from newer firmware";
+    case LoadResult::kUnknownArm: return "the stored record names an arm this firmware lacks";
+    case LoadResult::kInvalidValue: return "the stored record holds an invalid value";
+  }
+  return "";
+}
+
+size_t settingsRecordSize(const Settings& s) { return kHeaderSize + payloadSize(s) + 4; }
 
 size_t encodeSettings(const Settings& s, uint8_t* buf, size_t cap) {
   const size_t plen = payloadSize(s);
-  const size_t total = kSettingsHeaderSize + plen + 4;
+  const size_t total = kHeaderSize + plen + 4;
   if (buf == nullptr || cap < total || plen > 0xFFFF) return 0;
-  put32(buf, kSettingsMagic);
-  put16(buf + 4, kSettingsVersion);
-  put16(buf + 6, static_cast<uint16_t>(plen));
-  uint8_t* p = buf + kSettingsHeaderSize;
+  uint8_t* p = buf + kHeaderSize;
   std::memset(p, 0, kArmNameSize);
   for (size_t i = 0; i + 1 < kArmNameSize && s.arm[i] != '\0'; ++i) p[i] = static_cast<uint8_t>(s.arm[i]);
   put32(p + kArmNameSize, param_layout::hash(s));
   const int n = param_layout::count(s);
   for (int i = 0; i < n; ++i) put32(p + kPayloadFixed + 4 * i, param_layout::rawBits(s, i));
-  put32(buf + kSettingsHeaderSize + plen, crc::crc32(buf, kSettingsHeaderSize + plen));
-  return total;
+  return seal(buf, kSettingsMagic, kSettingsVersion, plen);
 }
 
-LoadResult decodeSettings(const uint8_t* buf, size_t len, ArmFinder find, Settings& out) {
-  if (buf == nullptr || len == 0) return LoadResult::kEmpty;
-  if (len < kSettingsHeaderSize) return LoadResult::kTruncated;
-  if (get32(buf) != kSettingsMagic) return LoadResult::kBadMagic;
-  const size_t plen = get16(buf + 6);
-  // Bytes after the CRC are ignored: a store may hand back its whole buffer.
-  if (len < kSettingsHeaderSize + plen + 4) return LoadResult::kTruncated;
-  if (crc::crc32(buf, kSettingsHeaderSize + plen) != get32(buf + kSettingsHeaderSize + plen))
-    return LoadResult::kBadCrc;
-  const uint16_t version = get16(buf + 4);
-  if (version < kSettingsVersion) return LoadResult::kOldVersion;
-  if (version > kSettingsVersion) return LoadResult::kNewerVersion;
-  if (plen < kPayloadFixed) return LoadResult::kInvalidValue;
-
-  const uint8_t* p = buf + kSettingsHeaderSize;
+LoadResult decodeSettings(const uint8_t* buf, size_t len, ArmFinder find, Settings& out, LoadDetail* detail) {
+  LoadDetail scratch;
+  LoadDetail& d = detail ? *detail : scratch;
+  d = LoadDetail{};
+  Frame f;
+  const FrameResult fr = read(buf, len, kSettingsMagic, f);
+  if (fr != FrameResult::kOk) return resultOf(fr);
+  d.version = f.version;
+  if (f.version > kSettingsVersion) return LoadResult::kNewerVersion;
+  if (f.version == 0) return LoadResult::kOldVersion;
   char name[kArmNameSize];
-  std::memcpy(name, p, kArmNameSize);
-  const char* nul = static_cast<const char*>(std::memchr(name, '\0', kArmNameSize));
-  if (nul == nullptr) return LoadResult::kInvalidValue;
-  // Zero padding only, as encodeSettings writes it: an accepted record is
-  // always the canonical encoding of what it decodes to.
-  for (const char* p2 = nul; p2 < name + kArmNameSize; ++p2)
-    if (*p2 != '\0') return LoadResult::kInvalidValue;
+  if (armName(f.payload, f.plen, name) == nullptr) return LoadResult::kInvalidValue;
   const ArmDescriptor* arm = find ? find(name) : nullptr;
   if (arm == nullptr) return LoadResult::kUnknownArm;
-
-  const ParamTable table(*arm);
-  Settings candidate;
-  std::memcpy(&candidate, &table.defaults(), sizeof candidate);
-  if (get32(p + kArmNameSize) != param_layout::hash(candidate)) return LoadResult::kOldVersion;
-  if (plen != payloadSize(candidate)) return LoadResult::kInvalidValue;
-  for (int i = 0; i < table.count(); ++i) {
-    const double v = param_layout::fromBits(candidate, i, get32(p + kPayloadFixed + 4 * i));
-    // Checked before it is stored: 300 would wrap in a uint8_t field.
-    if (table.checkValue(i, v, nullptr) != ParamError::kOk) return LoadResult::kInvalidValue;
-    param_layout::put(candidate, i, v);
-  }
-  if (table.validate(candidate, nullptr) != ParamError::kOk) return LoadResult::kInvalidValue;
-  std::memcpy(&out, &candidate, sizeof out);
-  return LoadResult::kOk;
+  if (f.version == 1) return settings_v1::decode(f.payload, f.plen, *arm, out, &d);
+  return decodeCurrent(f.payload, f.plen, *arm, out);
 }
 
 LoadResult loadOrDefaults(const uint8_t* buf, size_t len, ArmFinder find, const ArmDescriptor& fallback,
-                          Settings& out, const ArmDescriptor*& arm) {
-  const LoadResult r = decodeSettings(buf, len, find, out);
-  if (r == LoadResult::kOk) {
+                          Settings& out, const ArmDescriptor*& arm, LoadDetail* detail) {
+  const LoadResult r = decodeSettings(buf, len, find, out, detail);
+  if (usable(r)) {
     arm = find(out.arm);
     return r;
   }
@@ -208,6 +234,26 @@ LoadResult loadOrDefaults(const uint8_t* buf, size_t len, ArmFinder find, const 
   arm = chosen ? chosen : &fallback;
   out = defaultSettings(*arm);
   return r;
+}
+
+size_t encodePairing(bool paired, uint8_t* buf, size_t cap) {
+  if (buf == nullptr || cap < kPairingRecordSize) return 0;
+  uint8_t* p = buf + kHeaderSize;
+  p[0] = paired ? 1 : 0;
+  p[1] = p[2] = p[3] = 0;
+  return seal(buf, kPairingMagic, kPairingVersion, 4);
+}
+
+LoadResult decodePairing(const uint8_t* buf, size_t len, bool& paired) {
+  Frame f;
+  const FrameResult fr = read(buf, len, kPairingMagic, f);
+  if (fr != FrameResult::kOk) return resultOf(fr);
+  if (f.version > kPairingVersion) return LoadResult::kNewerVersion;
+  if (f.version < kPairingVersion) return LoadResult::kOldVersion;
+  if (f.plen != 4 || f.payload[0] > 1 || f.payload[1] || f.payload[2] || f.payload[3])
+    return LoadResult::kInvalidValue;
+  paired = f.payload[0] == 1;
+  return LoadResult::kOk;
 }
 
 }  // namespace wiiarm

@@ -1,18 +1,22 @@
 // Everything the device persists, in one POD struct (ODrive's one-config
-// idea), and its record in the settings store: a versioned, CRC-checked blob
-// whose payload is laid out by the parameter table (param_table.h), so the
-// table stays the one list of what is tunable and what is stored.
+// idea), and its records in the settings store: versioned, CRC-checked
+// blobs. The settings record's payload is laid out by the parameter table
+// (param_table.h), so the table stays the one list of what is tunable and
+// what is stored; the pairing flag is device state with a record (and a
+// store key) of its own, so that storing it never touches the settings.
 //
-// Record (little-endian; PROTOCOL.md "Settings record"):
-//   u32 magic 'WASR' | u16 version | u16 payload length |
-//   payload: char arm[16] | u32 table hash | u32 value per parameter |
-//   u32 CRC-32 (zlib.crc32) of everything before it
+// Frame of both records (little-endian; PROTOCOL.md "Settings record"):
+//   u32 magic | u16 version | u16 payload length P | payload | u32 CRC-32
+//   (zlib.crc32) of everything before it
+// Settings (magic 'WASR'): char arm[16] | u32 table hash | u32 value per
+//   parameter of the record.
+// Pairing (magic 'WAPR'): u8 paired | 3 zero bytes.
 //
-// BUMP kSettingsVersion whenever the framing above changes. A change of the
-// parameter list (added, removed, reordered, retyped) changes the table
-// hash and is refused as old_version on its own, so it cannot be forgotten;
-// bump the version anyway so the warning names the real cause. Old records
-// are never migrated: defaults plus a warning, the user re-tunes and saves.
+// BUMP kSettingsVersion whenever the framing or the record's parameter list
+// changes (added, removed, reordered, retyped: the table hash changes on its
+// own and a record of another list reads as old_version). Records of an
+// older version are migrated, never dropped: keep the old version's layout
+// frozen here (settings_v1.cpp) and map it onto the current table by name.
 #pragma once
 
 #include <cstddef>
@@ -26,7 +30,11 @@
 namespace wiiarm {
 
 constexpr uint32_t kSettingsMagic = 0x52534157u;  // bytes "WASR"
-constexpr uint16_t kSettingsVersion = 1;
+// 2: bt.paired moved out of the record (own record, StoreKey::kPairing).
+constexpr uint16_t kSettingsVersion = 2;
+constexpr uint32_t kPairingMagic = 0x52504157u;   // bytes "WAPR"
+constexpr uint16_t kPairingVersion = 1;
+constexpr size_t kPairingRecordSize = 16;
 constexpr size_t kSettingsHeaderSize = 8;
 constexpr size_t kSettingsMaxRecord = 512;        // NVS blob / buffer size; checked by a test
 constexpr size_t kArmNameSize = 16;               // NVS-friendly, fits every arm name
@@ -66,7 +74,9 @@ struct Settings {
   uint32_t servo_baud;      // serial servo board (Mini SSC II: 2400 or 9600)
   uint16_t telemetry_hz;    // wanted record rate; decimated from the control rate
   bool telemetry_at_boot;
-  bool paired;              // a remote was paired: the pairing window stays shut at boot
+  // Device state, not in the settings record (its own record): a remote was
+  // paired, the pairing window stays shut at boot.
+  bool paired;
 };
 
 // Settings from the arm file (zero-filled first, so two defaults compare
@@ -78,6 +88,7 @@ IkParams toIkParams(const Settings& s, const ArmDescriptor& arm, float dt);
 
 enum class LoadResult : uint8_t {
   kOk,
+  kMigrated,       // an older record, converted (usable; `save` writes the current version)
   kEmpty,          // nothing stored (first boot)
   kBadMagic,
   kBadCrc,
@@ -88,7 +99,20 @@ enum class LoadResult : uint8_t {
   kInvalidValue,   // CRC fine, but a value is non-finite, out of range or inconsistent
 };
 const char* loadResultName(LoadResult r);     // "ok", "bad_crc", ...
-const char* loadResultWarning(LoadResult r);  // one sentence for status/events
+// At boot: what was wrong and what the device does about it, one sentence
+// for the boot event and status (unusable records are kept until `save`).
+const char* loadResultWarning(LoadResult r);
+// What is wrong with the stored record, for a `load` that refuses it.
+const char* loadResultReason(LoadResult r);
+inline bool usable(LoadResult r) { return r == LoadResult::kOk || r == LoadResult::kMigrated; }
+
+// What decoding found beside the settings themselves.
+struct LoadDetail {
+  uint16_t version = 0;     // of the record read (0: none)
+  bool has_paired = false;  // a version 1 record carried the pairing flag ...
+  bool paired = false;      // ... with this value
+  char adjusted[112] = "";  // values the migration had to change: "in.timeout 0 -> 300, ..."
+};
 
 using ArmFinder = const ArmDescriptor* (*)(const char* name);
 
@@ -96,12 +120,27 @@ using ArmFinder = const ArmDescriptor* (*)(const char* name);
 size_t settingsRecordSize(const Settings& s);
 // Bytes written, 0 if cap is too small.
 size_t encodeSettings(const Settings& s, uint8_t* buf, size_t cap);
-// On kOk `out` holds the record, every value re-validated exactly as `set`
-// does; on anything else `out` is untouched (see loadOrDefaults).
-LoadResult decodeSettings(const uint8_t* buf, size_t len, ArmFinder find, Settings& out);
+// On kOk / kMigrated `out` holds the record, every value re-validated
+// exactly as `set` does (out.paired false: not part of the record); on
+// anything else `out` is untouched (see loadOrDefaults).
+LoadResult decodeSettings(const uint8_t* buf, size_t len, ArmFinder find, Settings& out,
+                          LoadDetail* detail = nullptr);
 // Boot path: decode, or defaults of `fallback` when the record is unusable.
 // `arm` is the arm the resulting settings belong to.
 LoadResult loadOrDefaults(const uint8_t* buf, size_t len, ArmFinder find,
-                          const ArmDescriptor& fallback, Settings& out, const ArmDescriptor*& arm);
+                          const ArmDescriptor& fallback, Settings& out, const ArmDescriptor*& arm,
+                          LoadDetail* detail = nullptr);
+
+// The pairing record: bytes written (kPairingRecordSize), 0 if cap is too small.
+size_t encodePairing(bool paired, uint8_t* buf, size_t cap);
+// kOk: `paired` holds the flag; otherwise it is untouched.
+LoadResult decodePairing(const uint8_t* buf, size_t len, bool& paired);
+
+// Internal to the console library: version 1 records (settings_v1.cpp).
+namespace settings_v1 {
+// payload of a framed, CRC-checked version 1 record of `arm` -> out (the
+// current table's values, defaults where v1 had none) and detail.
+LoadResult decode(const uint8_t* payload, size_t plen, const ArmDescriptor& arm, Settings& out, LoadDetail* detail);
+}  // namespace settings_v1
 
 }  // namespace wiiarm

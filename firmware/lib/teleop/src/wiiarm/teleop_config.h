@@ -31,6 +31,13 @@ struct TeleopConfig {
   uint16_t rumble_ms = 200;         // pulse length when a joint reaches a limit; 0 = no rumble
 };
 
+// The control period the loop is scheduled at, in whole microseconds
+// (1e6 / control_hz rounded: 300 Hz runs at 300.03 Hz, not at 333); the
+// rate anything reports is 1e6 / this.
+inline uint32_t controlPeriodUs(uint16_t control_hz) {
+  return control_hz ? (1000000u + control_hz / 2u) / control_hz : 10000u;
+}
+
 // The shortest input-loss timeout: a few report periods (100 Hz) of radio jitter.
 constexpr uint16_t kMinInputTimeoutMs = 50;
 
