@@ -45,23 +45,53 @@ int PtyPort::read() {
   return n == 1 ? c : -1;
 }
 
+size_t PtyPort::kernelQueued() const {
+  // What the client has not read yet, as its side of the pty sees it.
+  int queued = 0;
+  if (slave_keepalive_ < 0 || ioctl(slave_keepalive_, FIONREAD, &queued) != 0 || queued < 0) return 0;
+  return size_t(queued);
+}
+
+void PtyPort::drainRing() {
+  while (ring_len_ > 0) {
+    const size_t chunk = ring_head_ + ring_len_ <= kRing ? ring_len_ : kRing - ring_head_;
+    const ssize_t n = ::write(master_, ring_ + ring_head_, chunk);
+    if (n <= 0) return;  // full (EAGAIN): later
+    ring_head_ = (ring_head_ + size_t(n)) % kRing;
+    ring_len_ -= size_t(n);
+  }
+  ring_head_ = 0;
+}
+
 void PtyPort::write(const char* data, size_t len) {
-  while (len > 0) {
+  drainRing();
+  while (len > 0 && ring_len_ == 0) {
     const ssize_t n = ::write(master_, data, len);
-    if (n <= 0) return;  // full or closed: drop, never block the control loop
+    if (n <= 0) break;
     data += n;
     len -= size_t(n);
+  }
+  // What the kernel would not take now waits here, in order, never dropped
+  // (the console writes at most writable(), which the ring can hold).
+  for (; len > 0; ++data, --len) {
+    if (ring_len_ == kRing) {
+      dropped_ += uint32_t(len);
+      return;
+    }
+    ring_[(ring_head_ + ring_len_++) % kRing] = *data;
   }
 }
 
 size_t PtyPort::writable() {
-  // The pty buffer is a few KiB on Linux; what is queued already is in
-  // TIOCOUTQ on the master side. Writes beyond it would be dropped, so the
-  // console and telemetry see a full port instead.
-  int queued = 0;
-  if (ioctl(master_, TIOCOUTQ, &queued) != 0) queued = 0;
-  const int capacity = 4096;
-  return queued < capacity ? size_t(capacity - queued) : 0;
+  drainRing();
+  if (ring_len_ > 0) return kRing - ring_len_;
+  const size_t queued = kernelQueued();
+  return queued < kWindow ? kWindow - queued : 0;
+}
+
+size_t PtyPort::unread() {
+  drainRing();
+  return ring_len_ + kernelQueued();
 }
 
 StreamPort::StreamPort(const std::string& out_path) {

@@ -9,24 +9,43 @@
 
 namespace wiiarm::twin {
 
+// Backpressure as on a device: writable() is what the reader has room for
+// now -- a window of kWindow bytes minus what it has not read yet -- so the
+// console waits with a reply and drops whole telemetry records when the host
+// reads slowly, and never a byte of a line. Should the kernel still refuse
+// bytes, they wait in a ring (writable() then counts only its free room)
+// instead of being dropped.
 class PtyPort final : public TextPort {
  public:
+  static constexpr size_t kWindow = 4096;  // the line discipline's read buffer
+  static constexpr size_t kRing = 4096;
+
   // Opens a pty; slavePath() is what clients open. link (optional) is a
   // stable symlink to it, like Klipper's /tmp/klipper_host_mcu.
   explicit PtyPort(const std::string& link);
   ~PtyPort() override;
   bool ok() const { return master_ >= 0; }
   const std::string& slavePath() const { return slave_path_; }
+  int fd() const { return master_; }
 
   int read() override;
   void write(const char* data, size_t len) override;
   size_t writable() override;
+  // Bytes written but not read by the client yet (ours and the kernel's).
+  size_t unread();
+  uint32_t droppedBytes() const { return dropped_; }  // only if a caller ignored writable()
 
  private:
+  void drainRing();
+  size_t kernelQueued() const;
+
   int master_ = -1;
   int slave_keepalive_ = -1;  // keeps the pty usable while no client is open
   std::string slave_path_;
   std::string link_;
+  char ring_[kRing];
+  size_t ring_head_ = 0, ring_len_ = 0;
+  uint32_t dropped_ = 0;
 };
 
 // Output to a file (or stdout); input comes from the script via push().

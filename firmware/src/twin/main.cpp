@@ -4,10 +4,16 @@
 //
 //   program --arm lynx6 --script session.wiis [options]
 //     --realtime           run on the wall clock (default: as fast as possible)
-//     --pty [LINK]         console on a pseudo-terminal (implies --realtime);
-//                          prints "console: /dev/pts/N"; LINK: stable symlink
+//     --pty [LINK]         console on a pseudo-terminal (implies --realtime
+//                          unless --virtual-clock); prints "console: /dev/pts/N";
+//                          LINK: stable symlink
+//     --virtual-clock      with --pty: time advances only when told on stdin
+//                          (clock_control.h), for deterministic host tests
 //     --console-out FILE   console output in fast mode (default: stdout)
-//     --settings FILE      persistent settings (default: none, nothing is saved)
+//     --settings FILE      persistent settings (default: none, nothing is saved);
+//                          FILE.pairing holds the pairing flag
+//     --store-delay-ms N   each settings write takes N ms of twin time (tests)
+//     --store-fail         every settings write fails (tests)
 //     --ssc-out FILE       serial servo bytes (FILE) and their index (FILE.idx)
 //     --pwm-out FILE       PWM pulse widths, "t_ms output us" lines
 //     --remote-log FILE    what the firmware did to the remote (LEDs, rumble, pairing)
@@ -19,16 +25,20 @@
 //
 //   program --arm lynx6 --replay INPUT --console-out FILE [--ssc-out F]
 //     runs recorded per-tick inputs (replay_remote.h) as fast as possible
+#include <poll.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <deque>
 #include <memory>
 #include <string>
 
+#include "clock_control.h"
 #include "console_ports.h"
 #include "file_store.h"
 #include "replay_remote.h"
@@ -49,15 +59,16 @@ void onSignal(int) { g_stop = 1; }
 struct Options {
   std::string arm = "lynx6";
   std::string script, replay, console_out, settings, ssc_out, pwm_out, remote_log, pty_link;
-  bool realtime = false, pty = false, pair = false;
+  bool realtime = false, pty = false, pair = false, virtual_clock = false, store_fail = false;
   float duration = -1.f;
   long console_baud = 0;
+  long store_delay_ms = 0;
 };
 
 int usage(const char* msg) {
   std::fprintf(stderr, "twin: %s\nusage: program --arm NAME --script FILE [--realtime] [--pty [LINK]] "
-               "[--console-out F] [--settings F] [--ssc-out F] [--pwm-out F] [--remote-log F] [--pair] "
-               "[--duration S]\n", msg);
+               "[--virtual-clock] [--console-out F] [--settings F] [--store-delay-ms N] [--store-fail] "
+               "[--ssc-out F] [--pwm-out F] [--remote-log F] [--pair] [--console-baud N] [--duration S]\n", msg);
   return 2;
 }
 
@@ -82,8 +93,8 @@ class BaudLimitedPort final : public TextPort {
  private:
   static constexpr double kFifo = 128;  // the ESP32 UART's hardware FIFO
   void refill() {
-    const uint32_t now = clock_.millis();
-    credit_ += double(now - last_) * double(baud_) / 10000.0;
+    const uint32_t now = clock_.micros();
+    credit_ += double(now - last_) * double(baud_) / 10000000.0;
     if (credit_ > 0) credit_ = 0;  // an idle line does not bank bandwidth
     last_ = now;
   }
@@ -138,9 +149,18 @@ bool parseArgs(int argc, char** argv, Options& o, std::string& err) {
     else if (a == "--remote-log") { if (!value(o.remote_log)) return false; }
     else if (a == "--realtime") o.realtime = true;
     else if (a == "--pair") o.pair = true;
+    else if (a == "--virtual-clock") o.virtual_clock = true;
+    else if (a == "--store-fail") o.store_fail = true;
     else if (a == "--pty") {
-      o.pty = o.realtime = true;
+      o.pty = true;
       if (i + 1 < argc && argv[i + 1][0] != '-') o.pty_link = argv[++i];
+    } else if (a == "--store-delay-ms") {
+      std::string v;
+      if (!value(v)) return false;
+      char* end = nullptr;
+      o.store_delay_ms = std::strtol(v.c_str(), &end, 10);
+      if (*end != '\0' || o.store_delay_ms < 0 || o.store_delay_ms > 600000)
+        return err = "--store-delay-ms needs 0..600000", false;
     } else if (a == "--console-baud") {
       std::string v;
       if (!value(v)) return false;
@@ -159,9 +179,25 @@ bool parseArgs(int argc, char** argv, Options& o, std::string& err) {
     }
   }
   if (o.script.empty() == o.replay.empty()) return err = "give --script or --replay", false;
-  if (!o.replay.empty() && o.realtime) return err = "--replay runs as fast as possible (no --pty/--realtime)", false;
+  if (o.virtual_clock && !o.pty) return err = "--virtual-clock needs --pty", false;
+  if (o.virtual_clock && o.realtime) return err = "--virtual-clock and --realtime exclude each other", false;
+  if (o.pty && !o.virtual_clock) o.realtime = true;
+  if (!o.replay.empty() && (o.realtime || o.pty))
+    return err = "--replay runs as fast as possible (no --pty/--realtime)", false;
   if (!findArm(o.arm.c_str())) return err = "unknown arm '" + o.arm + "'", false;
+  // A settings path that cannot work is an error now, not "no saved settings".
+  const std::string problem = FileStore::problemWith(o.settings);
+  if (!problem.empty()) return err = "--settings " + problem, false;
   return true;
+}
+
+// Console lines of the script into the port, then the console until they
+// are all read and answered (end of a run: nothing is left unanswered).
+void drainConsole(Application& app, ScriptedRemote& remote, InjectingPort& port) {
+  for (const std::string& line : remote.takeConsoleLines()) port.push(line);
+  for (int guard = 0; (port.pending() || app.console().waiting()) && guard < 100000; ++guard)
+    app.serviceConsole();
+  app.serviceConsole();
 }
 
 // Replay: exactly one control tick per recorded tick, at its recorded time.
@@ -175,7 +211,7 @@ int runReplay(const Options& opt) {
   TwinClock clock(false);
   clock.advance(in.ticks.front().t_ms);
   ReplayRemote remote(in);
-  FileStore store("");  // replay never touches saved settings
+  FileStore store("", clock);  // replay never touches saved settings
   SerialCapture serial(clock, opt.ssc_out);
   StreamPort base(opt.console_out);
   InjectingPort port(base);
@@ -186,8 +222,8 @@ int runReplay(const Options& opt) {
   if (in.has_init) app.restorePose(in.init.q, static_cast<Mode>(in.init.mode), in.init.gripper);
   for (size_t i = 0; i < in.ticks.size() && !g_stop; ++i) {
     const ReplayTick& t = in.ticks[i];
-    const uint32_t now = clock.millis();
-    if (t.t_ms > now) clock.advance(t.t_ms - now);
+    const uint64_t at = uint64_t(t.t_ms) * 1000u;
+    if (at > clock.nowUs()) clock.advanceUs(at - clock.nowUs());
     for (const std::string& line : t.console_before) port.push(line);
     for (int guard = 0; port.pending() && guard < 100000; ++guard) app.serviceConsole();
     app.serviceConsole();  // the last line's reply
@@ -196,7 +232,7 @@ int runReplay(const Options& opt) {
     const uint32_t before = app.stats().ticks;
     for (int guard = 0; app.stats().ticks == before && guard < 100000; ++guard) {
       app.poll();
-      if (app.stats().ticks == before) clock.advance(1);  // recorded tick came early
+      if (app.stats().ticks == before) clock.advanceUs(std::max<uint32_t>(app.usUntilNextTick(), 1));  // came early
     }
   }
   for (const std::string& line : in.console_after) port.push(line);
@@ -221,6 +257,89 @@ int printControls() {
   return 0;
 }
 
+// Fast mode: as fast as possible, straight from tick to tick. The run ends
+// after the script's end (events at that very time still run).
+void runFast(Application& app, TwinClock& clock, ScriptedRemote& remote, InjectingPort& port, uint32_t end_ms) {
+  while (!g_stop) {
+    const uint32_t now = clock.millis();
+    if (now > end_ms && !remote.pendingUpTo(end_ms)) break;
+    for (const std::string& line : remote.takeConsoleLines()) port.push(line);
+    app.poll();
+    const uint32_t wait = app.usUntilNextTick();
+    clock.advanceUs(wait > 0 ? wait : 1);
+  }
+  drainConsole(app, remote, port);
+}
+
+// Real time (--realtime, --pty): the wall clock; sleeps until the next tick
+// or console input, whichever comes first.
+void runRealtime(Application& app, TwinClock& clock, ScriptedRemote& remote, InjectingPort& port, int console_fd,
+                 uint32_t end_ms) {
+  while (!g_stop) {
+    if (clock.millis() > end_ms && !remote.pendingUpTo(end_ms)) break;
+    for (const std::string& line : remote.takeConsoleLines()) port.push(line);
+    app.poll();
+    const uint32_t wait_us = app.usUntilNextTick();
+    if (wait_us == 0) continue;
+    // 1 ms at most: the console stays responsive and output keeps draining.
+    const int timeout_ms = wait_us >= 1000 ? 1 : 0;
+    if (console_fd >= 0) {
+      pollfd p{console_fd, POLLIN, 0};
+      ::poll(&p, 1, timeout_ms);
+    } else {
+      usleep(wait_us < 1000 ? wait_us : 1000);
+    }
+  }
+  drainConsole(app, remote, port);
+}
+
+// Virtual clock (--pty --virtual-clock): the console is served all the
+// time; the control loop runs only as far as the test says (clock_control.h).
+void runVirtual(Application& app, TwinClock& clock, ScriptedRemote& remote, InjectingPort& port, PtyPort& pty) {
+  ClockControl control;
+  using Wall = std::chrono::steady_clock;
+  // Room left for the reader before the next tick: what one tick may write.
+  constexpr size_t kTickRoom = 1024;
+  while (!g_stop) {
+    const ClockControl::Request req = control.poll();
+    if (req.kind == ClockControl::Kind::kClosed) break;
+    if (req.kind == ClockControl::Kind::kBad) control.reply("err " + req.error);
+    if (req.kind == ClockControl::Kind::kNow) control.reply("ok " + std::to_string(clock.millis()));
+    if (req.kind == ClockControl::Kind::kAdvance) {
+      const uint64_t target = clock.nowUs() + req.us;
+      const auto give_up = Wall::now() + std::chrono::milliseconds(ClockControl::kDrainWaitMs);
+      bool waited_out = false;
+      auto drained = [&](size_t room) {
+        // The reader has taken (nearly) everything: wait for it, within reason.
+        while (!g_stop && !waited_out && (app.console().busy() || pty.unread() + room > PtyPort::kWindow)) {
+          if (Wall::now() > give_up) {
+            waited_out = true;  // nobody reads: go on as a device would (backpressure)
+            break;
+          }
+          app.serviceConsole();
+          usleep(100);
+        }
+      };
+      while (!g_stop && clock.nowUs() < target) {
+        drained(kTickRoom);
+        for (const std::string& line : remote.takeConsoleLines()) port.push(line);
+        app.poll();
+        const uint64_t wait = std::max<uint64_t>(app.usUntilNextTick(), 1);
+        clock.advanceUs(std::min<uint64_t>(wait, target - clock.nowUs()));
+      }
+      for (const std::string& line : remote.takeConsoleLines()) port.push(line);
+      app.poll();  // the tick due exactly at the target, and the console
+      drained(PtyPort::kWindow);
+      control.reply("ok " + std::to_string(clock.millis()));
+      continue;
+    }
+    // Between requests: the console at the current (frozen) time.
+    app.serviceConsole();
+    pollfd p[2] = {{pty.fd(), POLLIN, 0}, {0, POLLIN, 0}};
+    ::poll(p, 2, 1);
+  }
+}
+
 int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "--print-controls") == 0) return printControls();
   Options opt;
@@ -238,11 +357,14 @@ int main(int argc, char** argv) {
 
   TwinClock clock(opt.realtime);
   ScriptedRemote remote(std::move(events), opt.remote_log);
-  FileStore store(opt.settings);
+  FileStore store(opt.settings, clock);
+  store.setDelayMs(static_cast<uint32_t>(opt.store_delay_ms));
+  store.setFail(opt.store_fail);
   SerialCapture serial(clock, opt.ssc_out);
   PwmCapture pwm(clock, opt.pwm_out);
 
   std::unique_ptr<TextPort> base;
+  PtyPort* pty = nullptr;
   if (opt.pty) {
     auto p = std::make_unique<PtyPort>(opt.pty_link);
     if (!p->ok()) {
@@ -251,6 +373,7 @@ int main(int argc, char** argv) {
     }
     std::printf("console: %s\n", p->slavePath().c_str());
     std::fflush(stdout);
+    pty = p.get();
     base = std::move(p);
   } else {
     base = std::make_unique<StreamPort>(opt.console_out);
@@ -267,20 +390,15 @@ int main(int argc, char** argv) {
   static Application app(ports, info);  // static: a few KiB, like on the device
   app.begin(opt.pair);
 
+  // With a pty the twin runs until killed, unless --duration says otherwise.
   const uint32_t end_ms = opt.duration > 0 ? static_cast<uint32_t>(opt.duration * 1000.f)
                                            : (opt.pty ? UINT32_MAX : remote.endMs());
-  while (!g_stop) {
-    const uint32_t now = clock.millis();
-    if (now >= end_ms) break;
-    for (const std::string& line : remote.takeConsoleLines()) port.push(line);
-    app.poll();
-    const uint32_t wait = app.msUntilNextTick();
-    if (opt.realtime) {
-      usleep(wait > 0 ? 1000 : 200);  // 1 ms granularity keeps the console responsive
-    } else {
-      clock.advance(wait > 0 ? wait : 1);
-    }
-  }
+  if (opt.virtual_clock)
+    runVirtual(app, clock, remote, port, *pty);
+  else if (opt.realtime)
+    runRealtime(app, clock, remote, port, pty ? pty->fd() : -1, end_ms);
+  else
+    runFast(app, clock, remote, port, end_ms);
   serial.flush();
   pwm.flush();
   return 0;

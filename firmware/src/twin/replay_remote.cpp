@@ -1,5 +1,7 @@
 #include "replay_remote.h"
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -21,6 +23,8 @@ bool toFloat(const std::string& s, float& v) {
 }  // namespace
 
 bool parseReplay(const std::string& path, ReplayInput& out, std::string& err) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return err = path + ": is a directory", false;
   std::ifstream f(path);
   if (!f) return err = path + ": cannot open", false;
   std::string line;

@@ -1,6 +1,10 @@
 #include "scripted_remote.h"
 
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdarg>
 #include <cstdlib>
 #include <fstream>
@@ -44,9 +48,14 @@ bool checkArgs(const ScriptEvent& e, std::string& why) {
   float f;
   uint16_t bit;
   if (e.verb == "connect") {
-    for (const auto& a : e.args)
-      if (a == "buttons" || a == "accel") continue;
-    return n <= 2 || (why = "connect [NAME] [accel|buttons]", false);
+    // connect [NAME] [accel|buttons]: the name first; a second word must be
+    // the mode (so `connect operator acel` is a typo, not a remote "acel").
+    const bool mode_last = n == 0 || e.args[n - 1] == "accel" || e.args[n - 1] == "buttons";
+    const bool name_ok = n < 2 || (e.args[0] != "accel" && e.args[0] != "buttons");
+    if (n <= 2 && (n < 2 || mode_last) && name_ok) return true;
+    if (n == 2 && !mode_last)
+      return why = "connect: '" + e.args[1] + "' is not accel or buttons (connect [NAME] [accel|buttons])", false;
+    return why = "connect [NAME] [accel|buttons]", false;
   }
   if (e.verb == "paired") return n == 1 || (why = "paired NAME", false);
   if (e.verb == "disconnect" || e.verb == "silence" || e.verb == "resume" || e.verb == "end")
@@ -64,7 +73,7 @@ bool checkArgs(const ScriptEvent& e, std::string& why) {
   }
   if (e.verb == "accel") {
     bool ok = n == 3;
-    for (size_t i = 0; ok && i < 3; ++i) ok = toFloat(e.args[i], f) && std::fabs(f) <= 512;
+    for (size_t i = 0; ok && i < 3; ++i) ok = toFloat(e.args[i], f) && f >= -512.f && f <= 511.f;
     return ok || (why = "accel X Y Z (raw counts, -512..511)", false);
   }
   if (e.verb == "noise" || e.verb == "gravity")
@@ -77,8 +86,11 @@ bool checkArgs(const ScriptEvent& e, std::string& why) {
 }  // namespace
 
 bool parseScript(const std::string& path, std::vector<ScriptEvent>& out, std::string& err) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    return err = path + ": is a directory, not a script", false;
   std::ifstream in(path);
-  if (!in) return err = path + ": cannot open", false;
+  if (!in) return err = path + ": cannot open (" + std::strerror(errno) + ")", false;
   std::string line;
   int no = 0;
   uint32_t last_t = 0;
@@ -301,5 +313,7 @@ std::vector<std::string> ScriptedRemote::takeConsoleLines() {
 }
 
 bool ScriptedRemote::finished(uint32_t now_ms) const { return next_ >= events_.size() && now_ms >= end_ms_; }
+
+bool ScriptedRemote::pendingUpTo(uint32_t t_ms) const { return next_ < events_.size() && events_[next_].t_ms <= t_ms; }
 
 }  // namespace wiiarm::twin

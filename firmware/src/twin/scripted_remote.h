@@ -12,7 +12,7 @@
 //   6.0   disconnect
 //   6.5   connect stranger         # another remote: refused unless pairing is open
 //   7.0   console set ik.lambda 0.1
-//   9.0   end
+//   9.0   end                      # events at this same time still run
 //
 // Like the real remote in accel mode it reports at 100 Hz while connected
 // (sensor noise keeps reports coming); in button mode only on change.
@@ -55,6 +55,8 @@ class ScriptedRemote final : public RemoteLink {
   // Console lines whose time has come (the twin feeds them to the console).
   std::vector<std::string> takeConsoleLines();
   bool finished(uint32_t now_ms) const;
+  // Events at or before t_ms not applied yet (the next poll applies them).
+  bool pendingUpTo(uint32_t t_ms) const;
   uint32_t endMs() const { return end_ms_; }
 
  private:
