@@ -5,9 +5,11 @@
 //
 //   advance MS   run the control loop for MS milliseconds of twin time, then
 //                answer "ok T_MS" (T_MS: the twin's clock). Before each tick
-//                the twin waits until the console's reader has taken what was
-//                written (at most kDrainWaitMs of wall time per command): a
-//                reader that keeps up sees every telemetry record.
+//                the twin waits while the console's reader takes what was
+//                written, and before answering until it has taken all of it:
+//                a reader that keeps up sees every telemetry record. A reader
+//                that stalls (kStallMs; kFinalStallMs for the answer), or
+//                none, ends the waiting for that request.
 //   now          answer "ok T_MS"
 //   anything else: "err <what is wrong>"
 #pragma once
@@ -19,7 +21,8 @@ namespace wiiarm::twin {
 
 class ClockControl {
  public:
-  static constexpr uint32_t kDrainWaitMs = 2000;
+  static constexpr uint32_t kStallMs = 500;
+  static constexpr uint32_t kFinalStallMs = 50;
 
   enum class Kind : uint8_t { kNone, kAdvance, kNow, kBad, kClosed };
   struct Request {

@@ -11,7 +11,7 @@
 
 namespace wiiarm::twin {
 
-PtyPort::PtyPort(const std::string& link) : link_(link) {
+PtyPort::PtyPort(const std::string& link, bool paced_by_reader) : link_(link), paced_(paced_by_reader) {
   int slave = -1;
   char name[256] = {0};
   if (openpty(&master_, &slave, name, nullptr, nullptr) != 0) {
@@ -84,7 +84,10 @@ void PtyPort::write(const char* data, size_t len) {
 
 size_t PtyPort::writable() {
   drainRing();
-  if (ring_len_ > 0) return kRing - ring_len_;
+  // In real time the ring is only a stopgap for what the kernel refused: a
+  // device's transmit buffer is small, and so is what the console may queue.
+  const size_t cap = paced_ ? kRing : kWindow;
+  if (paced_ || ring_len_ > 0) return ring_len_ < cap ? cap - ring_len_ : 0;
   const size_t queued = kernelQueued();
   return queued < kWindow ? kWindow - queued : 0;
 }

@@ -15,14 +15,19 @@ namespace wiiarm::twin {
 // reads slowly, and never a byte of a line. Should the kernel still refuse
 // bytes, they wait in a ring (writable() then counts only its free room)
 // instead of being dropped.
+//
+// Paced by the reader (the virtual clock, which waits for the reader before
+// every tick): the link counts as infinitely fast, writable() is the ring's
+// room alone, so no record is dropped because of the kernel's buffering,
+// which the window can only estimate.
 class PtyPort final : public TextPort {
  public:
   static constexpr size_t kWindow = 4096;  // the line discipline's read buffer
-  static constexpr size_t kRing = 4096;
+  static constexpr size_t kRing = 65536;
 
   // Opens a pty; slavePath() is what clients open. link (optional) is a
   // stable symlink to it, like Klipper's /tmp/klipper_host_mcu.
-  explicit PtyPort(const std::string& link);
+  PtyPort(const std::string& link, bool paced_by_reader);
   ~PtyPort() override;
   bool ok() const { return master_ >= 0; }
   const std::string& slavePath() const { return slave_path_; }
@@ -33,6 +38,10 @@ class PtyPort final : public TextPort {
   size_t writable() override;
   // Bytes written but not read by the client yet (ours and the kernel's).
   size_t unread();
+  size_t ringPending() {
+    drainRing();
+    return ring_len_;
+  }
   uint32_t droppedBytes() const { return dropped_; }  // only if a caller ignored writable()
 
  private:
@@ -43,6 +52,7 @@ class PtyPort final : public TextPort {
   int slave_keepalive_ = -1;  // keeps the pty usable while no client is open
   std::string slave_path_;
   std::string link_;
+  bool paced_ = false;
   char ring_[kRing];
   size_t ring_head_ = 0, ring_len_ = 0;
   uint32_t dropped_ = 0;

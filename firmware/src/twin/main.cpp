@@ -307,13 +307,24 @@ void runVirtual(Application& app, TwinClock& clock, ScriptedRemote& remote, Inje
     if (req.kind == ClockControl::Kind::kNow) control.reply("ok " + std::to_string(clock.millis()));
     if (req.kind == ClockControl::Kind::kAdvance) {
       const uint64_t target = clock.nowUs() + req.us;
-      const auto give_up = Wall::now() + std::chrono::milliseconds(ClockControl::kDrainWaitMs);
       bool waited_out = false;
-      auto drained = [&](size_t room) {
-        // The reader has taken (nearly) everything: wait for it, within reason.
-        while (!g_stop && !waited_out && (app.console().busy() || pty.unread() + room > PtyPort::kWindow)) {
-          if (Wall::now() > give_up) {
-            waited_out = true;  // nobody reads: go on as a device would (backpressure)
+      // Waits while the reader makes progress until `room` bytes of the
+      // window are free and no reply is pending; a reader that stalls for
+      // stall_ms (or nobody reading) ends the waiting for this request: the
+      // twin then goes on as a device would, with backpressure.
+      auto drained = [&](size_t room, uint32_t stall_ms) {
+        size_t last = pty.unread();
+        auto since = Wall::now();
+        // (Bytes waiting in the port's ring: the kernel refused them, the
+        // reader is behind whatever FIONREAD says yet.)
+        while (!g_stop && !waited_out &&
+               (app.console().busy() || pty.ringPending() > 0 || pty.unread() + room > PtyPort::kWindow)) {
+          const size_t now_unread = pty.unread();
+          if (now_unread != last) {
+            last = now_unread;
+            since = Wall::now();
+          } else if (Wall::now() - since > std::chrono::milliseconds(stall_ms)) {
+            waited_out = true;
             break;
           }
           app.serviceConsole();
@@ -321,7 +332,7 @@ void runVirtual(Application& app, TwinClock& clock, ScriptedRemote& remote, Inje
         }
       };
       while (!g_stop && clock.nowUs() < target) {
-        drained(kTickRoom);
+        drained(kTickRoom, ClockControl::kStallMs);
         for (const std::string& line : remote.takeConsoleLines()) port.push(line);
         app.poll();
         const uint64_t wait = std::max<uint64_t>(app.usUntilNextTick(), 1);
@@ -329,7 +340,7 @@ void runVirtual(Application& app, TwinClock& clock, ScriptedRemote& remote, Inje
       }
       for (const std::string& line : remote.takeConsoleLines()) port.push(line);
       app.poll();  // the tick due exactly at the target, and the console
-      drained(PtyPort::kWindow);
+      drained(PtyPort::kWindow, ClockControl::kFinalStallMs);
       control.reply("ok " + std::to_string(clock.millis()));
       continue;
     }
@@ -366,7 +377,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<TextPort> base;
   PtyPort* pty = nullptr;
   if (opt.pty) {
-    auto p = std::make_unique<PtyPort>(opt.pty_link);
+    auto p = std::make_unique<PtyPort>(opt.pty_link, opt.virtual_clock);
     if (!p->ok()) {
       std::fprintf(stderr, "twin: cannot open a pty\n");
       return 1;
