@@ -2,7 +2,11 @@
 tilt forward, press A, a console `set` from the script): the log's header,
 every tick at 100 Hz with no gaps, sane fields, param events for changes made
 during the recording (from the script and from another thread through the
-same Device), Ctrl-C leaving a valid file, and export to CSV."""
+same Device), Ctrl-C leaving a valid file, and export to CSV.
+
+The recording itself runs on the twin's virtual clock (the test steps twin
+time; nothing waits on the wall clock); the CLI test below is the one
+real-time smoke test of recording."""
 
 import csv
 import json
@@ -35,21 +39,21 @@ A = 1 << 4
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
-    """~3 s of SESSION recorded through the API, with a `set` from another
-    thread in the middle."""
+    """3 s of SESSION (twin time) recorded through the API, with a `set` and
+    a `defaults` from this thread while the recorder thread reads."""
     work = tmp_path_factory.mktemp("rec")
     from twin_fixtures import Twin
-    t = Twin(write_script(work / "s.wiis", SESSION), work / "nvs.bin")
+    t = Twin(write_script(work / "s.wiis", SESSION), work / "nvs.bin", virtual_clock=True)
     try:
         log = work / "run.ndjson"
         with Device(t.port) as dev:
             rec = Recorder(dev, log)
             rec.start_background()
-            time.sleep(1.0)
+            t.advance(1000)
             dev.set("ik.max_dist", 0.04)      # while the recorder thread reads telemetry
-            time.sleep(0.2)
+            t.advance(200)
             dev.defaults()                    # settings replaced: the recorder re-reads them
-            time.sleep(1.8)
+            t.advance(1800)
             rec.stop_background()
             status = dev.status()
         yield log, rec, status
@@ -72,15 +76,11 @@ def test_header(recorded):
 def test_ticks_are_consecutive_and_sane(recorded):
     log, rec, status = recorded
     header, ticks, events = read_log(log)
-    assert 250 <= len(ticks) <= 330, len(ticks)
+    assert len(ticks) == 301, len(ticks)        # ticks at 0, 10, .., 3000 ms of twin time
     assert rec.ticks == len(ticks) and rec.dropped == 0 and rec.bad == 0
     n = [t["tick"] for t in ticks]
     assert n == list(range(n[0], n[0] + len(n))), "a gap in the 100 Hz stream"
-    # Real time on a shared machine: a tick can run late and the next one at
-    # once (catch-up), so single intervals vary; the average is the 100 Hz.
-    dt = [b["t_ms"] - a["t_ms"] for a, b in zip(ticks, ticks[1:])]
-    assert min(dt) >= 0
-    assert 9.5 <= (ticks[-1]["t_ms"] - ticks[0]["t_ms"]) / (len(ticks) - 1) <= 11
+    assert {b["t_ms"] - a["t_ms"] for a, b in zip(ticks, ticks[1:])} == {10}
     for t in ticks:
         assert tuple(t) == FIELDS
         assert len(t["q"]) == 5 and len(t["target"]) == len(t["ee"]) == len(t["accel"]) == 3

@@ -1,8 +1,7 @@
-"""Record a scripted session from the twin over its pty, in real time, the
-way a user records a device, then replay the log through the twin: the
-replay must match the recording tick by tick within float tolerance."""
-
-import time
+"""Record a scripted session from the twin over its pty, the way a user
+records a device (on the twin's virtual clock: the test steps twin time),
+then replay the log through the twin: the replay must match the recording
+tick by tick within float tolerance."""
 
 from twin_fixtures import Twin, write_script
 
@@ -26,17 +25,18 @@ SESSION = [
 
 
 def test_recorded_session_replays_exactly(tmp_path):
-    twin = Twin(write_script(tmp_path / "s.wiis", SESSION), tmp_path / "nvs.bin")
+    twin = Twin(write_script(tmp_path / "s.wiis", SESSION), tmp_path / "nvs.bin", virtual_clock=True)
     try:
         log = tmp_path / "run.ndjson"
         with Device(twin.port) as dev:
             rec = Recorder(dev, log)
             rec.start_background()
-            time.sleep(5.0)
+            twin.advance(5000)
             rec.stop_background()
     finally:
         twin.stop()
     header, ticks, events = read_log(log)
+    assert len(ticks) == 501 and rec.dropped == 0  # ticks at 0, 10, .., 5000 ms
     assert any(t["connected"] for t in ticks) and not ticks[0]["connected"]
     assert any(e.get("param") == "ik.lambda" for e in events)
     result = replay.replay(header, ticks, events)

@@ -12,6 +12,8 @@ from wiiarm import ssc_decoder, twin
 from wiiarm.armfile import load_arm
 from wiiarm.paths import ARMS_DIR
 
+from servo_motion import check_servo_stream
+
 SCRIPT = """\
 0.0  paired operator
 0.0  console set out.kind mini_ssc
@@ -85,27 +87,10 @@ def test_no_joint_beyond_its_limit(session, lynx):
 
 
 def test_no_step_larger_than_the_speed_limit_allows(session, lynx):
-    """Bound (docs/twin.md): a joint's raw position changes between two
-    commands by at most max_speed x (time between them + one tick) in counts,
-    plus one count of rounding — the serial budget may delay a channel, never
-    let it jump."""
-    timeline = ssc_decoder.positions_over_time(session.ssc, session.ssc_index)
-    last = {}
-    worst = 0.0
-    for t_ms, state in timeline:
-        for j in lynx.joints:
-            ch = j.servo.channel
-            if ch not in state:
-                continue
-            if ch in last and last[ch][1] != state[ch]:
-                counts_per_unit = abs((j.servo.b.raw - j.servo.a.raw) / (j.servo.b.value - j.servo.a.value))
-                allowed = counts_per_unit * j.max_speed * ((t_ms - last[ch][0]) / 1000 + DT) + 1
-                step = abs(state[ch] - last[ch][1])
-                worst = max(worst, step / allowed)
-                assert step <= allowed, (j.name, t_ms, step, allowed)
-            if ch not in last or last[ch][1] != state[ch]:
-                last[ch] = (t_ms, state[ch])
-    assert worst > 0.2, "the session should move joints at a fair share of their speed"
+    """The motion bound and the re-send rule (servo_motion.py) on the whole
+    session: the serial budget may delay a channel, never let it jump."""
+    report = check_servo_stream(session, lynx)
+    assert report.worst_step_ratio > 0.2, "the session should move joints at a fair share of their speed"
 
 
 def test_out_of_reach_then_catch_up(session):

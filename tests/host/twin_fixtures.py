@@ -11,9 +11,17 @@
         ...
         t.stop()                           # or leave it: stopped at teardown
 
+    def test_z(twin_factory):             # time only moves when the test says
+        t = twin_factory(SCRIPT, virtual_clock=True)
+        with Device(t.port) as dev:        # host tools talk to it as usual ...
+            t.advance(1000)                # ... while the test steps 1 s of twin time
+            ...
+
 `start_twin` (a context manager) and `Twin` work without pytest too. The
-twin runs in real time until stopped (SIGTERM, then SIGKILL after 5 s);
-its stderr is kept for failure messages (`Twin.stderr()`).
+twin runs in real time until stopped (SIGTERM, then SIGKILL after 5 s), or
+with virtual_clock=True on a clock that stands still between `advance`
+calls (firmware/src/twin/clock_control.h): no test sleeps to wait for the
+twin. Its stderr is kept for failure messages (`Twin.stderr()`).
 """
 
 import os
@@ -62,30 +70,40 @@ def write_script(path, lines) -> Path:
 
 
 class Twin:
-    """A running twin: .port is its console (/dev/pts/N)."""
+    """A running twin: .port is its console (/dev/pts/N). With virtual_clock
+    its time moves only through advance()."""
 
-    def __init__(self, script, settings=None, arm="lynx6", args=(), startup_timeout=10.0):
+    def __init__(self, script, settings=None, arm="lynx6", args=(), startup_timeout=10.0, virtual_clock=False):
         self.script = Path(script)
         self.settings = Path(settings) if settings else None
         self.arm = arm
+        self.virtual_clock = virtual_clock
         binary = twin_binary()
         self._err = tempfile.TemporaryFile()
+        self._out = b""
         argv = [str(binary), "--arm", arm, "--script", str(self.script), "--pty"]
+        if virtual_clock:
+            argv.append("--virtual-clock")
         if self.settings:
             argv += ["--settings", str(self.settings)]
         argv += [str(a) for a in args]
         self.argv = argv
         self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=self._err,
-                                     stdin=subprocess.DEVNULL)
-        self.port = self._read_port(startup_timeout)
+                                     stdin=subprocess.PIPE if virtual_clock else subprocess.DEVNULL)
+        line = self._read_line(startup_timeout)
+        if not line.startswith("console: "):
+            self.stop()
+            raise RuntimeError(f"the twin did not print its console (got {line!r}); "
+                               f"argv {self.argv}; stderr: {self.stderr()}")
+        self.port = line.split(" ", 1)[1].strip()
 
-    def _read_port(self, timeout):
+    def _read_line(self, timeout):
+        """One line of the twin's stdout ('' on timeout or exit)."""
         sel = selectors.DefaultSelector()
         sel.register(self.proc.stdout, selectors.EVENT_READ)
-        buf = b""
         deadline = time.monotonic() + timeout
         try:
-            while b"\n" not in buf:
+            while b"\n" not in self._out:
                 left = deadline - time.monotonic()
                 if left <= 0 or self.proc.poll() is not None and not sel.select(0):
                     break
@@ -93,15 +111,29 @@ class Twin:
                     chunk = os.read(self.proc.stdout.fileno(), 256)
                     if not chunk:
                         break
-                    buf += chunk
+                    self._out += chunk
         finally:
             sel.close()
-        line = buf.split(b"\n")[0].decode(errors="replace")
-        if not line.startswith("console: "):
-            self.stop()
-            raise RuntimeError(f"the twin did not print its console (got {line!r}); "
-                               f"argv {self.argv}; stderr: {self.stderr()}")
-        return line.split(" ", 1)[1].strip()
+        line, _, self._out = self._out.partition(b"\n")
+        return line.decode(errors="replace")
+
+    def _clock(self, request, timeout):
+        if not self.virtual_clock:
+            raise RuntimeError("this twin runs in real time (start it with virtual_clock=True)")
+        self.proc.stdin.write(request.encode() + b"\n")
+        self.proc.stdin.flush()
+        reply = self._read_line(timeout)
+        if not reply.startswith("ok "):
+            raise RuntimeError(f"twin clock: {request!r} -> {reply!r}; stderr: {self.stderr()}")
+        return int(reply.split()[1])
+
+    def advance(self, ms, timeout=120.0) -> int:
+        """Runs `ms` milliseconds of twin time; returns the twin's clock (ms).
+        Returns once the console's reader has taken what those ticks wrote."""
+        return self._clock(f"advance {ms}", timeout)
+
+    def now(self) -> int:
+        return self._clock("now", 10.0)
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -119,8 +151,9 @@ class Twin:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
-        if self.proc.stdout:
-            self.proc.stdout.close()
+        for f in (self.proc.stdout, self.proc.stdin):
+            if f:
+                f.close()
         return self.proc.returncode
 
     def __enter__(self):
@@ -131,8 +164,8 @@ class Twin:
 
 
 @contextmanager
-def start_twin(script, settings=None, arm="lynx6", args=()):
-    t = Twin(script, settings, arm, args)
+def start_twin(script, settings=None, arm="lynx6", args=(), virtual_clock=False):
+    t = Twin(script, settings, arm, args, virtual_clock=virtual_clock)
     try:
         yield t
     finally:
@@ -141,17 +174,18 @@ def start_twin(script, settings=None, arm="lynx6", args=()):
 
 @pytest.fixture
 def twin_factory(tmp_path):
-    """twin_factory(script=None, settings=None, arm="lynx6", args=()) -> Twin.
+    """twin_factory(script=None, settings=None, arm="lynx6", args=(), virtual_clock=False) -> Twin.
     script None: DEFAULT_SCRIPT; settings None: tmp_path/settings.bin. All
     twins started are stopped at teardown."""
     started = []
 
-    def start(script=None, settings=None, arm="lynx6", args=()):
+    def start(script=None, settings=None, arm="lynx6", args=(), virtual_clock=False):
         if script is None:
             script = write_script(tmp_path / "default.wiis", DEFAULT_SCRIPT)
         elif isinstance(script, (list, tuple)):
             script = write_script(tmp_path / f"script{len(started)}.wiis", script)
-        t = Twin(script, settings if settings is not None else tmp_path / "settings.bin", arm, args)
+        t = Twin(script, settings if settings is not None else tmp_path / "settings.bin", arm, args,
+                 virtual_clock=virtual_clock)
         started.append(t)
         return t
 

@@ -1,0 +1,212 @@
+"""The motion bound of every twin session test, judged on what a real
+Mini SSC II would receive (the captured byte stream) and on the telemetry.
+
+1. Step bound. Between two commands to the same servo the raw position may
+   change by at most
+
+       counts_per_unit x vmax x (min(gap, 4 ticks) + 1 tick) + 1
+
+   (gap: time between the two commands; +1: rounding to whole counts). A long
+   gap gives no extra credit: a real servo told to jump moves at its own top
+   speed, so the firmware must never command one to.
+2. Re-send rule. A servo whose commanded value differs from what it was last
+   sent is sent again within `max_gap_ms` (Lynx 6 at 9600 baud: three
+   commands per 10 ms tick for six servos, so every moving servo at least
+   every 30 ms). The commanded value is the calibration's position of the
+   telemetry's q, approached at no more than the servo's speed (the
+   firmware ramps a command that would jump, e.g. after a calibration
+   change), as a real Mini SSC II would be told.
+
+counts_per_unit comes from the calibration in force at the later command,
+vmax from the arm file (the device refuses j<i>.vmax above it) and, for the
+gripper, from speed.gripper. Calibration and speed changes are read from the
+run's `param` events and `settings` events (defaults / arm: the arm file's
+values); `changes` adds others (e.g. what a `load` brought in).
+
+    report = check_servo_stream(run, arm)   # raises AssertionError on a violation
+"""
+
+import math
+from dataclasses import dataclass, field
+
+from wiiarm import ssc_decoder
+
+TICKS_OF_CREDIT = 4       # the longest gap that earns motion credit
+RESEND_TOLERANCE = 1      # counts: float32 vs float64 rounding of the desired value
+
+
+@dataclass
+class _Cal:
+    q_a: float
+    q_b: float
+    raw_a: int
+    raw_b: int
+    speed: float  # unit/s (joint) or travel fraction/s (gripper)
+
+    def counts_per_unit(self):
+        return abs((self.raw_b - self.raw_a) / (self.q_b - self.q_a))
+
+    def exact(self, q):
+        return self.raw_a + (q - self.q_a) * (self.raw_b - self.raw_a) / (self.q_b - self.q_a)
+
+    def per_tick(self, dt):
+        return self.counts_per_unit() * self.speed * dt
+
+
+@dataclass
+class StreamReport:
+    commands: int = 0
+    worst_step_ratio: float = 0.0     # largest step / allowed step seen
+    worst_resend_ms: int = 0          # longest time a changed servo waited
+    violations: list = field(default_factory=list)
+
+
+def _calibrations(arm):
+    cals = {}
+    for i, j in enumerate(arm.joints):
+        cals[f"j{i}"] = _Cal(j.si(j.servo.a.value), j.si(j.servo.b.value), j.servo.a.raw, j.servo.b.raw,
+                             j.si(j.max_speed))
+    if arm.gripper is not None:
+        g = arm.gripper
+        cals["grip"] = _Cal(0.0, 1.0, g.open.raw, g.closed.raw, g.speed)
+    return cals
+
+
+def _apply(cals, name, value, arm, state):
+    """One parameter change into the calibration table."""
+    if name in ("defaults", "arm"):
+        cals.clear()
+        cals.update(_calibrations(arm))
+        state["dt"] = 0.01
+        state["driven"] = False  # out.kind none: nothing is sent, nothing is owed
+        return
+    if name == "out.kind":
+        state["driven"] = value == "mini_ssc"
+        return
+    if name == "ctl.hz":
+        state["dt"] = 1.0 / float(value)
+        return
+    if name == "speed.gripper" and "grip" in cals:
+        cals["grip"].speed = float(value)
+        return
+    key, _, field_name = name.partition(".")
+    if key == "grip" and "grip" in cals:
+        if field_name == "raw_open":
+            cals["grip"].raw_a = int(value)
+        elif field_name == "raw_closed":
+            cals["grip"].raw_b = int(value)
+    elif key in cals and field_name in ("q_a", "q_b", "raw_a", "raw_b"):
+        setattr(cals[key], field_name, float(value) if field_name.startswith("q") else int(value))
+
+
+def _changes_of(run, extra):
+    out = []
+    for e in run.events:
+        if e.get("event") == "param":
+            out.append((e["t"], e["param"], e["value"]))
+        elif e.get("event") == "settings" and e.get("source") in ("defaults", "arm"):
+            out.append((e["t"], e["source"], None))
+    out.extend(extra)
+    return sorted(out, key=lambda c: c[0])
+
+
+def check_servo_stream(run, arm, *, max_gap_ms=30, changes=(), strict=True):
+    """Checks both rules on a fast-mode twin run (wiiarm.twin.run_script with
+    --ssc-out and `telemetry on` at the full control rate). Returns a
+    StreamReport; with strict (default) a violation fails the test with the
+    first few listed."""
+    commands, errors = ssc_decoder.decode(run.ssc)
+    assert errors == 0, "garbage in the servo stream"
+    channel_of = {f"j{i}": j.servo.channel for i, j in enumerate(arm.joints)}
+    if arm.gripper is not None:
+        channel_of["grip"] = arm.gripper.channel
+    key_of = {ch: k for k, ch in channel_of.items()}
+
+    # Time of each command (the index says which bytes left in which tick).
+    sends = []  # (t_ms, channel, position)
+    k = 0
+    for t_ms, offset, length in run.ssc_index:
+        while k < len(commands) and commands[k].offset < offset + length:
+            sends.append((t_ms, commands[k].servo, commands[k].position))
+            k += 1
+    ticks = sorted(run.ticks, key=lambda r: r["t_ms"])
+
+    cals = _calibrations(arm)
+    state = {"dt": 0.01, "driven": True}
+    pending = _changes_of(run, list(changes))
+    report = StreamReport(commands=len(sends))
+    last = {}          # channel -> (t_ms, position) of the last command
+    stale_since = {}   # channel -> t_ms since which it waits for a re-send
+    command = {}       # channel -> the (ramped) position it should be told now
+
+    def advance_changes(t):
+        while pending and pending[0][0] <= t:
+            _, name, value = pending.pop(0)
+            _apply(cals, name, value, arm, state)
+
+    def commanded(tick):
+        """Each servo's command this tick: toward the calibration's position
+        of q at no more than its speed, from where it was."""
+        out = {}
+        for key, ch in channel_of.items():
+            if key not in cals or ch not in last:
+                continue
+            v = tick["gripper"] if key == "grip" else tick["q"][int(key[1:])]
+            want = cals[key].exact(v)
+            step = cals[key].per_tick(state["dt"]) * 1.001 + 1e-3
+            cmd = command.get(ch, float(last[ch][1]))
+            cmd = want if abs(want - cmd) <= step else cmd + math.copysign(step, want - cmd)
+            command[ch] = cmd
+            out[ch] = round(cmd)
+        return out
+
+    s = 0
+    for tick in ticks + [None]:
+        t_tick = tick["t_ms"] if tick else math.inf
+        # Commands sent up to and including this tick.
+        while s < len(sends) and sends[s][0] <= t_tick:
+            t, ch, pos = sends[s]
+            s += 1
+            advance_changes(t)
+            key = key_of.get(ch)
+            if key is None or key not in cals:
+                continue
+            if ch in last:
+                t0, p0 = last[ch]
+                gap = (t - t0) / 1000.0
+                dt = state["dt"]
+                cal = cals[key]
+                allowed = cal.counts_per_unit() * cal.speed * (min(gap, TICKS_OF_CREDIT * dt) + dt) + 1
+                step = abs(pos - p0)
+                report.worst_step_ratio = max(report.worst_step_ratio, step / allowed)
+                if step > allowed + 1e-9:
+                    report.violations.append(
+                        f"{key} (channel {ch}) at {t} ms: {p0} -> {pos} ({step} counts) after {t - t0} ms, "
+                        f"bound {allowed:.2f}")
+            last[ch] = (t, pos)
+            if abs(command.get(ch, pos) - pos) >= 1:
+                command[ch] = float(pos)  # the model lost the firmware's rounding: resync
+            stale_since.pop(ch, None)
+        if tick is None:
+            break
+        advance_changes(t_tick)
+        wanted = commanded(tick)
+        if not state["driven"]:
+            stale_since.clear()
+            continue
+        for ch, want in wanted.items():
+            sent = last.get(ch)
+            if sent is None or abs(want - sent[1]) <= RESEND_TOLERANCE:
+                stale_since.pop(ch, None)
+                continue
+            since = stale_since.setdefault(ch, t_tick)
+            wait = t_tick - since
+            report.worst_resend_ms = max(report.worst_resend_ms, wait)
+            if wait > max_gap_ms:
+                report.violations.append(
+                    f"{key_of[ch]} (channel {ch}) at {t_tick} ms: wants {want}, last sent {sent[1]} at "
+                    f"{sent[0]} ms, waiting {wait} ms (> {max_gap_ms})")
+                stale_since[ch] = t_tick  # report each stall once per budget
+    if strict:
+        assert not report.violations, f"{len(report.violations)} violations: " + "; ".join(report.violations[:5])
+    return report
