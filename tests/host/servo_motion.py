@@ -18,8 +18,9 @@ Mini SSC II would receive (the captured byte stream) and on the telemetry.
    change), as a real Mini SSC II would be told.
 
 counts_per_unit comes from the calibration in force at the later command,
-vmax from the arm file (the device refuses j<i>.vmax above it) and, for the
-gripper, from speed.gripper. Calibration and speed changes are read from the
+vmax from j<i>.vmax (the arm file's max_speed until set lower; the device
+refuses more) and, for the gripper, from speed.gripper -- the larger of the
+values in force at the two commands. Calibration and speed changes are read from the
 run's `param` events and `settings` events (defaults / arm: the arm file's
 values); `changes` adds others (e.g. what a `load` brought in).
 
@@ -90,6 +91,9 @@ def _apply(cals, name, value, arm, state):
         cals["grip"].speed = float(value)
         return
     key, _, field_name = name.partition(".")
+    if key in cals and field_name == "vmax":
+        cals[key].speed = float(value)
+        return
     if key == "grip" and "grip" in cals:
         if field_name == "raw_open":
             cals["grip"].raw_a = int(value)
@@ -136,6 +140,7 @@ def check_servo_stream(run, arm, *, max_gap_ms=30, changes=(), strict=True):
     pending = _changes_of(run, list(changes))
     report = StreamReport(commands=len(sends))
     last = {}          # channel -> (t_ms, position) of the last command
+    speed_at = {}      # channel -> speed in force at its last command
     stale_since = {}   # channel -> t_ms since which it waits for a re-send
     command = {}       # channel -> the (ramped) position it should be told now
 
@@ -176,7 +181,8 @@ def check_servo_stream(run, arm, *, max_gap_ms=30, changes=(), strict=True):
                 gap = (t - t0) / 1000.0
                 dt = state["dt"]
                 cal = cals[key]
-                allowed = cal.counts_per_unit() * cal.speed * (min(gap, TICKS_OF_CREDIT * dt) + dt) + 1
+                speed = max(cal.speed, speed_at.get(ch, cal.speed))
+                allowed = cal.counts_per_unit() * speed * (min(gap, TICKS_OF_CREDIT * dt) + dt) + 1
                 step = abs(pos - p0)
                 report.worst_step_ratio = max(report.worst_step_ratio, step / allowed)
                 if step > allowed + 1e-9:
@@ -184,6 +190,7 @@ def check_servo_stream(run, arm, *, max_gap_ms=30, changes=(), strict=True):
                         f"{key} (channel {ch}) at {t} ms: {p0} -> {pos} ({step} counts) after {t - t0} ms, "
                         f"bound {allowed:.2f}")
             last[ch] = (t, pos)
+            speed_at[ch] = cals[key].speed
             if abs(command.get(ch, pos) - pos) >= 1:
                 command[ch] = float(pos)  # the model lost the firmware's rounding: resync
             stale_since.pop(ch, None)

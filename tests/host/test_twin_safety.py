@@ -148,3 +148,39 @@ def test_defaults_and_load_mid_motion(tmp_path, lynx):
     assert "ok loaded lynx6" in r.replies
     check_servo_stream(r, lynx, changes=[(2610, "j0.raw_b", 220)])
     assert r.ticks[-1]["q"][0] <= -0.5 + 1e-6
+
+
+def test_limit_and_calibration_toggled_every_tick_while_moving(tmp_path, lynx):
+    """The worst flood: j0.max and j0.raw_b flip between two values every
+    10 ms for 2 s while the waist is driven (joint mode)."""
+    lines = ["0.3 tap MINUS", "0.5 tap MINUS", "0.7 tilt 0 25 over 0.2"]
+    for k in range(200):
+        t = 1.0 + k * 0.01
+        lines.append(f"{t:.2f} console set j0.max {-0.2 if k % 2 else 1.2}")
+        lines.append(f"{t:.2f} console set j0.raw_b {200 if k % 2 else 254}")
+    r = run(tmp_path, lines + ["3.5 end"])
+    report = check_servo_stream(r, lynx)
+    assert report.worst_resend_ms <= 30
+
+
+def test_speed_and_rate_changes_mid_motion(tmp_path, lynx):
+    """vmax lowered and ctl.hz changed (also to rates that do not divide
+    1000) while joints move at full speed."""
+    lines = ["0.3 tap MINUS", "0.5 tap MINUS", "0.7 tilt 20 -25 over 0.1", "0.7 press RIGHT",
+             "1.2 console set j0.vmax 0.2", "1.6 console set ctl.hz 37", "2.2 console set ctl.hz 300",
+             "2.6 console set ctl.hz 500", "3.0 console set j0.vmax 1.5", "3.4 release RIGHT"]
+    r = run(tmp_path, lines + ["4.0 end"])
+    check_servo_stream(r, lynx, max_gap_ms=40)  # 37 Hz ticks are 27 ms apart
+    slow = [x for x in r.ticks if 1250 <= x["t_ms"] <= 1550]
+    rate = abs(slow[-1]["q"][0] - slow[0]["q"][0]) / ((slow[-1]["t_ms"] - slow[0]["t_ms"]) / 1000)
+    assert rate <= 0.2 * 1.01, rate
+
+
+@pytest.mark.parametrize("fault", ["silence", "disconnect"])
+def test_limit_narrowed_while_the_remote_is_lost(tmp_path, lynx, fault):
+    """Nothing drives the arm, but narrowed limits still bring it in (at
+    its speed): the limits are the user's word, the link is not."""
+    r = run(tmp_path, [f"0.5 {fault}", "1.0 console set j0.max -0.6", "3.0 end"])
+    check_servo_stream(r, lynx)
+    assert r.ticks[-1]["q"][0] <= -0.6 + 1e-6
+    assert_ramped(r, 1.0)
