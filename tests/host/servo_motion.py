@@ -15,7 +15,8 @@ Mini SSC II would receive (the captured byte stream) and on the telemetry.
    every 30 ms). The commanded value is the calibration's position of the
    telemetry's q, approached at no more than the servo's speed (the
    firmware ramps a command that would jump, e.g. after a calibration
-   change), as a real Mini SSC II would be told.
+   change), as a real Mini SSC II would be told; an emergency hold (flag
+   bit 0) freezes it.
 
 counts_per_unit comes from the calibration in force at the later command,
 vmax from j<i>.vmax (the arm file's max_speed until set lower; the device
@@ -33,6 +34,7 @@ from dataclasses import dataclass, field
 from wiiarm import ssc_decoder
 
 TICKS_OF_CREDIT = 4       # the longest gap that earns motion credit
+FLAG_HOLD = 1 << 0
 RESEND_TOLERANCE = 1      # counts: float32 vs float64 rounding of the desired value
 
 
@@ -158,7 +160,7 @@ def check_servo_stream(run, arm, *, max_gap_ms=30, changes=(), strict=True):
                 continue
             v = tick["gripper"] if key == "grip" else tick["q"][int(key[1:])]
             want = cals[key].exact(v)
-            step = cals[key].per_tick(state["dt"]) * 1.001 + 1e-3
+            step = 0.0 if tick["flags"] & FLAG_HOLD else cals[key].per_tick(state["dt"]) * 1.001 + 1e-3
             cmd = command.get(ch, float(last[ch][1]))
             cmd = want if abs(want - cmd) <= step else cmd + math.copysign(step, want - cmd)
             command[ch] = cmd

@@ -184,3 +184,14 @@ def test_limit_narrowed_while_the_remote_is_lost(tmp_path, lynx, fault):
     check_servo_stream(r, lynx)
     assert r.ticks[-1]["q"][0] <= -0.6 + 1e-6
     assert_ramped(r, 1.0)
+
+
+def test_calibration_changed_while_held_waits_for_the_release(tmp_path, lynx):
+    r = run(tmp_path, ["0.5 tap HOME", "0.8 console set j0.raw_b 100", "1.5 tap HOME", "3.5 end"])
+    check_servo_stream(r, lynx)
+    held = [t for t, _, _ in r.ssc_index if 820 <= t < 1500]
+    assert held == [], "no servo command while held"
+    flagged = [x for x in r.ticks if 820 <= x["t_ms"] < 1500]
+    assert all(x["flags"] & FLAG_RAMPING for x in flagged), "the pending ramp is shown"
+    after = [t for t, _, _ in r.ssc_index if t >= 1500]
+    assert after, "the ramp runs after the release"

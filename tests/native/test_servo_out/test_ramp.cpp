@@ -263,3 +263,23 @@ TEST(SendTracker, ForgetsOnlyTheLongestUnusedChannels) {
   EXPECT_EQ(t.order(0x03, channels, ord), 2);
   EXPECT_EQ(ord[0], 1) << "channel 38 was sent before 39";
 }
+
+TEST(Ramp, AnEmergencyHoldFreezesACalibrationRampUntilReleased) {
+  Rig rig;
+  const JointArray q = lynxHome();
+  rig.tick(q);
+  rig.map.joint[0].raw_b = 100;
+  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  for (int t = 0; t < 50; ++t) {
+    rig.serial.clear();
+    rig.out.update(q, 0.f, true);
+    ASSERT_TRUE(rig.serial.bytes.empty()) << "nothing moves while held";
+    ASSERT_TRUE(rig.out.status().ramping_mask & 1u) << "the pending ramp shows";
+  }
+  int ticks = 0;
+  while (rig.pos[0] != 50 && ticks < 1000) {
+    rig.tick(q);
+    ++ticks;
+  }
+  EXPECT_NEAR(ticks, 77.f / kWaistPerTick, 2.f) << "then it ramps as usual";
+}

@@ -169,7 +169,9 @@ void Application::controlTick(uint32_t now) {
   } else {
     leds_sent_ = -1;  // resend on the next connection
   }
-  servo_.update(out.q, out.gripper);
+  // An emergency hold freezes the servos too: a calibration changed meanwhile
+  // ramps in after the release.
+  servo_.update(out.q, out.gripper, teleop_->held());
   const uint16_t flags = flagsOf(out);
   announceChanges(out, flags, now);
   sendTelemetry(sample, out, flags, now);

@@ -159,7 +159,7 @@ float ServoOutputCore::rampPerTick(int slot, bool use_raw) const {
   return std::isfinite(rate) ? rate : 0.f;
 }
 
-uint8_t ServoOutputCore::rampCommands(SendTracker& tracker, bool use_raw) {
+uint8_t ServoOutputCore::rampCommands(SendTracker& tracker, bool use_raw, bool hold) {
   uint8_t ramping = 0;
   for (int i = 0; i < frame_.count; ++i) {
     ServoSlot& s = frame_.slot[i];
@@ -167,8 +167,11 @@ uint8_t ServoOutputCore::rampCommands(SendTracker& tracker, bool use_raw) {
     if (!s.present || st != CalStatus::kOk) continue;
     const float want = use_raw ? s.raw_exact : s.pulse_exact;
     float cmd = want;
+    const bool known = tracker.command(s.channel, &cmd);
     const float rate = rampPerTick(i, use_raw);
-    if (tracker.command(s.channel, &cmd) && rate > 0.f) {
+    if (known && hold) {
+      if (cmd != want) ramping |= static_cast<uint8_t>(1u << i);  // waits for the release
+    } else if (known && rate > 0.f) {
       const float d = want - cmd;
       if (std::fabs(d) <= rate * (1.f + kRampSlackRel) + kRampSlackAbs) {
         cmd = want;
@@ -191,7 +194,7 @@ uint8_t ServoOutputCore::rampCommands(SendTracker& tracker, bool use_raw) {
   return ramping;
 }
 
-void ServoOutputCore::step(const JointArray& q, float gripper_fraction) {
+void ServoOutputCore::step(const JointArray& q, float gripper_fraction, bool hold) {
   frame_ = computeServoFrame(map_, q, gripper_fraction);
   status_.refused_mask = 0;
   status_.sent_mask = 0;
@@ -211,9 +214,9 @@ void ServoOutputCore::step(const JointArray& q, float gripper_fraction) {
 
   switch (kind) {
     case OutputKind::kNone: break;
-    case OutputKind::kMiniSsc: status_.ramping_mask = rampCommands(mini_ssc_.tracker(), true); break;
-    case OutputKind::kSsc32: status_.ramping_mask = rampCommands(ssc32_.tracker(), false); break;
-    case OutputKind::kPwm: status_.ramping_mask = rampCommands(pwm_tracker_, false); break;
+    case OutputKind::kMiniSsc: status_.ramping_mask = rampCommands(mini_ssc_.tracker(), true, hold); break;
+    case OutputKind::kSsc32: status_.ramping_mask = rampCommands(ssc32_.tracker(), false, hold); break;
+    case OutputKind::kPwm: status_.ramping_mask = rampCommands(pwm_tracker_, false, hold); break;
   }
 
   EncodeResult r;

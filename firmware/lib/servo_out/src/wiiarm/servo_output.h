@@ -98,7 +98,9 @@ class ServoOutputCore {
   // ramps from where it was). On error the output is disabled (kNone).
   ConfigError configure(const ServoMap& map, const ServoOutputConfig& cfg, bool have_serial, bool have_pwm);
   // One tick: afterwards serialBytes()/pwmWrites() hold what to emit now.
-  void step(const JointArray& q, float gripper_fraction);
+  // hold (an emergency hold): no command moves, a pending ramp waits (and
+  // shows in ramping_mask); a servo never commanded yet still gets its first.
+  void step(const JointArray& q, float gripper_fraction, bool hold = false);
   // Forget what was sent (e.g. the servo board was power-cycled): everything
   // goes out again on the next update, unramped.
   void resend();
@@ -118,7 +120,7 @@ class ServoOutputCore {
   void noteRefusals(uint8_t mask, bool use_raw);
   // Moves each slot's command toward the frame's at most one tick's ramp;
   // returns the slots still ramping.
-  uint8_t rampCommands(SendTracker& tracker, bool use_raw);
+  uint8_t rampCommands(SendTracker& tracker, bool use_raw, bool hold);
   float rampPerTick(int slot, bool use_raw) const;  // servo units per tick, 0 = unlimited
 
   ServoMap map_{};
@@ -147,8 +149,8 @@ class BasicServoOutput : public ServoOutputCore {
   }
 
   // One control tick. q: the first map.joints entries; gripper: 0 open .. 1 closed.
-  void update(const JointArray& q, float gripper_fraction) {
-    step(q, gripper_fraction);
+  void update(const JointArray& q, float gripper_fraction, bool hold = false) {
+    step(q, gripper_fraction, hold);
     if (serialLength() > 0 && serial_ != nullptr) serial_->write(serialBytes(), serialLength());
     if (pwm_ != nullptr)
       for (int i = 0; i < pwmWriteCount(); ++i) pwm_->writePulse(pwmWrites()[i].output, pwmWrites()[i].pulse_us);
