@@ -306,6 +306,18 @@ TEST(Store, FailedOrRefusedSaveSaysSoAndKeepsTheStoredRecord) {
   EXPECT_EQ(r.one("save").rfind("ok saved", 0), 0u);
 }
 
+TEST(Store, AStoreThatNeverAnswersDoesNotHangTheConsole) {
+  Rig r;
+  r.store.delay_polls = 1 << 30;  // stuck
+  r.port.clear();
+  r.console.feed("save\n", 5, ++r.now);
+  for (int k = 0; k < 100; ++k) r.console.poll(r.now += 200);  // 20 s
+  ASSERT_EQ(r.port.replies().size(), 1u);
+  EXPECT_EQ(r.port.replies()[0].rfind("err store_failed the settings store has not finished", 0), 0u);
+  EXPECT_EQ(r.one("get ik.lambda"), "ok ik.lambda 0.05") << "the console reads commands again";
+  EXPECT_EQ(r.one("save").rfind("err store_failed a previous save is still being written", 0), 0u);
+}
+
 TEST(Store, SaveWhilePairingIsWrittenWaitsItsTurn) {
   Rig r;
   r.store.delay_polls = 5;

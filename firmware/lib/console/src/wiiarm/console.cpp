@@ -177,13 +177,21 @@ void Console::serviceStore() {
     } else if (st == SaveState::kIdle) {
       inflight_ = StoreOp::kNone;  // a store that lost track: never wait forever
       if (save_waiting_ && !save_queued_) finishSave(false, "the settings store gave no result");
+    } else if (inflight_ == StoreOp::kSettings && save_waiting_ &&
+               now_ - save_started_ms_ > kSaveReplyTimeoutMs) {
+      // Still busy: answer, so the console reads commands again; the write
+      // stays in flight (nothing else is written until the store reports).
+      save_waiting_ = false;
+      replyErr("store_failed", "the settings store has not finished writing after 10 s; check status later");
     }
   }
   if (inflight_ != StoreOp::kNone) return;
   if (save_queued_) {
     save_queued_ = false;
-    if (store_.beginSave(StoreKey::kSettings, save_buf_, save_len_))
+    if (store_.beginSave(StoreKey::kSettings, save_buf_, save_len_)) {
       inflight_ = StoreOp::kSettings;
+      save_started_ms_ = now_;
+    }
     else
       finishSave(false, "the settings store refused the record");
     return;
@@ -199,6 +207,13 @@ void Console::serviceStore() {
 }
 
 void Console::finishSave(bool ok, const char* why) {
+  if (!save_waiting_) {  // answered already (timeout): the late result only updates the state
+    if (ok) {
+      warning_[0] = '\0';
+      stored_ = LoadResult::kOk;
+    }
+    return;
+  }
   save_waiting_ = false;
   if (!ok) {
     TextOut t = beginLine();

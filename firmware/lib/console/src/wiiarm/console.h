@@ -29,6 +29,9 @@ constexpr size_t kConsoleLineSize = 96;     // longest accepted line is 95 bytes
 constexpr size_t kConsoleOutSize = 1536;    // one reply plus its event lines
 constexpr size_t kConsoleEventQueue = 512;  // events raised while a long reply streams
 constexpr int kStatusMaxWarnings = 4;
+// A store that has not reported a `save` after this long gets an error
+// reply (the console cannot wait forever); the write is not retried.
+constexpr uint32_t kSaveReplyTimeoutMs = 10000;
 
 // What `status` reports; the application fills it in.
 struct ConsoleStatus {
@@ -163,6 +166,7 @@ class Console {
   bool save_waiting_ = false;  // a `save` awaits its reply (input paused)
   bool save_queued_ = false;   // ... and its record waits for the store to be free
   size_t save_len_ = 0;
+  uint32_t save_started_ms_ = 0;
   uint8_t save_buf_[kSettingsMaxRecord];
   bool pairing_dirty_ = false;    // the flag waits to be stored
   bool pairing_writable_ = true;  // false: a framed but unusable pairing record is kept

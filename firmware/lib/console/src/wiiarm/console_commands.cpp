@@ -96,6 +96,10 @@ void ConsoleCommands::set(Console& c, int, char** argv) {
 }
 
 void ConsoleCommands::save(Console& c, int, char**) {
+  if (c.inflight_ == Console::StoreOp::kSettings) {
+    c.replyErr("store_failed", "a previous save is still being written; the stored settings are unchanged");
+    return;
+  }
   const size_t n = encodeSettings(c.settings_, c.save_buf_, sizeof c.save_buf_);
   if (n == 0) {
     c.replyErr("store_failed", "the settings record does not fit (a bug; please report)");
