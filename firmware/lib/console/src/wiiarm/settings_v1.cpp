@@ -9,7 +9,6 @@
 #include <cstring>
 
 #include "wiiarm/crc.h"
-#include "wiiarm/number_text.h"
 #include "wiiarm/param_table.h"
 #include "wiiarm/record_frame.h"
 #include "wiiarm/settings.h"
