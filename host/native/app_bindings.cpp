@@ -318,9 +318,9 @@ class PyApp {
   }
 
   nb::object settings() {
-    const MemoryStore& st = session_->store();
-    if (!st.has_blob) return nb::none();
-    return nb::bytes(reinterpret_cast<const char*>(st.blob.data()), st.blob.size());
+    const MemoryStore::Blob& b = session_->store().blobs[0];  // StoreKey::kSettings
+    if (!b.present) return nb::none();
+    return nb::bytes(reinterpret_cast<const char*>(b.bytes.data()), b.bytes.size());
   }
 
   nb::dict output() {

@@ -1,5 +1,6 @@
 #include "app_session.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "wiiarm/arm_registry.h"
@@ -33,8 +34,9 @@ AppSession::AppSession(const SessionOptions& options)
     throw std::invalid_argument("unknown arm '" + opt_.arm + "' (known: " + known + ")");
   }
   if (opt_.has_settings) {
-    store_.blob = opt_.settings;
-    store_.has_blob = true;
+    MemoryStore::Blob& b = store_.of(StoreKey::kSettings);
+    b.bytes = opt_.settings;
+    b.present = true;
   }
   RemoteLink* remote = &fed_;
   if (!opt_.script.empty()) {
@@ -61,7 +63,9 @@ AppSession::~AppSession() {
 }
 
 void AppSession::drainConsole() {
-  for (int guard = 0; port_.pending() && guard < kConsoleGuard; ++guard) app_->serviceConsole();
+  // Also while a `save` waits for the store (it replies when the write is done).
+  for (int guard = 0; (port_.pending() || app_->console().waiting()) && guard < kConsoleGuard; ++guard)
+    app_->serviceConsole();
   app_->serviceConsole();  // the last line's reply
 }
 
@@ -70,14 +74,16 @@ void AppSession::console(const std::vector<std::string>& lines) {
   drainConsole();
 }
 
+// As the twin's replay (firmware/src/twin/main.cpp runReplay): the tick runs
+// at its recorded millisecond, or as soon after as the loop's schedule allows.
 void AppSession::runOneTick(const TickInput& in) {
-  const uint32_t now = clock_.millis();
-  if (static_cast<int32_t>(in.t_ms - now) > 0) clock_.advance(in.t_ms - now);
+  const uint64_t at = uint64_t(in.t_ms) * 1000u;
+  if (at > clock_.nowUs()) clock_.advanceUs(at - clock_.nowUs());
   fed_.set(in.remote);
   const uint32_t before = app_->stats().ticks;
   for (int guard = 0; app_->stats().ticks == before && guard < kTickGuard; ++guard) {
     app_->poll();
-    if (app_->stats().ticks == before) clock_.advance(1);  // the tick came early
+    if (app_->stats().ticks == before) clock_.advanceUs(std::max<uint32_t>(app_->usUntilNextTick(), 1));
   }
 }
 
@@ -133,12 +139,14 @@ void AppSession::runScript(uint32_t end_ms) {
   // typed as they come due, the loop polled, time advanced to the next tick.
   const uint32_t end = end_ms > 0 ? end_ms : script_->endMs();
   while (true) {
-    if (clock_.millis() >= end) break;
+    if (clock_.millis() > end && !script_->pendingUpTo(end)) break;
     for (const std::string& line : script_->takeConsoleLines()) port_.type(line);
     app_->poll();
-    const uint32_t wait = app_->msUntilNextTick();
-    clock_.advance(wait > 0 ? wait : 1);
+    const uint32_t wait = app_->usUntilNextTick();
+    clock_.advanceUs(wait > 0 ? wait : 1);
   }
+  for (const std::string& line : script_->takeConsoleLines()) port_.type(line);
+  drainConsole();
 }
 
 void AppSession::restorePose(const PoseHold& pose, bool keep_history) {

@@ -3,9 +3,8 @@
 // the firmware sends (console lines, servo bytes, PWM pulses, LEDs, rumble)
 // is appended to a Capture that the binding hands to Python.
 //
-// Written against today's hal.h. Each class is a few lines on purpose: when
-// hal.h gains Clock::micros() and the keyed, asynchronous SettingsStore
-// (coord CONTRACTS.md), only VirtualClock and MemoryStore change.
+// Each class is a few lines on purpose: the ports follow hal.h, not the
+// other way round.
 #pragma once
 
 #include <cstdint>
@@ -54,15 +53,18 @@ struct Capture {
 };
 
 // Time is whatever the caller says (set/advance); never the wall clock.
+// Microseconds inside, as the twin's clock: the loop is scheduled in µs.
 class VirtualClock final : public Clock {
  public:
-  uint32_t millis() override { return now_ms_; }
-  // Clock::micros() (CONTRACTS.md 1) will be: return now_ms_ * 1000u;
-  void set(uint32_t ms) { now_ms_ = ms; }
-  void advance(uint32_t ms) { now_ms_ += ms; }
+  uint32_t millis() override { return static_cast<uint32_t>(now_us_ / 1000u); }
+  uint32_t micros() override { return static_cast<uint32_t>(now_us_); }
+  void set(uint32_t ms) { now_us_ = uint64_t(ms) * 1000u; }
+  void advance(uint32_t ms) { now_us_ += uint64_t(ms) * 1000u; }
+  void advanceUs(uint64_t us) { now_us_ += us; }
+  uint64_t nowUs() const { return now_us_; }
 
  private:
-  uint32_t now_ms_ = 0;
+  uint64_t now_us_ = 0;
 };
 
 // The Wii Remote as the caller feeds it, one state per control tick. The
@@ -126,26 +128,43 @@ class ConsolePort final : public TextPort {
   std::string partial_;
 };
 
-// Today's one-blob store (hal.h); the keyed store of CONTRACTS.md 2 becomes
-// one blob per StoreKey plus a pollSave() that completes at once.
+// One blob per StoreKey; a write completes at the next pollSave(), as the
+// twin's file store does without --store-delay-ms.
 class MemoryStore final : public SettingsStore {
  public:
-  std::vector<uint8_t> blob;
-  bool has_blob = false;
+  struct Blob {
+    std::vector<uint8_t> bytes;
+    bool present = false;
+  };
+  Blob blobs[2];  // StoreKey::kSettings, StoreKey::kPairing
   uint32_t saves = 0;
 
-  size_t load(uint8_t* buf, size_t max_len) override {
-    if (!has_blob) return 0;
-    const size_t n = blob.size() < max_len ? blob.size() : max_len;
-    for (size_t i = 0; i < n; ++i) buf[i] = blob[i];
+  Blob& of(StoreKey key) { return blobs[key == StoreKey::kPairing ? 1 : 0]; }
+
+  size_t load(StoreKey key, uint8_t* buf, size_t max_len) override {
+    const Blob& b = of(key);
+    if (!b.present) return 0;
+    const size_t n = b.bytes.size() < max_len ? b.bytes.size() : max_len;
+    for (size_t i = 0; i < n; ++i) buf[i] = b.bytes[i];
     return n;
   }
-  bool save(const uint8_t* buf, size_t len) override {
-    blob.assign(buf, buf + len);
-    has_blob = true;
+  bool beginSave(StoreKey key, const uint8_t* buf, size_t len) override {
+    if (busy_) return false;
+    Blob& b = of(key);
+    b.bytes.assign(buf, buf + len);
+    b.present = true;
     ++saves;
+    busy_ = true;
     return true;
   }
+  SaveState pollSave() override {
+    if (!busy_) return SaveState::kIdle;
+    busy_ = false;
+    return SaveState::kDone;
+  }
+
+ private:
+  bool busy_ = false;
 };
 
 class SerialSink final : public ServoSerial {

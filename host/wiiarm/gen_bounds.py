@@ -8,6 +8,7 @@ place: the C++). `wiiarm gen` writes host/wiiarm/param_bounds.py from
   table (name, scope, type, range, exclusive minimum);
 - firmware/lib/solver/src/wiiarm/joint_types.h: kMaxJoints;
 - firmware/lib/console/src/wiiarm/settings.h: kArmNameSize, kOutputKindCount;
+- firmware/lib/teleop/src/wiiarm/teleop_config.h: kMinInputTimeoutMs;
 
 and `wiiarm gen --check` (and a test) fail when the module is stale. The
 parser reads only these simple forms and fails loudly on anything else, so a
@@ -26,6 +27,7 @@ SOURCES = (
     "firmware/lib/console/src/wiiarm/param_defs.cpp",
     "firmware/lib/solver/src/wiiarm/joint_types.h",
     "firmware/lib/console/src/wiiarm/settings.h",
+    "firmware/lib/teleop/src/wiiarm/teleop_config.h",
 )
 # name in C++ -> name in Python
 CONSTANTS = {
@@ -58,8 +60,11 @@ def _f32(text: str) -> float:
 
 
 def _value(expr: str, known: dict, is_float: bool, where: str) -> float:
-    """A literal (10.f, 254, 6.2831855f), a known constant, or `NAME - 1`."""
+    """A literal (10.f, 254, 6.2831855f), a known constant, `float(NAME)`, or `NAME - 1`."""
     expr = expr.strip()
+    m = re.fullmatch(r"float\(\s*(k\w+)\s*\)", expr)
+    if m:
+        return _f32(str(_value(m.group(1), known, True, where)))
     m = re.fullmatch(r"(k\w+)\s*([-+])\s*(\d+)", expr)
     if m:
         base = _value(m.group(1), known, is_float, where)

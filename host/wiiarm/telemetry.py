@@ -40,7 +40,7 @@ MAX_JOINTS = 6
 HEADER_SIZE = 47          # bytes before q
 MODE_NAMES = ("cartesian", "spherical", "joint")
 FLAG_NAMES = ("hold", "homing", "input_lost", "disconnected", "no_accel",
-              "target_clamped", "at_limit", "step_limited", "ik_rejected")
+              "target_clamped", "at_limit", "step_limited", "ik_rejected", "ramping")
 BUTTON_NAMES = ("up", "down", "left", "right", "a", "b", "one", "two", "plus", "minus", "home")
 
 # The keys of a decoded record, in log/CSV order.
