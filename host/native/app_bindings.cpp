@@ -179,13 +179,19 @@ class BusyGuard {
 class PyApp {
  public:
   PyApp(const std::string& arm, std::optional<nb::bytes> settings, bool pair, int64_t console_baud,
-        bool serial, bool pwm, int pwm_outputs, int64_t start_ms, std::optional<std::string> script) {
+        bool serial, bool pwm, int pwm_outputs, int64_t start_ms, std::optional<std::string> script,
+        std::optional<nb::bytes> pairing) {
     SessionOptions o;
     o.arm = arm;
     if (settings) {
       o.has_settings = true;
       const auto* p = static_cast<const uint8_t*>(settings->data());
       o.settings.assign(p, p + settings->size());
+    }
+    if (pairing) {
+      o.has_pairing = true;
+      const auto* p = static_cast<const uint8_t*>(pairing->data());
+      o.pairing.assign(p, p + pairing->size());
     }
     o.pair = pair;
     if (console_baud < 0 || console_baud > 4000000) throw nb::value_error("console_baud must be 0..4000000");
@@ -317,8 +323,11 @@ class PyApp {
     return take();
   }
 
-  nb::object settings() {
-    const MemoryStore::Blob& b = session_->store().blobs[0];  // StoreKey::kSettings
+  nb::object settings() { return blob(0); }  // StoreKey::kSettings
+  nb::object pairing() { return blob(1); }   // StoreKey::kPairing
+
+  nb::object blob(int key) {
+    const MemoryStore::Blob& b = session_->store().blobs[key];
     if (!b.present) return nb::none();
     return nb::bytes(reinterpret_cast<const char*>(b.bytes.data()), b.bytes.size());
   }
@@ -357,10 +366,12 @@ void bindApp(nb::module_& m) {
                     "as the twin's fast mode does. Outputs accumulate until taken: every call\n"
                     "that runs the loop returns what it produced (see take()).")
       .def(nb::init<const std::string&, std::optional<nb::bytes>, bool, int64_t, bool, bool, int, int64_t,
-                    std::optional<std::string>>(),
+                    std::optional<std::string>, std::optional<nb::bytes>>(),
            "arm"_a = "lynx6", "settings"_a = nb::none(), "pair"_a = false, "console_baud"_a = int64_t(kConsoleBaud),
            "serial"_a = true, "pwm"_a = true, "pwm_outputs"_a = 16, "start_ms"_a = 0, "script"_a = nb::none(),
-           "arm: used when `settings` (a stored settings record, bytes) is absent or unusable.\n"
+           "pairing"_a = nb::none(),
+           "arm: used when `settings` (a stored settings record, bytes) is absent or unusable;\n"
+           "pairing: the stored pairing record (bytes), kept apart from the settings.\n"
            "pair: the pairing button is held at boot. console_baud: the link the telemetry\n"
            "budget assumes (0: unlimited). serial/pwm: which servo outputs are attached.")
       .def("tick", &PyApp::tick, "t_ms"_a, "connected"_a, "fresh"_a = true, "accel_valid"_a = true,
@@ -407,6 +418,7 @@ void bindApp(nb::module_& m) {
       .def_prop_ro("ticks", [](PyApp& a) { return a.s().app().stats().ticks; })
       .def_prop_ro("script_end_ms", [](PyApp& a) { return a.s().scriptEndMs(); })
       .def_prop_ro("settings", &PyApp::settings, nb::rv_policy::move, "the stored settings record (bytes), None if nothing is stored")
+      .def_prop_ro("pairing", &PyApp::pairing, nb::rv_policy::move, "the stored pairing record (bytes), None if nothing is stored")
       .def_prop_ro("saves", [](PyApp& a) { return a.s().store().saves; })
       .def_prop_ro("output", &PyApp::output, nb::rv_policy::move, "the loop's latest output (TeleopOutput)");
 }

@@ -38,6 +38,11 @@ AppSession::AppSession(const SessionOptions& options)
     b.bytes = opt_.settings;
     b.present = true;
   }
+  if (opt_.has_pairing) {
+    MemoryStore::Blob& b = store_.of(StoreKey::kPairing);
+    b.bytes = opt_.pairing;
+    b.present = true;
+  }
   RemoteLink* remote = &fed_;
   if (!opt_.script.empty()) {
     std::vector<twin::ScriptEvent> events;

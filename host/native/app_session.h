@@ -25,6 +25,8 @@ struct SessionOptions {
   std::string arm = "lynx6";        // used when the settings do not name a valid arm
   bool has_settings = false;        // false: nothing stored (defaults of `arm`)
   std::vector<uint8_t> settings;    // a stored settings record (as the device keeps it)
+  bool has_pairing = false;         // the pairing record (StoreKey::kPairing), stored apart
+  std::vector<uint8_t> pairing;
   bool pair = false;                // the pairing button held at boot
   uint32_t console_baud = kConsoleBaud;  // telemetry budget; 0 = unlimited
   bool serial = true;               // a serial servo board is attached

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "memory_store.h"
 #include "wiiarm/hal.h"
 #include "wiiarm/telemetry.h"
 
@@ -128,44 +129,7 @@ class ConsolePort final : public TextPort {
   std::string partial_;
 };
 
-// One blob per StoreKey; a write completes at the next pollSave(), as the
-// twin's file store does without --store-delay-ms.
-class MemoryStore final : public SettingsStore {
- public:
-  struct Blob {
-    std::vector<uint8_t> bytes;
-    bool present = false;
-  };
-  Blob blobs[2];  // StoreKey::kSettings, StoreKey::kPairing
-  uint32_t saves = 0;
-
-  Blob& of(StoreKey key) { return blobs[key == StoreKey::kPairing ? 1 : 0]; }
-
-  size_t load(StoreKey key, uint8_t* buf, size_t max_len) override {
-    const Blob& b = of(key);
-    if (!b.present) return 0;
-    const size_t n = b.bytes.size() < max_len ? b.bytes.size() : max_len;
-    for (size_t i = 0; i < n; ++i) buf[i] = b.bytes[i];
-    return n;
-  }
-  bool beginSave(StoreKey key, const uint8_t* buf, size_t len) override {
-    if (busy_) return false;
-    Blob& b = of(key);
-    b.bytes.assign(buf, buf + len);
-    b.present = true;
-    ++saves;
-    busy_ = true;
-    return true;
-  }
-  SaveState pollSave() override {
-    if (!busy_) return SaveState::kIdle;
-    busy_ = false;
-    return SaveState::kDone;
-  }
-
- private:
-  bool busy_ = false;
-};
+using twin::MemoryStore;  // firmware/src/twin/memory_store.h, shared with the twin's replay
 
 class SerialSink final : public ServoSerial {
  public:

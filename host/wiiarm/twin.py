@@ -100,26 +100,31 @@ def run_from_output(out):
 def run_script(arm, script, workdir=None, settings=None, pair=False, pwm=False):
     """Runs a scripted session in-process as fast as possible; returns a
     TwinRun. settings: a file holding the stored settings record (read at
-    boot, written back if the session saved); workdir: unused (the run is in
+    boot, written back if the session saved; the pairing record beside it in
+    SETTINGS.pairing, as the twin program keeps them); workdir: unused (the run is in
     memory), kept for callers of the former subprocess version. pwm: attach
     PWM outputs too (the twin program attaches them with --pwm-out)."""
     try:
         native = extension()
     except NativeBuildError as err:
         raise UserError(str(err)) from err
-    stored = None
-    if settings is not None and Path(settings).exists():
-        stored = Path(settings).read_bytes()
+    # As the twin's file store (firmware/src/twin/file_store.h): the settings
+    # record in SETTINGS, the pairing record in SETTINGS.pairing.
+    files = {} if settings is None else {"settings": Path(settings), "pairing": Path(f"{settings}.pairing")}
+    stored = {key: path.read_bytes() for key, path in files.items() if path.exists()}
     try:
-        app = native.App(arm, settings=stored, pair=pair, pwm=pwm, script=str(script))
+        app = native.App(arm, settings=stored.get("settings"), pairing=stored.get("pairing"),
+                         pair=pair, pwm=pwm, script=str(script))
     except ValueError as err:  # unknown arm, bad script (FILE:LINE: message)
         raise UserError(str(err)) from err
     run = run_from_output(app.run_script())
     run.settings = app.settings
-    if settings is not None and app.saves:
-        tmp = Path(f"{settings}.tmp")
-        tmp.write_bytes(app.settings)
-        os.replace(tmp, settings)  # as the twin's file store: never half a record
+    for key, path in files.items():
+        data = getattr(app, key)
+        if data is not None and data != stored.get(key):
+            tmp = Path(f"{path}.tmp")
+            tmp.write_bytes(data)
+            os.replace(tmp, path)  # as the twin's file store: never half a record
     return run
 
 

@@ -51,7 +51,7 @@ std::string FileStore::fileOf(StoreKey key) const {
 }
 
 size_t FileStore::load(StoreKey key, uint8_t* buf, size_t max_len) {
-  if (path_.empty()) return 0;
+  if (path_.empty()) return memory_.load(key, buf, max_len);
   FILE* f = std::fopen(fileOf(key).c_str(), "rb");
   if (!f) return 0;
   const size_t n = std::fread(buf, 1, max_len, f);
@@ -72,13 +72,13 @@ SaveState FileStore::pollSave() {
   if (!busy_) return SaveState::kIdle;
   if (static_cast<int32_t>(clock_.millis() - due_ms_) < 0) return SaveState::kBusy;
   busy_ = false;
-  if (path_.empty()) {
-    last_error_ = "no --settings file";
-    return SaveState::kFailed;
-  }
   if (fail_) {
     last_error_ = "failure injected (--store-fail)";
     return SaveState::kFailed;
+  }
+  if (path_.empty()) {  // no --settings: kept in memory, as the in-process loop does
+    memory_.beginSave(key_, pending_.data(), pending_.size());
+    return memory_.pollSave();
   }
   return write(fileOf(key_), pending_) ? SaveState::kDone : SaveState::kFailed;
 }

@@ -12,13 +12,15 @@
 #include <string>
 #include <vector>
 
+#include "memory_store.h"
 #include "wiiarm/hal.h"
 
 namespace wiiarm::twin {
 
 class FileStore final : public SettingsStore {
  public:
-  // path empty: nothing is stored and every save fails.
+  // path empty (no --settings): saves are kept in memory until the twin
+  // exits, like the application loop inside the Python process.
   FileStore(std::string path, Clock& clock);
 
   // Why PATH cannot serve as the settings store ("" when it can): a
@@ -46,6 +48,7 @@ class FileStore final : public SettingsStore {
   std::vector<uint8_t> pending_;
   uint32_t due_ms_ = 0;
   std::string last_error_;
+  MemoryStore memory_;  // when path_ is empty
 };
 
 }  // namespace wiiarm::twin

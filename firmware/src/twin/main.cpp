@@ -46,6 +46,7 @@
 #include "console_ports.h"
 #include "esp32_console_noise.h"
 #include "file_store.h"
+#include "memory_store.h"
 #include "replay_remote.h"
 #include "scripted_remote.h"
 #include "servo_capture.h"
@@ -220,7 +221,7 @@ int runReplay(const Options& opt) {
   TwinClock clock(false);
   clock.advance(in.ticks.front().t_ms);
   ReplayRemote remote(in);
-  FileStore store("", clock);  // replay never touches saved settings
+  MemoryStore store;  // a replay never touches the settings file
   SerialCapture serial(clock, opt.ssc_out);
   StreamPort base(opt.console_out);
   InjectingPort port(base);
