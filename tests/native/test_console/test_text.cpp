@@ -26,6 +26,29 @@ TEST(Crc, MatchesPythonCheckValues) {
   EXPECT_EQ(crc::crc32(u8(""), 0), 0u);
 }
 
+// The table-driven CRC-16 against the bitwise definition, on every byte value
+// after every register state that matters (a few seeds) and on long runs.
+uint16_t crc16Bitwise(const uint8_t* d, size_t n, uint16_t c) {
+  for (size_t i = 0; i < n; ++i) {
+    c ^= static_cast<uint16_t>(d[i] << 8);
+    for (int k = 0; k < 8; ++k) c = static_cast<uint16_t>((c & 0x8000u) ? (c << 1) ^ 0x1021u : (c << 1));
+  }
+  return c;
+}
+
+TEST(Crc, TableCrc16IsTheBitwiseOne) {
+  uint8_t buf[600];
+  uint32_t x = 12345;
+  for (uint8_t& b : buf) b = static_cast<uint8_t>((x = x * 1103515245u + 12345u) >> 16);
+  for (uint16_t seed : {uint16_t(0xFFFF), uint16_t(0), uint16_t(0x8000), uint16_t(0x1234)})
+    for (size_t n : {size_t(0), size_t(1), size_t(2), size_t(21), size_t(33), size_t(599)})
+      EXPECT_EQ(crc::crc16Ccitt(buf, n, seed), crc16Bitwise(buf, n, seed)) << n << " " << seed;
+  for (int b = 0; b < 256; ++b) {
+    const uint8_t one = static_cast<uint8_t>(b);
+    EXPECT_EQ(crc::crc16Ccitt(&one, 1), crc16Bitwise(&one, 1, 0xFFFF)) << b;
+  }
+}
+
 TEST(Crc, Chains) {
   EXPECT_EQ(crc::crc32(u8("6789"), 4, crc::crc32(u8("12345"), 5)), 0xCBF43926u);
 }

@@ -2,8 +2,9 @@
 // Python has built in, so the host needs no table of its own:
 //   crc32      == zlib.crc32(data)               (IEEE 802.3, reflected)
 //   crc16Ccitt == binascii.crc_hqx(data, 0xFFFF) (CCITT-FALSE)
-// Bitwise (no lookup table): a settings record is a few hundred bytes and a
-// telemetry frame under 100, so 1 KiB of table in flash is not worth it.
+// crc16Ccitt is table-driven (512 B of flash): every control tick's telemetry
+// goes through it. crc32 stays bitwise: it only checks the settings record
+// at load and save, and its table would cost 1 KiB.
 #pragma once
 
 #include <cstddef>
