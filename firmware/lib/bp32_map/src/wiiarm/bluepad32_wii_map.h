@@ -192,6 +192,7 @@ inline RemoteSample makeRemoteSample(const GamepadSnapshot& g, LinkMemory& mem, 
     return s;
   }
   s.connected = true;
+  s.device = InputDevice::kWiiRemote;
   s.fresh = g.has_data;
   if (g.has_data) {
     mem.seen_data = true;

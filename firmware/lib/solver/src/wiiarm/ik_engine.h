@@ -41,6 +41,14 @@ struct StepReport {
   float error = 0.f;          // |target - p(q)| before the step (after the clamp), m
 };
 
+// What a solver remembers between steps: the Chan-Dubey weights compare each
+// joint's limit gradient with the previous step's. A state snapshot carries
+// it, so a replay started mid-session continues bit for bit.
+struct SolverHistory {
+  JointArray prev_grad{};  // |dH/dq| of the last accepted step, per joint
+  JointArray last_winv{};  // W^-1 of that step (diagnostics)
+};
+
 class IkEngine {
  public:
   virtual ~IkEngine() = default;
@@ -51,6 +59,9 @@ class IkEngine {
   virtual StepReport step(JointArray& q, const float target[3], const IkParams& params) = 0;
   // Forget the weight history (after a jump of q: home pose, re-center, load).
   virtual void reset() = 0;
+  // The weight history, and putting one back (entries past joints() are 0 / ignored).
+  virtual SolverHistory history() const = 0;
+  virtual void setHistory(const SolverHistory& h) = 0;
 };
 
 }  // namespace wiiarm

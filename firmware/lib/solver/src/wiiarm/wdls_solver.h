@@ -39,6 +39,22 @@ class WdlsSolver final : public IkEngine {
     last_winv_.fill(1.f);
   }
 
+  SolverHistory history() const override {
+    SolverHistory h;
+    for (int i = 0; i < N; ++i) {
+      h.prev_grad[i] = prev_grad_[i];
+      h.last_winv[i] = last_winv_[i];
+    }
+    return h;
+  }
+
+  void setHistory(const SolverHistory& h) override {
+    for (int i = 0; i < N; ++i) {
+      prev_grad_[i] = h.prev_grad[i];
+      last_winv_[i] = h.last_winv[i];
+    }
+  }
+
   // W^-1 of the last accepted step (diagnostics and tests).
   const std::array<float, N>& lastInverseWeights() const { return last_winv_; }
 

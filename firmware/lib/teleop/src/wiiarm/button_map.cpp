@@ -1,5 +1,7 @@
 #include "wiiarm/button_map.h"
 
+#include "wiiarm/remote_state.h"
+
 namespace wiiarm {
 
 namespace {
@@ -28,6 +30,22 @@ const LedRow kLedTable[] = {
     {"emergency hold", kLedsHold, "1 2 (3) 4"},
 };
 }  // namespace
+
+const char* buttonName(int bit) {
+  static const char* const kNames[kButtonCount] = {"up",  "down", "left", "right", "a",   "b",
+                                                   "one", "two",  "plus", "minus", "home"};
+  return bit >= 0 && bit < kButtonCount ? kNames[bit] : "";
+}
+
+const char* inputDeviceName(InputDevice d) {
+  switch (d) {
+    case InputDevice::kNone: return "none";
+    case InputDevice::kWiiRemote: return "wii_remote";
+    case InputDevice::kWiiNunchuk: return "wii_nunchuk";
+    case InputDevice::kGamepad: return "gamepad";
+  }
+  return "none";
+}
 
 const char* modeName(Mode m) {
   switch (m) {

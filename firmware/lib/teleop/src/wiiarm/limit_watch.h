@@ -31,6 +31,10 @@ class LimitWatch {
   // (homing, hold: the operator is not driving).
   uint8_t update(const JointArray& q, const JointLimits& lim, int joints, bool report = true);
 
+  // The whole state (teleop_snapshot.h).
+  uint8_t armed() const { return armed_; }
+  void setArmed(uint8_t mask) { armed_ = mask; }
+
  private:
   uint8_t armed_ = 0;  // bit i: joint i is away from its limits, may fire
 };

@@ -40,6 +40,13 @@ uint8_t ikMask(const ArmDescriptor& arm, int n, uint8_t requested) {
 
 }  // namespace
 
+const char* teleopFlagName(int bit) {
+  static const char* const kNames[kTeleopFlagCount] = {
+      "hold",         "homing",      "input_lost", "disconnected", "no_accel", "target_clamped",
+      "at_limit",     "step_limited", "ik_rejected", "ramping",     "recentred", "servo_ramping"};
+  return bit >= 0 && bit < kTeleopFlagCount ? kNames[bit] : "";
+}
+
 TeleopController::TeleopController(const ArmDescriptor& arm, IkEngine& engine)
     : arm_(arm), engine_(engine) {
   n_ = engine.joints() < int(arm.joints) ? engine.joints() : int(arm.joints);
@@ -122,7 +129,10 @@ void TeleopController::forwardEe() { engine_.forward(q_, ee_, nullptr); }
 void TeleopController::recenter(bool new_rest) {
   forwardEe();
   for (int i = 0; i < 3; ++i) target_[i] = ee_[i];
-  if (new_rest) tilt_.captureRest();
+  if (new_rest) {
+    tilt_.captureRest();
+    recentred_ = true;
+  }
 }
 
 void TeleopController::clampToLimits(JointArray& q, const JointLimits& lim) const {
@@ -367,6 +377,8 @@ void TeleopController::finish(bool operator_driving, const JointArray& q_before)
   if (held()) out_.flags |= kFlagHold;
   if (homing_) out_.flags |= kFlagHoming;
   if (!faulted_ && !tilt_.command().valid) out_.flags |= kFlagNoAccel;
+  if (recentred_) out_.flags |= kFlagRecentred;
+  recentred_ = false;
   publish();
 }
 

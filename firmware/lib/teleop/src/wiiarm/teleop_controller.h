@@ -26,6 +26,7 @@
 #include "wiiarm/limit_watch.h"
 #include "wiiarm/remote_state.h"
 #include "wiiarm/teleop_config.h"
+#include "wiiarm/teleop_snapshot.h"
 #include "wiiarm/tilt_estimator.h"
 
 namespace wiiarm {
@@ -43,7 +44,17 @@ enum TeleopFlag : uint16_t {
   // q is being brought into narrowed limits at the joints' speeds; the
   // application also sets it while a servo command ramps (servo_output.h).
   kFlagRamping = 1u << 9,
+  // The target was put on the end effector and the tilt rest pose captured
+  // again (mode entry, re-center, hold released, link back, home started or
+  // reached): from here the motion depends on nothing before this tick.
+  kFlagRecentred = 1u << 10,
+  // (Application) a servo command ramps toward its joint value: a calibration
+  // change, another arm, a load (servo_output.h). Set together with kFlagRamping.
+  kFlagServoRamping = 1u << 11,
 };
+constexpr int kTeleopFlagCount = 12;
+// "hold", "homing", ... for bit i < kTeleopFlagCount (telemetry dictionary).
+const char* teleopFlagName(int bit);
 
 struct TeleopOutput {
   JointArray q{};              // joint command, rad / m; finite, inside the limits
@@ -83,6 +94,13 @@ class TeleopController {
   void setGripper(float closed_fraction);  // e.g. restore from settings, clamped to [0, 1]
 
   const TeleopOutput& tick(const RemoteSample& in, uint32_t now_ms);
+
+  // The whole internal state between two ticks, and putting it back
+  // (teleop_snapshot.h; configure() with the same settings first). restore()
+  // refuses (false, nothing changes) a snapshot with non-finite values or
+  // an unknown mode.
+  TeleopSnapshot capture() const;
+  bool restore(const TeleopSnapshot& snap);
 
   const TeleopOutput& output() const { return out_; }
   Mode mode() const { return mode_; }
@@ -134,6 +152,7 @@ class TeleopController {
   bool remote_hold_ = false;
   bool was_held_ = false;
   bool faulted_ = true;  // no remote yet: the first good tick resumes like a reconnection
+  bool recentred_ = false;  // recenter(true) since the last tick's flags: kFlagRecentred
   uint16_t prev_buttons_ = 0;
 
   bool homing_ = false;

@@ -40,6 +40,32 @@ void TiltEstimator::captureRest() {
   recompute();
 }
 
+TiltState TiltEstimator::state() const {
+  TiltState st;
+  for (int i = 0; i < 3; ++i) st.g[i] = g_[i];
+  st.seeded = seeded_;
+  st.rest_pending = rest_pending_;
+  st.have_angles = have_angles_;
+  st.pitch_abs = pitch_abs_;
+  st.roll_abs = roll_abs_;
+  st.rest_pitch = rest_pitch_;
+  st.rest_roll = rest_roll_;
+  st.cmd = cmd_;
+  return st;
+}
+
+void TiltEstimator::setState(const TiltState& st) {
+  for (int i = 0; i < 3; ++i) g_[i] = st.g[i];
+  seeded_ = st.seeded;
+  rest_pending_ = st.rest_pending;
+  have_angles_ = st.have_angles;
+  pitch_abs_ = st.pitch_abs;
+  roll_abs_ = st.roll_abs;
+  rest_pitch_ = st.rest_pitch;
+  rest_roll_ = st.rest_roll;
+  cmd_ = st.cmd;
+}
+
 float TiltEstimator::shape(float rel, float dead, float full) {
   if (!std::isfinite(rel)) return 0.f;
   const float mag = std::fabs(rel);

@@ -38,6 +38,17 @@ struct TiltCommand {
   bool valid = false;     // false: no usable accelerometer data, commands are 0
 };
 
+// Everything the estimator remembers between ticks (teleop_snapshot.h).
+struct TiltState {
+  float g[3] = {0.f, 0.f, 0.f};
+  bool seeded = false;
+  bool rest_pending = true;
+  bool have_angles = false;
+  float pitch_abs = 0.f, roll_abs = 0.f;
+  float rest_pitch = 0.f, rest_roll = 0.f;
+  TiltCommand cmd{};
+};
+
 class TiltEstimator {
  public:
   // Below this filtered |g| (counts, ~0.25 g) the direction of gravity is
@@ -62,6 +73,10 @@ class TiltEstimator {
   // Absolute filtered angles (after invert), degrees; for diagnostics.
   float pitchDeg() const { return pitch_abs_; }
   float rollDeg() const { return roll_abs_; }
+
+  // The filter and rest pose (not the configuration: configure() sets that).
+  TiltState state() const;
+  void setState(const TiltState& st);
 
   // Dead zone and ramp: 0 for |a| <= dead, sign(a) (|a|-dead)/(full-dead)
   // above, saturated at 1 for |a| >= full. Continuous at the dead-zone edge.
