@@ -103,7 +103,7 @@ TEST(Ramp, CalibrationChangeMovesTheServoNotQ) {
   r.command("set j0.raw_b 100");  // 0 deg is now raw 50
   r.run(20);
   const std::string st = r.command("status");
-  EXPECT_NE(st.find("\"flags\":512"), std::string::npos) << st;  // ramping, nothing else
+  EXPECT_NE(st.find("\"flags\":2560"), std::string::npos) << st;  // ramping (a servo), nothing else
   r.run(2000);
   EXPECT_EQ(r.board.pos[0], 50);
   EXPECT_LE(r.board.worst_step, 2);

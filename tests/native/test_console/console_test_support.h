@@ -139,6 +139,12 @@ class FakeDelegate : public ConsoleDelegate {
   }
   bool goHome() override { return refuse ? false : (++homes, true); }
   bool openPairing() override { return refuse ? false : (++pairings, true); }
+  int captures = 0;
+  void captureSnapshot(SnapshotRecord& out) override {
+    ++captures;
+    out.t_ms = 7;
+    out.teleop.q[0] = 0.25f;
+  }
 };
 
 inline ConsoleConfig registryConfig() {

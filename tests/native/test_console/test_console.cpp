@@ -42,23 +42,46 @@ TEST(Console, ParamsStreamsThroughASmallPortWithoutInterleaving) {
   r.port.clear();
   r.port.budget = 0;
   ASSERT_EQ(r.console.feed("params\nid\n", 10, 2), 7u);  // stops after the first line: reply pending
-  TelemetryRecord rec;
-  rec.joints = 5;
-  int dropped = 0;
-  for (int k = 0; k < 400 && r.console.busy(); ++k) {
-    r.port.budget = 64;
+  InputRecord in;
+  StateRecord st;
+  st.joints = 5;
+  HealthRecord h;
+  for (int k = 0; k < 2000 && r.console.busy(); ++k) {
+    // A slow link while the reply streams, then 230400 baud at 100 Hz.
+    r.port.budget = r.port.out.find("]}\n") == std::string::npos ? 64 : 230;
     r.console.poll(3 + k);
-    dropped += r.console.telemetry(rec) == TelemetryWriter::Outcome::kDropped;
+    in.tick = static_cast<uint16_t>(k);
+    r.console.telemetry(in, st, h);  // one tick's records: queued while the reply streams
   }
   EXPECT_FALSE(r.console.busy());
-  EXPECT_GT(dropped, 0);  // records during the reply were dropped, not interleaved
   EXPECT_FALSE(r.port.overrun);
   const auto lines = r.port.lines();
-  ASSERT_GE(lines.size(), 1u);
-  EXPECT_TRUE(Json::valid(lines[0])) << lines[0].substr(0, 200);
+  ASSERT_GE(lines.size(), 2u);
+  // The reply is one line, whole; every T line around it is a whole record.
+  int params = -1, inputs = 0, snapshots = 0;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    if (starts(lines[i], "{\"arm\"")) {
+      EXPECT_EQ(params, -1);
+      params = int(i);
+      EXPECT_TRUE(Json::valid(lines[i])) << lines[i].substr(0, 200);
+      continue;
+    }
+    ASSERT_TRUE(starts(lines[i], "T ")) << lines[i].substr(0, 80);
+    uint8_t f[2048];
+    const size_t n = parseTelemetryLine(lines[i].data(), lines[i].size(), f, sizeof f);
+    ASSERT_GT(n, 0u) << lines[i].substr(0, 80);
+    inputs += f[0] == kRecordInput;
+    snapshots += f[0] == kRecordSnapshot;
+  }
+  ASSERT_GE(params, 0);
+  EXPECT_GT(inputs, 100) << "the records queued during the reply went out after it";
+  // 12 kB of reply at 64 B a tick take longer than the queue holds: the
+  // lost input records are counted and a snapshot (a new starting point) follows.
+  EXPECT_GT(r.console.telemetryWriter().inputLost(), 0u);
+  EXPECT_GE(snapshots, 1);
   r.port.budget = static_cast<size_t>(-1);
   r.port.clear();
-  r.console.feed("id\n", 3, 500);
+  r.console.feed("id\n", 3, 5000);
   ASSERT_EQ(r.port.replies().size(), 1u);
   EXPECT_TRUE(starts(r.port.replies()[0], "{\"firmware\""));
 }
@@ -80,15 +103,24 @@ TEST(Console, SuccessfulSetEmitsAnEvent) {
   Rig r;
   r.send("set ik.lambda 0.2\n");
   const auto ev = r.port.events();
-  ASSERT_EQ(ev.size(), 1u);
-  EXPECT_TRUE(starts(ev[0], "E {\"t\":"));
-  EXPECT_NE(ev[0].find("\"event\":\"param\",\"param\":\"ik.lambda\",\"value\":0.2}"), std::string::npos) << ev[0];
-  EXPECT_TRUE(Json::valid(ev[0].substr(2)));
+  ASSERT_EQ(ev.size(), 2u);  // the change as a command (for a replay), then the parameter
+  EXPECT_EQ(ev[0], "E {\"t\":1001,\"tick\":0,\"event\":\"cmd\",\"line\":\"set ik.lambda 0.2\",\"seq\":1}");
+  EXPECT_TRUE(starts(ev[1], "E {\"t\":"));
+  EXPECT_NE(ev[1].find("\"event\":\"param\",\"param\":\"ik.lambda\",\"value\":0.2}"), std::string::npos) << ev[1];
+  EXPECT_TRUE(Json::valid(ev[1].substr(2)));
   // The reply comes first, so a host waiting for it has it before the event.
   EXPECT_TRUE(starts(r.port.lines()[0], "ok "));
   r.send("set out.kind pwm\n");
-  ASSERT_EQ(r.port.events().size(), 1u);
-  EXPECT_NE(r.port.events()[0].find("\"value\":\"pwm\""), std::string::npos);
+  ASSERT_EQ(r.port.events().size(), 2u);
+  EXPECT_NE(r.port.events()[1].find("\"value\":\"pwm\""), std::string::npos);
+  // The value as stored: what a replay types again.
+  r.send("set ik.lambda 0.20000000\n");
+  EXPECT_NE(r.port.events()[0].find("\"line\":\"set ik.lambda 0.2\",\"seq\":3"), std::string::npos)
+      << r.port.events()[0];
+  EXPECT_EQ(r.console.changes(), 3u);
+  r.send("set ik.lambda -1\n");  // refused: nothing changed, nothing counted
+  EXPECT_EQ(r.console.changes(), 3u);
+  EXPECT_TRUE(r.port.events().empty());
 }
 
 TEST(Console, SaveLoadDefaults) {
@@ -104,8 +136,11 @@ TEST(Console, SaveLoadDefaults) {
   EXPECT_EQ(r.delegate.replaced, 2);
   EXPECT_FALSE(r.delegate.last_arm_changed);
   r.send("defaults\n");
-  ASSERT_EQ(r.port.events().size(), 1u);
-  EXPECT_NE(r.port.events()[0].find("\"event\":\"settings\",\"source\":\"defaults\""), std::string::npos);
+  ASSERT_EQ(r.port.events().size(), 2u);
+  EXPECT_NE(r.port.events()[0].find("\"event\":\"cmd\",\"line\":\"defaults\""), std::string::npos);
+  EXPECT_NE(r.port.events()[1].find("\"event\":\"settings\",\"source\":\"defaults\""), std::string::npos);
+  // set, save, defaults, load, defaults: each a counted change
+  EXPECT_EQ(r.console.changes(), 5u);
 }
 
 TEST(Console, SaveFailureIsReported) {
@@ -150,17 +185,28 @@ TEST(Console, StatusJson) {
 TEST(Console, Telemetry) {
   Rig r;
   EXPECT_FALSE(r.console.telemetryWriter().enabled());
-  EXPECT_EQ(r.one("telemetry on"), "ok telemetry on 100");
+  const auto replies = r.send("telemetry on\n");
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0], "ok telemetry on 100 input 100");
   EXPECT_TRUE(r.console.telemetryWriter().enabled());
-  TelemetryRecord rec;
-  rec.joints = 5;
+  EXPECT_EQ(r.delegate.captures, 1);
+  ASSERT_EQ(r.port.lines().size(), 2u);
+  EXPECT_TRUE(starts(r.port.lines()[1], "T FA")) << "a snapshot (code 0x14) right after the reply";
+  InputRecord in;
+  StateRecord st;
+  st.joints = 5;
+  HealthRecord h;
   r.port.clear();
-  EXPECT_EQ(r.console.telemetry(rec), TelemetryWriter::Outcome::kSent);
+  r.console.telemetry(in, st, h);
   ASSERT_EQ(r.port.lines().size(), 1u);
-  EXPECT_TRUE(starts(r.port.lines()[0], "T "));
+  EXPECT_TRUE(starts(r.port.lines()[0], "T EQ"));  // code 0x11: the tick's input record
+  for (int k = 0; k < 20; ++k) r.console.telemetry(in, st, h);
+  // ... and state records once the budget the snapshot took is back
+  EXPECT_GT(r.console.telemetryWriter().statesSent(), 5u);
+  EXPECT_EQ(r.console.telemetryWriter().inputsSent(), 21u);
   EXPECT_EQ(r.one("set tlm.hz 25"), "ok tlm.hz 25");
   EXPECT_EQ(r.console.telemetryWriter().decimation(), 4);
-  EXPECT_EQ(r.one("telemetry off"), "ok telemetry off 25");
+  EXPECT_EQ(r.one("telemetry off"), "ok telemetry off 25 input 100");
   EXPECT_FALSE(r.console.telemetryWriter().enabled());
   EXPECT_TRUE(starts(r.one("telemetry maybe"), "err bad_args "));
 }
@@ -367,7 +413,7 @@ TEST(Console, BootWithACorruptStoreWarns) {
   EXPECT_FLOAT_EQ(c.settings().lambda, test::lynx().defaults.lambda);
   const auto ev = port.events();
   ASSERT_EQ(ev.size(), 1u);
-  EXPECT_TRUE(starts(ev[0], "E {\"t\":42,\"event\":\"boot\",\"settings\":\"bad_crc\""));
+  EXPECT_TRUE(starts(ev[0], "E {\"t\":42,\"tick\":0,\"event\":\"boot\",\"settings\":\"bad_crc\""));
   EXPECT_TRUE(Json::valid(ev[0].substr(2)));
   EXPECT_NE(std::string(c.warning()).find("corrupt"), std::string::npos);
   port.clear();
@@ -432,7 +478,7 @@ TEST(Console, EventsWaitWhileParamsStream) {
   const auto lines = r.port.lines();
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_TRUE(Json::valid(lines[0]));
-  EXPECT_EQ(lines[1], "E {\"t\":5,\"event\":\"mode\",\"mode\":\"joint\"}");
+  EXPECT_EQ(lines[1], "E {\"t\":5,\"tick\":0,\"event\":\"mode\",\"mode\":\"joint\"}");
 }
 
 TEST(Console, WorkpartnerHasNoLimitParams) {

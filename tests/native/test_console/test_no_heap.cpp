@@ -80,6 +80,7 @@ class QuietDelegate : public ConsoleDelegate {
   bool setHold(bool) override { return true; }
   bool goHome() override { return true; }
   bool openPairing() override { return true; }
+  void captureSnapshot(SnapshotRecord&) override {}
 };
 
 TEST(ConsoleNoHeap, SessionAllocatesNothing) {
@@ -91,12 +92,15 @@ TEST(ConsoleNoHeap, SessionAllocatesNothing) {
       "help\n", "params\n", "get ik.lambda\n", "set ik.lambda 0.2\n", "set ik.lambda nan\n",
       "set j0.min 2\n", "save\n", "defaults\n", "load\n", "status\n", "telemetry on\n", "id\n",
       "mode joint\n", "hold on\n", "hold off\n", "home\n", "pair\n", "arms\n", "arm kesla2024\n",
-      "params\n", "arm lynx6\n", "frobnicate\n", "\x01\x02garbage\n",
+      "params\n", "arm lynx6\n", "frobnicate\n", "\x01\x02garbage\n", "snapshot\n", "dictionary\n",
+      "snapshot\n",
   };
   const long before = g_allocations.load();
   console.begin(0);
-  TelemetryRecord rec;
-  rec.joints = 5;
+  InputRecord in;
+  StateRecord st;
+  st.joints = 5;
+  HealthRecord health;
   uint32_t now = 1;
   for (const char* line : session) {
     size_t done = 0;
@@ -104,7 +108,7 @@ TEST(ConsoleNoHeap, SessionAllocatesNothing) {
     while (done < n) {
       done += console.feed(line + done, n - done, ++now);
       console.poll(++now);
-      console.telemetry(rec);
+      console.telemetry(in, st, health);
     }
     for (int k = 0; k < 1000 && console.waiting(); ++k) console.poll(++now);
   }

@@ -267,13 +267,17 @@ TEST(Store, SaveRepliesWhenTheStoreHasWrittenAndReadsNothingMeanwhile) {
   size_t done = r.console.feed(input.data(), input.size(), ++r.now);
   EXPECT_EQ(done, 5u) << "the next command waits for the save's reply";
   EXPECT_TRUE(r.port.replies().empty());
-  TelemetryRecord rec;
-  rec.joints = 5;
+  InputRecord in;
+  StateRecord st;
+  st.joints = 5;
+  HealthRecord h;
+  auto sentNow = [&] { return int(r.console.telemetryWriter().inputsSent()); };
   int sent = 0;
   for (int k = 0; k < 8; ++k) {  // 16 store polls of the 20 the write takes
     r.console.poll(++r.now);
     done += r.console.feed(input.data() + done, input.size() - done, ++r.now);
-    sent += r.console.telemetry(rec) == TelemetryWriter::Outcome::kSent;
+    r.console.telemetry(in, st, h);
+    sent = sentNow();
   }
   EXPECT_EQ(done, 5u);
   EXPECT_TRUE(r.port.replies().empty()) << "no reply before the store reports";
@@ -282,8 +286,9 @@ TEST(Store, SaveRepliesWhenTheStoreHasWrittenAndReadsNothingMeanwhile) {
   r.store.delay_polls = 20;
   r.port.clear();
   r.console.feed("save\n", 5, ++r.now);
-  for (int k = 0; k < 10; ++k) sent += r.console.telemetry(rec) == TelemetryWriter::Outcome::kSent;
-  EXPECT_EQ(sent, 10) << "the loop's telemetry goes on while the store writes";
+  const int before = sentNow();
+  for (int k = 0; k < 10; ++k) r.console.telemetry(in, st, h);
+  EXPECT_EQ(sentNow() - before, 10) << "the loop's telemetry goes on while the store writes";
   for (int k = 0; k < 40 && r.console.waiting(); ++k) r.console.poll(++r.now);
   const auto replies = r.port.replies();
   ASSERT_FALSE(replies.empty());
@@ -356,7 +361,16 @@ TEST(Params, StatusAndTelemetryReportTheRateTheLoopRuns) {
   Rig r;
   r.one("set ctl.hz 300");
   EXPECT_NE(r.one("status").find("\"ctl_hz\":300.03"), std::string::npos);
-  EXPECT_EQ(r.one("telemetry on").rfind("ok telemetry on 100.01", 0), 0u) << "decimated to the link";
+  // Input records of the largest kind at 300 Hz do not fit 60 % of 230400:
+  // refused (a stream a replay cannot follow tick by tick is no recording).
+  EXPECT_EQ(r.one("telemetry on"),
+            "err link_budget input records at 300 Hz need 14100 B/s, the link carries 13824 (60 % of 230400 baud): "
+            "lower ctl.hz to 294 or less");
+  EXPECT_FALSE(r.console.telemetryWriter().enabled());
+  r.one("set ctl.hz 250");
+  EXPECT_EQ(r.one("telemetry on"), "ok telemetry on 63.936844 input 250") << "state: what the inputs leave";
+  EXPECT_EQ(r.one("set ctl.hz 300").rfind("err conflict telemetry is on and input records at 300 Hz", 0), 0u);
+  EXPECT_NE(r.one("status").find("\"ctl_hz\":250,"), std::string::npos) << "the refused set changed nothing";
   r.one("set ctl.hz 100");
   EXPECT_NE(r.one("status").find("\"ctl_hz\":100,"), std::string::npos);
 }

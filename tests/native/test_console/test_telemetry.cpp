@@ -1,5 +1,8 @@
-// Telemetry frames: bit-exact round trip, the documented size and layout,
-// and a writer that drops (and counts) rather than blocks.
+// Telemetry version 2: records bit-exact through the table-driven codec,
+// the documented sizes and layouts, the link budget (input records at the
+// control rate fit 115200 baud with room for a 6-joint arm and the largest
+// input device; where they cannot, telemetry is refused), a writer that
+// queues instead of dropping input records, and the dictionary.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,182 +11,365 @@
 
 #include "console_test_support.h"
 #include "wiiarm/crc.h"
+#include "wiiarm/dictionary.h"
+#include "wiiarm/snapshot_record.h"
 #include "wiiarm/telemetry.h"
 
 namespace wiiarm {
 namespace {
 
-TelemetryRecord sample(int joints) {
-  TelemetryRecord r;
-  r.tick = 0x01020304u;
-  r.t_ms = 123456789u;
-  r.mode = 2;
-  r.connected = true;
-  r.fresh = false;
-  r.accel_valid = true;
-  r.limit_mask = 0x05;
-  r.flags = 0x8001;
+InputRecord sampleInput(bool axes) {
+  InputRecord r;
+  r.tick = 0x0304;
+  r.t_ms = 0xCD15;
+  r.link = kLinkConnected | kLinkAccelValid | (uint8_t(InputDevice::kWiiRemote) << kLinkDeviceShift);
+  r.report_age_ms = 7;
   r.buttons = 0x0410;
   r.accel[0] = -100;
   r.accel[1] = 3;
   r.accel[2] = 32767;
-  for (int i = 0; i < 3; ++i) {
-    r.target[i] = 0.1f * (i + 1);
-    r.ee[i] = -0.05f * (i + 1);
+  r.seq = 9;
+  if (axes) {
+    r.link = static_cast<uint8_t>((r.link & 7u) | (uint8_t(InputDevice::kWiiNunchuk) << kLinkDeviceShift));
+    for (int i = 0; i < 6; ++i) r.axes[i] = static_cast<int16_t>(100 * i - 511);
   }
-  r.joints = static_cast<uint8_t>(joints);
-  for (int i = 0; i < joints; ++i) r.q[i] = 0.25f * i - 1.f;
-  r.gripper = 0.5f;
-  r.lambda = 0.05f;
   return r;
 }
 
-void expectSame(const TelemetryRecord& a, const TelemetryRecord& b) {
-  EXPECT_EQ(a.tick, b.tick);
-  EXPECT_EQ(a.t_ms, b.t_ms);
-  EXPECT_EQ(a.mode, b.mode);
-  EXPECT_EQ(a.connected, b.connected);
-  EXPECT_EQ(a.fresh, b.fresh);
-  EXPECT_EQ(a.accel_valid, b.accel_valid);
-  EXPECT_EQ(a.limit_mask, b.limit_mask);
-  EXPECT_EQ(a.flags, b.flags);
-  EXPECT_EQ(a.buttons, b.buttons);
-  EXPECT_EQ(a.joints, b.joints);
+StateRecord sampleState(int joints) {
+  StateRecord r;
+  r.tick = 0x01020304u;
+  r.t_ms = 123456789u;
+  r.mode = 2;
+  r.limit_mask = 0x05;
+  r.flags = 0x0401;
   for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(a.accel[i], b.accel[i]);
-    EXPECT_EQ(0, std::memcmp(&a.target[i], &b.target[i], 4));
-    EXPECT_EQ(0, std::memcmp(&a.ee[i], &b.ee[i], 4));
+    r.target[i] = 0.1f * float(i + 1);
+    r.ee[i] = -0.05f * float(i + 1);
   }
-  EXPECT_EQ(0, std::memcmp(a.q, b.q, 4 * a.joints));
-  EXPECT_EQ(0, std::memcmp(&a.gripper, &b.gripper, 4));
-  EXPECT_EQ(0, std::memcmp(&a.lambda, &b.lambda, 4));
+  r.gripper = 0.5f;
+  r.lambda = 0.05f;
+  r.joints = static_cast<uint8_t>(joints);
+  for (int i = 0; i < joints; ++i) r.q[i] = 0.25f * float(i) - 1.f;
+  return r;
 }
 
-TEST(Telemetry, RoundTripForEveryJointCount) {
+std::string lineOf(const uint8_t* f, size_t n) {
+  char line[4096];
+  const size_t len = formatTelemetryLine(f, n, line, sizeof line);
+  return std::string(line, len);
+}
+
+TEST(Telemetry, InputRoundTripBothKinds) {
+  for (bool axes : {false, true}) {
+    const InputRecord r = sampleInput(axes);
+    uint8_t f[64];
+    const WireLayout& l = inputLayoutOf(r);
+    EXPECT_EQ(l.code, axes ? kRecordInputAxes : kRecordInput);
+    const size_t n = encodeFrame(l, &r, f, sizeof f);
+    ASSERT_EQ(n, axes ? 33u : 21u);
+    InputRecord back;
+    ASSERT_TRUE(decodeFrame(l, f, n, &back));
+    EXPECT_EQ(0, std::memcmp(&r, &back, sizeof r));  // a POD of integers: no padding surprises
+    // and the sample a replay feeds is the device's one
+    RemoteSample s = sampleOf(back, 60000);
+    EXPECT_TRUE(s.connected && s.accel_valid && !s.fresh);
+    EXPECT_EQ(s.device, axes ? InputDevice::kWiiNunchuk : InputDevice::kWiiRemote);
+    EXPECT_EQ(s.last_report_ms, 60000u - 7u);
+    EXPECT_EQ(s.axes[5], axes ? 500 - 511 : 0);
+  }
+}
+
+TEST(Telemetry, InputRecordOfASample) {
+  RemoteSample s;
+  s.connected = true;
+  s.fresh = true;
+  s.device = InputDevice::kGamepad;
+  s.buttons = 0x12345678u;
+  s.axes[3] = -511;
+  s.last_report_ms = 1000;
+  InputRecord r = inputRecordOf(s, 0x10005u, 0x20003u + 0, 0x1ff);
+  EXPECT_EQ(r.tick, 5);
+  EXPECT_EQ(r.t_ms, 3);
+  EXPECT_EQ(r.seq, 0xff);
+  EXPECT_EQ(r.buttons, 0x12345678u);
+  EXPECT_EQ(r.link, kLinkConnected | kLinkFresh | (3 << kLinkDeviceShift));
+  EXPECT_EQ(r.report_age_ms, 0xFFFF) << "an age past 65 s saturates";
+  EXPECT_TRUE(hasAxes(r));
+  s.last_report_ms = 0x20010u;  // "in the future" (clock skew): fresh
+  EXPECT_EQ(inputRecordOf(s, 0, 0x20003u, 0).report_age_ms, 0);
+  // The age decides the input timeout exactly as the device did.
+  for (uint32_t age : {0u, 1u, 299u, 300u, 301u, 9999u, 10000u, 10001u, 70000u}) {
+    s.last_report_ms = 100000u - age;
+    const InputRecord q = inputRecordOf(s, 0, 100000u, 0);
+    const RemoteSample back = sampleOf(q, 100000u);
+    const int32_t a = int32_t(100000u - s.last_report_ms), b = int32_t(100000u - back.last_report_ms);
+    for (int32_t timeout : {50, 300, 10000}) EXPECT_EQ(a > timeout, b > timeout) << age;
+  }
+}
+
+TEST(Telemetry, StateRoundTripForEveryJointCount) {
   for (int n = 1; n <= kMaxJoints; ++n) {
-    TelemetryRecord r = sample(n);
-    r.q[0] = NAN;  // bit patterns survive, even ones a solver should never produce
-    char line[kTelemetryMaxLine];
-    const size_t len = formatTelemetryLine(r, line, sizeof line);
-    ASSERT_EQ(len, telemetryLineSize(n));
-    TelemetryRecord back;
-    ASSERT_TRUE(parseTelemetryLine(line, len, back)) << n;
-    expectSame(r, back);
+    StateRecord r = sampleState(n);
+    r.q[0] = NAN;  // bit patterns survive
+    uint8_t f[128];
+    const size_t len = encodeFrame(kStateLayout, &r, f, sizeof f);
+    ASSERT_EQ(len % 3, 0u);
+    ASSERT_EQ(len, size_t(48 + 4 * n + (3 - (48 + 4 * n) % 3) % 3)) << n;
+    StateRecord back;
+    ASSERT_TRUE(decodeFrame(kStateLayout, f, len, &back)) << n;
+    EXPECT_EQ(back.joints, n);
+    EXPECT_EQ(0, std::memcmp(r.q, back.q, 4 * n));
+    EXPECT_EQ(back.tick, r.tick);
+    EXPECT_EQ(back.flags, r.flags);
+    EXPECT_EQ(0, std::memcmp(r.target, back.target, 12));
+    EXPECT_EQ(0, std::memcmp(&r.lambda, &back.lambda, 4));
   }
+  StateRecord bad = sampleState(5);
+  bad.joints = kMaxJoints + 1;
+  uint8_t f[128];
+  EXPECT_EQ(encodeFrame(kStateLayout, &bad, f, sizeof f), 0u);
 }
 
-TEST(Telemetry, SizeAsDocumented) {
-  // PROTOCOL.md: 57 + 4*joints bytes, base64 in "T <...>\n".
-  EXPECT_EQ(telemetryFrameSize(5), 77u);
-  EXPECT_EQ(telemetryLineSize(5), 107u);
-  EXPECT_EQ(telemetryFrameSize(6), 81u);
-  EXPECT_EQ(telemetryLineSize(6), 111u);
-  uint8_t f[kTelemetryMaxFrame];
-  EXPECT_EQ(encodeTelemetry(sample(5), f, sizeof f), 77u);
-  // 100 Hz of 5-joint records against the link (8N1: 10 bits per byte):
-  EXPECT_GT(100 * telemetryLineSize(5), 115200 / 10 * 9 / 10);  // > 90 % of 115200
-  EXPECT_LT(100 * telemetryLineSize(5), kConsoleBaud / 10 / 2);  // < 50 % of the default
+TEST(Telemetry, SizesAsDocumented) {
+  // PROTOCOL.md section 7: frames are multiples of 3 (base64 without '=').
+  EXPECT_EQ(maxFrameSize(kInputLayout), 21u);
+  EXPECT_EQ(maxFrameSize(kInputAxesLayout), 33u);
+  EXPECT_EQ(maxFrameSize(kHealthLayout), 39u);
+  EXPECT_EQ(inputLineSize(false), 31u);
+  EXPECT_EQ(inputLineSize(true), 47u);
+  EXPECT_EQ(stateLineSize(5), 95u);
+  EXPECT_EQ(stateLineSize(6), 99u);
+  EXPECT_EQ(healthLineSize(), 55u);
+  EXPECT_LE(maxSnapshotFrame() + 2 + 512, kTelemetryQueueBytes - 1024) << "a snapshot always fits the queue";
 }
 
-TEST(Telemetry, ByteLayoutAsDocumented) {
-  const TelemetryRecord r = sample(5);
-  uint8_t f[kTelemetryMaxFrame];
-  ASSERT_EQ(encodeTelemetry(r, f, sizeof f), 77u);
-  EXPECT_EQ(f[0], kTelemetryVersion);
-  EXPECT_EQ(f[1], 5);
-  EXPECT_EQ(f[2], 0x04);  // tick, little-endian
-  EXPECT_EQ(f[5], 0x01);
-  EXPECT_EQ(f[10], 2);     // mode
-  EXPECT_EQ(f[11], 0x05);  // connected | accel_valid
-  EXPECT_EQ(f[12], 0x05);  // limit_mask
-  EXPECT_EQ(f[13] | f[14] << 8, 0x8001);  // flags
-  EXPECT_EQ(f[15] | f[16] << 8, 0x0410);  // buttons
-  EXPECT_EQ(static_cast<int16_t>(f[17] | f[18] << 8), -100);
-  float v;
-  std::memcpy(&v, f + 23, 4);
-  EXPECT_EQ(v, r.target[0]);
-  std::memcpy(&v, f + 35, 4);
-  EXPECT_EQ(v, r.ee[0]);
-  std::memcpy(&v, f + 47 + 4 * 4, 4);
-  EXPECT_EQ(v, r.q[4]);
-  std::memcpy(&v, f + 67, 4);
-  EXPECT_EQ(v, r.gripper);
-  std::memcpy(&v, f + 71, 4);
-  EXPECT_EQ(v, r.lambda);
-  EXPECT_EQ(f[75] | f[76] << 8, crc::crc16Ccitt(f, 75));
+TEST(Telemetry, InputByteLayoutAsDocumented) {
+  const InputRecord r = sampleInput(false);
+  uint8_t f[64];
+  ASSERT_EQ(encodeFrame(kInputLayout, &r, f, sizeof f), 21u);
+  EXPECT_EQ(f[0], kRecordInput);
+  EXPECT_EQ(f[1] | f[2] << 8, 0x0304);   // tick low 16
+  EXPECT_EQ(f[3] | f[4] << 8, 0xCD15);   // t_ms low 16
+  EXPECT_EQ(f[5], r.link);
+  EXPECT_EQ(f[6] | f[7] << 8, 7);        // report age
+  EXPECT_EQ(uint32_t(f[8] | f[9] << 8 | f[10] << 16 | uint32_t(f[11]) << 24), 0x0410u);
+  EXPECT_EQ(static_cast<int16_t>(f[12] | f[13] << 8), -100);
+  EXPECT_EQ(static_cast<int16_t>(f[16] | f[17] << 8), 32767);
+  EXPECT_EQ(f[18], 9);                   // seq
+  EXPECT_EQ(f[19] | f[20] << 8, crc::crc16Ccitt(f, 19));
 }
 
-TEST(Telemetry, DocumentedExampleLine) {
-  // The example in PROTOCOL.md, for the host decoder's own test.
-  char line[kTelemetryMaxLine];
-  const size_t n = formatTelemetryLine(sample(5), line, sizeof line);
-  EXPECT_EQ(std::string(line, n),
-            "T AQUEAwIBFc1bBwIFBQGAEASc/wMA/3/NzMw9zcxMPpqZmT7NzEy9zczMvZqZGb4AAIC/AABAvwAAAL8AAIC+AAAAAAAA"
-            "AD/NzEw9owc=\n");
+TEST(Telemetry, DocumentedExampleLines) {
+  // The examples in PROTOCOL.md, for the host decoder's own test.
+  uint8_t f[128];
+  const InputRecord in = sampleInput(false);
+  EXPECT_EQ(lineOf(f, encodeFrame(kInputLayout, &in, f, sizeof f)), "T EQQDFc0NBwAQBAAAnP8DAP9/CUiW\n");
+  const StateRecord st = sampleState(5);
+  EXPECT_EQ(lineOf(f, encodeFrame(kStateLayout, &st, f, sizeof f)),
+            "T EwQDAgEVzVsHAgUBBM3MzD3NzEw+mpmZPs3MTL3NzMy9mpkZvgAAAD/NzEw9BQAAgL8AAEC/AAAAvwAAgL4AAAAAADzt\n");
 }
 
 TEST(Telemetry, CorruptFramesAreRejected) {
-  uint8_t f[kTelemetryMaxFrame];
-  const size_t n = encodeTelemetry(sample(5), f, sizeof f);
-  TelemetryRecord out;
-  ASSERT_TRUE(decodeTelemetry(f, n, out));
+  const StateRecord st = sampleState(5);
+  uint8_t f[128];
+  const size_t n = encodeFrame(kStateLayout, &st, f, sizeof f);
+  StateRecord out;
+  ASSERT_TRUE(decodeFrame(kStateLayout, f, n, &out));
   for (size_t i = 0; i < n; ++i) {
-    uint8_t g[kTelemetryMaxFrame];
+    uint8_t g[128];
     std::memcpy(g, f, n);
     g[i] ^= 0x10;
-    EXPECT_FALSE(decodeTelemetry(g, n, out)) << i;
+    EXPECT_FALSE(decodeFrame(kStateLayout, g, n, &out)) << i;
   }
-  EXPECT_FALSE(decodeTelemetry(f, n - 1, out));
-  EXPECT_FALSE(parseTelemetryLine("T !!!!", 6, out));
-  EXPECT_FALSE(parseTelemetryLine("E {}", 4, out));
-  TelemetryRecord bad = sample(5);
-  bad.joints = 0;
-  EXPECT_EQ(encodeTelemetry(bad, f, sizeof f), 0u);
-  bad.joints = kMaxJoints + 1;
-  EXPECT_EQ(encodeTelemetry(bad, f, sizeof f), 0u);
+  EXPECT_FALSE(decodeFrame(kStateLayout, f, n - 3, &out));
+  EXPECT_FALSE(decodeFrame(kInputLayout, f, n, &out)) << "another record's code";
+  uint8_t frame[64];
+  EXPECT_EQ(parseTelemetryLine("T !!!!", 6, frame, sizeof frame), 0u);
+  EXPECT_EQ(parseTelemetryLine("E {}", 4, frame, sizeof frame), 0u);
 }
 
-TEST(Telemetry, DecimationFitsTheLink) {
-  EXPECT_EQ(telemetryDecimation(100, 100, 5, kConsoleBaud), 1);
-  EXPECT_EQ(telemetryDecimation(100, 100, 5, 115200), 2);  // 10.7 kB/s would not fit
-  EXPECT_EQ(telemetryDecimation(100, 25, 5, 0), 4);        // the asked-for rate
-  EXPECT_EQ(telemetryDecimation(100, 30, 5, 0), 4);        // never above it
-  EXPECT_EQ(telemetryDecimation(100, 500, 5, 0), 1);
-  EXPECT_GE(telemetryDecimation(100, 100, 6, 9600), 20);
-  for (uint32_t baud : {9600u, 57600u, 115200u, 230400u, 921600u}) {
-    const uint16_t d = telemetryDecimation(200, 200, 6, baud);
-    EXPECT_LE(200.f / d * telemetryLineSize(6), kTelemetryLinkShare * baud / 10.f) << baud;
-  }
+TEST(Telemetry, SnapshotRoundTrip) {
+  SnapshotRecord s;
+  s.tick = 77;
+  s.changes = 5;
+  s.layout = snapshotLayoutHash();
+  s.teleop.q[3] = 1.5f;
+  s.teleop.tilt.rest_pitch = -12.f;
+  s.teleop.solver.prev_grad[2] = 3.f;
+  s.app.mode_sent = -1;
+  const uint8_t settings[5] = {1, 2, 3, 4, 5};
+  s.settings.data = settings;
+  s.settings.len = 5;
+  s.stored_present = true;
+  uint8_t f[2048];
+  const size_t n = encodeFrame(kSnapshotLayout, &s, f, sizeof f);
+  ASSERT_GT(n, 0u);
+  SnapshotRecord b;
+  ASSERT_TRUE(decodeFrame(kSnapshotLayout, f, n, &b));
+  EXPECT_EQ(b.tick, 77u);
+  EXPECT_EQ(b.teleop.q[3], 1.5f);
+  EXPECT_EQ(b.teleop.tilt.rest_pitch, -12.f);
+  EXPECT_EQ(b.teleop.solver.prev_grad[2], 3.f);
+  EXPECT_EQ(b.app.mode_sent, -1);
+  ASSERT_EQ(b.settings.len, 5);
+  EXPECT_EQ(0, std::memcmp(b.settings.data, settings, 5));
+  EXPECT_EQ(b.stored.len, 0);
+  EXPECT_TRUE(b.stored_present);
+  f[n - 40] ^= 1;
+  EXPECT_FALSE(decodeFrame(kSnapshotLayout, f, n, &b));
 }
 
-TEST(TelemetryWriter, SendsEveryDthRecord) {
+// --- the link budget -----------------------------------------------------------
+
+TEST(TelemetryBudget, InputsFitAt115200WithRoomForTheLargestDeviceAndSixJoints) {
+  const float budget = telemetryBudget(115200);  // 60 % of 11.52 kB/s
+  EXPECT_FLOAT_EQ(budget, 6912.f);
+  EXPECT_TRUE(inputRecordsFit(100, 115200));
+  // The largest input record (a device with axes) at 100 Hz: 4.7 kB/s, 41 %
+  // of the line: room to spare for replies and for the state records.
+  EXPECT_LE(100 * inputLineSize(true), 0.42f * 11520.f);
+  EXPECT_GT(stateRate(100, 100, 6, 115200), 20.f) << "state records still get a fair share";
+  // 230400: inputs and a 5-joint arm's full state every tick of 100 Hz.
+  EXPECT_FLOAT_EQ(stateRate(100, 100, 5, kConsoleBaud), 100.f);
+  EXPECT_LE(100 * (inputLineSize(false) + stateLineSize(5)), telemetryBudget(kConsoleBaud));
+}
+
+TEST(TelemetryBudget, RefusedWhereTheInputsCannotBeCarried) {
+  EXPECT_EQ(maxRecordedControlHz(115200), 147);
+  EXPECT_TRUE(inputRecordsFit(147, 115200));
+  EXPECT_FALSE(inputRecordsFit(148, 115200));
+  EXPECT_EQ(maxRecordedControlHz(kConsoleBaud), 294);
+  EXPECT_FALSE(inputRecordsFit(500, kConsoleBaud));
+  EXPECT_TRUE(inputRecordsFit(500, 0)) << "USB CDC / pty: no budget";
+  EXPECT_FALSE(inputRecordsFit(100, 9600));
+}
+
+// A UART: bytes drain at baud/10 per second through a 128-byte FIFO.
+class Uart : public TextPort {
+ public:
+  explicit Uart(uint32_t baud) : baud_(baud) {}
+  void elapse(uint32_t us) {
+    credit_ += double(us) * baud_ / 1e7;
+    if (credit_ > 0) credit_ = 0;
+  }
+  int read() override { return -1; }
+  void write(const char* d, size_t n) override {
+    if (double(n) > 128 + credit_ + 1e-9) overrun = true;
+    credit_ -= double(n);
+    out.append(d, n);
+  }
+  size_t writable() override {
+    const double room = 128 + credit_;
+    return room > 0 ? size_t(room) : 0;
+  }
+  std::string out;
+  bool overrun = false;
+
+ private:
+  uint32_t baud_;
+  double credit_ = 0;
+};
+
+TEST(TelemetryBudget, TenMinutesAt115200LoseNoInputRecordAndStayInTheShare) {
+  // 100 Hz, 6 joints, the largest input record every tick, the writer on a
+  // UART at 115200: over 60 000 ticks no input record is lost and the
+  // bytes stay within the 60 % share.
+  Uart uart(115200);
+  TelemetryWriter w;
+  w.configure(100, 100, 115200);
+  w.setEnabled(true);
+  InputRecord in = sampleInput(true);
+  StateRecord st = sampleState(6);
+  HealthRecord h;
+  for (uint32_t k = 0; k < 60000; ++k) {
+    in.tick = static_cast<uint16_t>(k);
+    st.tick = k;
+    w.tick(in, st, h);
+    w.queue().drain(uart);
+    uart.elapse(10000);
+  }
+  EXPECT_EQ(w.inputLost(), 0u);
+  EXPECT_EQ(w.inputsSent(), 60000u);
+  EXPECT_FALSE(uart.overrun);
+  EXPECT_LE(double(uart.out.size()), 600.0 * 6912.0 * 1.001);
+  EXPECT_GT(w.statesSent(), 600u * 20u);
+}
+
+TEST(TelemetryWriter, QueuesInputRecordsWhileThePortIsFullThenSendsThemInOrder) {
   test::FakePort port;
   TelemetryWriter w;
-  w.configure(100, 50, 5, 0);
-  EXPECT_EQ(w.offer(sample(5), port, false), TelemetryWriter::Outcome::kSkipped);  // off by default
+  w.configure(100, 50, 0);
+  InputRecord in = sampleInput(false);
+  StateRecord st = sampleState(5);
+  HealthRecord h;
+  w.tick(in, st, h);
+  EXPECT_TRUE(w.queue().empty()) << "off: nothing queued";
   w.setEnabled(true);
-  int sent = 0;
-  for (int k = 0; k < 10; ++k) sent += w.offer(sample(5), port, false) == TelemetryWriter::Outcome::kSent;
-  EXPECT_EQ(sent, 5);
-  EXPECT_EQ(port.lines().size(), 5u);
-  EXPECT_EQ(port.lines()[0].rfind("T ", 0), 0u);
-}
-
-TEST(TelemetryWriter, DropsInsteadOfBlocking) {
-  test::FakePort port;
-  TelemetryWriter w;
-  w.configure(100, 100, 5, 0);
-  w.setEnabled(true);
-  port.budget = telemetryLineSize(5) - 1;  // one byte short
-  EXPECT_EQ(w.offer(sample(5), port, false), TelemetryWriter::Outcome::kDropped);
-  EXPECT_EQ(port.writes, 0);
-  EXPECT_EQ(w.dropped(), 1u);
-  port.budget = 10000;
-  EXPECT_EQ(w.offer(sample(5), port, true), TelemetryWriter::Outcome::kDropped);  // console busy
-  EXPECT_EQ(w.dropped(), 2u);
-  EXPECT_EQ(w.offer(sample(5), port, false), TelemetryWriter::Outcome::kSent);
-  EXPECT_EQ(w.sent(), 1u);
+  port.budget = 0;  // a reply is being written, or the UART is full
+  for (int k = 0; k < 10; ++k) {
+    in.tick = static_cast<uint16_t>(k);
+    w.tick(in, st, h);
+    w.queue().drain(port);
+  }
+  EXPECT_TRUE(port.out.empty());
+  EXPECT_EQ(w.inputLost(), 0u);
+  port.budget = static_cast<size_t>(-1);
+  w.queue().drain(port);
+  int inputs = 0, states = 0, expect_tick = 0;
+  for (const std::string& l : port.lines()) {
+    uint8_t f[128];
+    const size_t n = parseTelemetryLine(l.data(), l.size(), f, sizeof f);
+    ASSERT_GT(n, 0u);
+    if (f[0] == kRecordInput) {
+      InputRecord r;
+      ASSERT_TRUE(decodeFrame(kInputLayout, f, n, &r));
+      EXPECT_EQ(r.tick, expect_tick++);
+      ++inputs;
+    }
+    states += f[0] == kRecordState;
+  }
+  EXPECT_EQ(inputs, 10);
+  EXPECT_EQ(states, 5) << "tlm.hz 50 of 100: every second tick";
   EXPECT_FALSE(port.overrun);
+}
+
+TEST(TelemetryWriter, AFullQueueLosesInputRecordsCountedAndWantsASnapshot) {
+  test::FakePort port;
+  port.budget = 0;
+  TelemetryWriter w;
+  w.configure(100, 100, 0);
+  w.setEnabled(true);
+  InputRecord in = sampleInput(false);
+  StateRecord st = sampleState(5);
+  HealthRecord h;
+  for (int k = 0; k < 400; ++k) w.tick(in, st, h);
+  EXPECT_GT(w.inputLost(), 0u);
+  EXPECT_TRUE(w.resyncWanted());
+  EXPECT_GT(w.stateDropped(), 0u);
+  EXPECT_EQ(w.inputsSent() + w.inputLost(), 400u);
+}
+
+TEST(TelemetryDictionary, EveryPieceFitsAndTheWholeIsJson) {
+  std::string all;
+  int i = 0;
+  for (;; ++i) {
+    char piece[kDictionaryPieceMax];
+    TextOut t(piece, sizeof piece);
+    if (!writeDictionaryPiece(i, t)) break;
+    ASSERT_FALSE(t.overflow()) << "piece " << i;
+    all += piece;
+  }
+  EXPECT_GT(i, 50);
+  EXPECT_TRUE(test::Json::valid(all)) << all.substr(0, 400);
+  for (const char* needle :
+       {"\"records\":{\"input\":{\"code\":17", "\"name\":\"link\",\"type\":\"u8\",\"count\":1,\"offset\":5,\"bits\":"
+                                                "{\"connected\":[0,1],\"fresh\":[1,1],\"accel_valid\":[2,1],\"device\":[3,2]}",
+        "\"name\":\"q\",\"type\":\"f32\",\"count\":6,\"count_from\":\"joints\",\"offset\":46",
+        "\"flags\":[\"hold\",\"homing\"", "\"modes\":[\"cartesian\",\"spherical\",\"joint\"]", "\"link_share\":0.6",
+        "\"baud\":230400", "\"line_max\":95", "{\"name\":\"ik.lambda\",\"scope\":\"kGlobal\",\"type\":\"float\"",
+        "\"REVOLUTE_BOUND\":6.2831855", "\"teleop.tilt.rest_pitch\""})
+    EXPECT_NE(all.find(needle), std::string::npos) << needle;
 }
 
 }  // namespace

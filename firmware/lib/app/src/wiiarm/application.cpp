@@ -71,6 +71,7 @@ void Application::begin(bool pair_requested) {
   ports_.remote.allowNewConnections(allow_new_);
   allow_new_sent_ = true;
   if (pair_requested) console_.emitEvent(now, "pairing", "\"open\":true");
+  console_.setNextTick(stats_.ticks);
   next_tick_us_ = ports_.clock.micros();
   started_ = true;
 }
@@ -156,7 +157,25 @@ void Application::restorePose(const JointArray& q, Mode mode, float gripper, boo
   teleop_->setGripper(gripper);
 }
 
+void Application::runTick() {
+  if (!started_) return;
+  const uint32_t now = ports_.clock.millis();
+  controlTick(now);
+  next_tick_us_ = ports_.clock.micros() + period_us_;
+}
+
+// Loop health: how long the tick itself took (ports, teleop, IK, servos,
+// telemetry), against the period it has.
+void Application::measureTick(uint32_t started_us) {
+  const uint32_t took = ports_.clock.micros() - started_us;
+  stats_.last_tick_us = took;
+  if (took > stats_.worst_tick_us) stats_.worst_tick_us = took;
+  if (took > worst_since_health_us_) worst_since_health_us_ = took;
+  if (took > period_us_) ++stats_.overruns;
+}
+
 void Application::controlTick(uint32_t now) {
+  const uint32_t started_us = ports_.clock.micros();
   const RemoteSample sample = ports_.remote.poll(now);
   updatePairing(sample, now);
   const TeleopOutput& out = teleop_->tick(sample, now);
@@ -174,12 +193,14 @@ void Application::controlTick(uint32_t now) {
   servo_.update(out.q, out.gripper, teleop_->held());
   const uint16_t flags = flagsOf(out);
   announceChanges(out, flags, now);
+  measureTick(started_us);  // before the telemetry, which reports it
   sendTelemetry(sample, out, flags, now);
   ++stats_.ticks;
+  console_.setNextTick(stats_.ticks);
 }
 
 uint16_t Application::flagsOf(const TeleopOutput& out) const {
-  return static_cast<uint16_t>(out.flags | (servo_.status().ramping_mask ? kFlagRamping : 0));
+  return static_cast<uint16_t>(out.flags | (servo_.status().ramping_mask ? kFlagRamping | kFlagServoRamping : 0));
 }
 
 // Mode, hold and ramp changes (from the remote or the console) as events, so
@@ -222,18 +243,15 @@ void Application::updatePairing(const RemoteSample& s, uint32_t now) {
 }
 
 void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
-  TelemetryRecord r;
+  if (!console_.telemetryWriter().enabled()) return;
+  const InputRecord in = inputRecordOf(s, stats_.ticks, now, console_.changes());
+  StateRecord r;
   r.tick = stats_.ticks;
   r.t_ms = now;
   r.mode = static_cast<uint8_t>(out.mode);
-  r.connected = s.connected;
-  r.fresh = s.fresh;
-  r.accel_valid = s.accel_valid;
   r.limit_mask = out.limit_mask;
   r.flags = flags;
-  r.buttons = s.buttons;
   for (int i = 0; i < 3; ++i) {
-    r.accel[i] = s.accel[i];
     r.target[i] = out.target[i];
     r.ee[i] = out.ee[i];
   }
@@ -241,10 +259,22 @@ void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, 
   for (int i = 0; i < r.joints; ++i) r.q[i] = out.q[i];
   r.gripper = out.gripper;
   r.lambda = out.ik.lambda_used;
-  // Events raised this tick (connect, ...) go out first; a record is only
-  // dropped when the link really has no room, not because an event waits.
+  HealthRecord h;
+  h.tick = stats_.ticks;
+  h.late_ticks = stats_.late_ticks;
+  h.overruns = stats_.overruns;
+  h.worst_tick_us = worst_since_health_us_;
+  h.servo_dropped = ports_.servo_serial ? ports_.servo_serial->droppedBytes() : 0;
+  h.console_dropped = ports_.console.droppedBytes();
+  h.events_dropped = console_.eventsDropped();
+  h.state_dropped = console_.telemetryWriter().stateDropped();
+  h.input_lost = console_.telemetryWriter().inputLost();
+  // Events raised this tick (connect, ...) go out first; the records wait in
+  // the telemetry queue while the port is busy, never the loop.
   console_.flush();
-  console_.telemetry(r);
+  const uint32_t health_before = console_.telemetryWriter().healthSent();
+  console_.telemetry(in, r, h);
+  if (console_.telemetryWriter().healthSent() != health_before) worst_since_health_us_ = 0;
 }
 
 void Application::onParamChanged(const char*) { applySettings(); }
@@ -272,6 +302,10 @@ void Application::fillStatus(ConsoleStatus& st) {
   st.gripper = out.gripper;
   st.flags = flagsOf(out);
   st.late_ticks = stats_.late_ticks;
+  st.overruns = stats_.overruns;
+  st.worst_tick_us = stats_.worst_tick_us;
+  st.servo_dropped = ports_.servo_serial ? ports_.servo_serial->droppedBytes() : 0;
+  st.console_dropped = ports_.console.droppedBytes();
   // The console adds its own (settings) warning; these are the app's.
   st.warning_count = 0;
   if (info_.platform_warning) st.warnings[st.warning_count++] = info_.platform_warning;
@@ -291,6 +325,75 @@ bool Application::setHold(bool on) {
 }
 
 bool Application::goHome() { return teleop_->goHome(); }
+
+void Application::captureSnapshot(SnapshotRecord& s) {
+  s.t_ms = ports_.clock.millis();
+  s.dh_hash = console_.arm().dh_hash;
+  s.teleop = teleop_->capture();
+  AppSnapshot& a = s.app;
+  a.late_ticks = stats_.late_ticks;
+  a.overruns = stats_.overruns;
+  a.was_connected = was_connected_;
+  a.allow_new = allow_new_;
+  a.allow_new_sent = allow_new_sent_;
+  a.leds_sent = static_cast<int8_t>(leds_sent_);
+  a.mode_sent = static_cast<int8_t>(mode_sent_);
+  a.hold_sent = static_cast<int8_t>(hold_sent_);
+  a.ramp_sent = static_cast<int8_t>(ramp_sent_);
+  a.pairing_paired = pairing_.hasPairedBefore();
+  a.pairing_window = pairing_.windowFlag();
+  a.pairing_window_start = pairing_.windowStart();
+  a.pairing_window_len = pairing_.windowLength();
+}
+
+bool Application::restoreSnapshot(const uint8_t* frame, size_t len, char* why, size_t why_cap) {
+  char dummy[8];
+  TextOut w(why ? why : dummy, why ? why_cap : sizeof dummy);
+  SnapshotRecord s;
+  if (!decodeFrame(kSnapshotLayout, frame, len, &s)) {
+    w.raw("not a snapshot record (wrong size, code or CRC)");
+    return false;
+  }
+  if (s.layout != snapshotLayoutHash()) {
+    w.raw("the snapshot was written by firmware with another state layout (");
+    w.hex8(s.layout);
+    w.raw(", this one ");
+    w.hex8(snapshotLayoutHash());
+    w.raw("): replay it with that firmware's tools");
+    return false;
+  }
+  if (!console_.restoreState(s.settings, s.paired, s.changes, &w)) return false;
+  const ArmDescriptor& arm = console_.arm();
+  if (arm.dh_hash != s.dh_hash) {
+    w.raw("the snapshot's arm ");
+    w.raw(arm.name);
+    w.raw(" has other kinematics here (dh_hash ");
+    w.hex8(s.dh_hash);
+    w.raw(", this firmware's ");
+    w.hex8(arm.dh_hash);
+    w.raw(")");
+    return false;
+  }
+  if (!teleop_->restore(s.teleop)) {
+    w.raw("the snapshot's teleop state holds values out of range");
+    return false;
+  }
+  const AppSnapshot& a = s.app;
+  stats_.ticks = s.tick;
+  stats_.late_ticks = a.late_ticks;
+  stats_.overruns = a.overruns;
+  was_connected_ = a.was_connected;
+  allow_new_ = a.allow_new;
+  allow_new_sent_ = a.allow_new_sent;
+  leds_sent_ = a.leds_sent;
+  mode_sent_ = a.mode_sent;
+  hold_sent_ = a.hold_sent;
+  ramp_sent_ = a.ramp_sent;
+  pairing_.restore(a.pairing_paired, a.pairing_window, a.pairing_window_start, a.pairing_window_len);
+  console_.setNextTick(stats_.ticks);
+  next_tick_us_ = ports_.clock.micros();
+  return true;
+}
 
 bool Application::openPairing() {
   pairing_.openWindow(ports_.clock.millis());

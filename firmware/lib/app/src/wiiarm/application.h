@@ -36,10 +36,13 @@ struct AppInfo {
   const char* platform_warning = nullptr;
 };
 
-// Counters for status and benchmarks.
+// Counters for status, telemetry health records and benchmarks.
 struct AppStats {
   uint32_t ticks = 0;
-  uint32_t late_ticks = 0;   // a tick ran more than one period late (resynchronised)
+  uint32_t late_ticks = 0;     // a tick ran more than one period late (resynchronised)
+  uint32_t overruns = 0;       // a tick's own run took longer than the period
+  uint32_t worst_tick_us = 0;  // longest tick since boot
+  uint32_t last_tick_us = 0;   // the latest tick's run time
 };
 
 class Application final : private ConsoleDelegate {
@@ -62,9 +65,20 @@ class Application final : private ConsoleDelegate {
   uint32_t msUntilNextTick() { return usUntilNextTick() / 1000u; }
   // The control period in use, µs (1e6 / ctl.hz rounded; teleop_config.h).
   uint32_t periodUs() const { return period_us_; }
-  // Replay: put the arm in a recorded pose and mode (keep_solver_history:
-  // while holding a log's pose tick by tick, see the twin's replay).
+  // Put the arm in a pose and mode (tools and tests; a replay restores a
+  // whole snapshot instead).
   void restorePose(const JointArray& q, Mode mode, float gripper, bool keep_solver_history = false);
+
+  // Replay (host tools, twin): the state of a snapshot record
+  // (snapshot_record.h) -- settings, teleop, solver history, counters,
+  // pairing -- as the device had it before tick `tick`. Set the clock to the
+  // record's t_ms first. false: refused (why says why; a record of another
+  // layout, arm or kinematics), the running state may then be the snapshot's
+  // settings with defaults elsewhere: start again.
+  bool restoreSnapshot(const uint8_t* frame, size_t len, char* why, size_t why_cap);
+  // Replay: one control tick now, outside the schedule (the replay feeds
+  // every recorded tick at its recorded time).
+  void runTick();
 
   const TeleopOutput& lastOutput() const { return teleop_->output(); }
   const Console& console() const { return console_; }
@@ -80,6 +94,7 @@ class Application final : private ConsoleDelegate {
   bool setHold(bool on) override;
   bool goHome() override;
   bool openPairing() override;
+  void captureSnapshot(SnapshotRecord& out) override;
 
   void buildArm(const JointArray* pose);  // solver + controller for console_.arm()
   void applySettings();                    // Settings -> controller, servos, telemetry
@@ -87,6 +102,7 @@ class Application final : private ConsoleDelegate {
   void updatePairing(const RemoteSample& s, uint32_t now);
   void announceChanges(const TeleopOutput& out, uint16_t flags, uint32_t now);
   void sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now);
+  void measureTick(uint32_t started_us);
   uint16_t flagsOf(const TeleopOutput& out) const;  // teleop's, plus ramping servos
 
   AppPorts ports_;
@@ -99,6 +115,7 @@ class Application final : private ConsoleDelegate {
   AppStats stats_;
 
   uint32_t period_us_ = 10000;
+  uint32_t worst_since_health_us_ = 0;  // worst tick since the last health record
   uint32_t next_tick_us_ = 0;
   bool started_ = false;
   bool was_connected_ = false;

@@ -3,13 +3,13 @@
 #include <cstring>
 
 #include "wiiarm/console_commands.h"
+#include "wiiarm/dictionary.h"
 
 namespace wiiarm {
 namespace {
 
 constexpr int kMaxArgs = 4;          // command + 3: more is always a usage error
-constexpr size_t kEntryRoom = kParamEntryJsonMax;
-constexpr size_t kEventLine = 256;
+constexpr size_t kEntryRoom = kParamEntryJsonMax > kDictionaryPieceMax ? kParamEntryJsonMax : kDictionaryPieceMax;
 
 }  // namespace
 
@@ -41,7 +41,15 @@ LoadResult Console::begin(uint32_t now_ms) {
   setWarning(r, detail);
   readPairing(detail);
   configureTelemetry();
-  tlm_.setEnabled(settings_.telemetry_at_boot);
+  char tlm_why[160] = "";
+  if (settings_.telemetry_at_boot) {
+    TextOut w(tlm_why, sizeof tlm_why);
+    if (telemetryFits(settings_.teleop.control_hz, &w)) {
+      tlm_.setEnabled(true);
+      snapshot_wanted_ = true;
+      tlm_why[0] = '\0';
+    }
+  }
   char fields[400];
   TextOut f(fields, sizeof fields);
   f.raw("\"settings\":");
@@ -55,6 +63,10 @@ LoadResult Console::begin(uint32_t now_ms) {
   if (pairing_warning_[0]) {
     f.raw(",\"pairing_warning\":");
     f.str(pairing_warning_);
+  }
+  if (tlm_why[0]) {
+    f.raw(",\"telemetry_error\":");
+    f.str(tlm_why);
   }
   emitEvent(now_ms, "boot", f.overflow() ? "\"settings\":\"?\"" : fields);
   flush();
@@ -128,7 +140,101 @@ void Console::announceSettings(const char* source) {
 }
 
 void Console::configureTelemetry() {
-  tlm_.configure(settings_.teleop.control_hz, settings_.telemetry_hz, arm_->joints, config_.baud);
+  tlm_.configure(settings_.teleop.control_hz, settings_.telemetry_hz, config_.baud);
+}
+
+// Exactness at every rate: the input records must fit the link at the
+// control rate, or nothing is recorded at all (PROTOCOL.md section 7).
+bool Console::telemetryFits(uint16_t control_hz, TextOut* why) const {
+  if (inputRecordsFit(control_hz, config_.baud)) return true;
+  if (why) {
+    why->raw("input records at ");
+    why->integer(control_hz);
+    why->raw(" Hz need ");
+    why->integer(static_cast<int64_t>(control_hz) * static_cast<int64_t>(inputLineSize(true)));
+    why->raw(" B/s, the link carries ");
+    why->integer(static_cast<int64_t>(telemetryBudget(config_.baud)));
+    why->raw(" (60 % of ");
+    why->integer(config_.baud);
+    why->raw(" baud): lower ctl.hz to ");
+    why->integer(maxRecordedControlHz(config_.baud));
+    why->raw(" or less");
+  }
+  return false;
+}
+
+void Console::checkTelemetryBudget() {
+  if (!tlm_.enabled()) return;
+  char why[160];
+  TextOut w(why, sizeof why);
+  if (telemetryFits(settings_.teleop.control_hz, &w)) return;
+  tlm_.setEnabled(false);  // a stream that cannot be replayed is no recording
+  char fields[224];
+  TextOut f(fields, sizeof fields);
+  f.raw("\"on\":false,\"error\":");
+  f.str(why);
+  emitEvent(now_, "telemetry", fields);
+}
+
+void Console::countChange(const char* line) {
+  ++changes_;
+  char fields[kConsoleLineSize + 48];
+  TextOut f(fields, sizeof fields);
+  f.raw("\"line\":");
+  f.str(line);
+  f.raw(",\"seq\":");
+  f.integer(changes_);
+  emitEvent(now_, "cmd", fields);
+}
+
+bool Console::restoreState(const WireBytes& record, bool paired, uint32_t changes, TextOut* why) {
+  Settings s;
+  const LoadResult r = decodeSettings(record.data, record.len, config_.find_arm, s);
+  if (!usable(r)) {
+    if (why) {
+      why->raw("its settings record does not load here (");
+      why->raw(loadResultName(r));
+      why->raw(": ");
+      why->raw(loadResultReason(r));
+      why->ch(')');
+    }
+    return false;
+  }
+  const ArmDescriptor* arm = config_.find_arm(s.arm);
+  applySettings(s, *arm);
+  settings_.paired = paired;
+  changes_ = changes;
+  return true;
+}
+
+// A snapshot when one was asked for (telemetry on, `snapshot`) or input
+// records were lost, as soon as the queue and the budget have room; always
+// between control ticks (the console runs between them).
+void Console::serviceSnapshot() {
+  if (!tlm_.enabled() || !(snapshot_wanted_ || tlm_.resyncWanted())) return;
+  if (!tlm_.snapshotRoom(maxSnapshotFrame())) return;
+  SnapshotRecord s;
+  const size_t ns = encodeSettings(settings_, snap_settings_, sizeof snap_settings_);
+  s.settings.data = snap_settings_;
+  s.settings.len = static_cast<uint16_t>(ns);
+  const size_t nst = store_.load(StoreKey::kSettings, snap_stored_, sizeof snap_stored_);
+  s.stored_present = nst > 0;
+  s.stored_same = nst == ns && nst > 0 && std::memcmp(snap_stored_, snap_settings_, ns) == 0;
+  if (s.stored_present && !s.stored_same) {
+    s.stored.data = snap_stored_;
+    s.stored.len = static_cast<uint16_t>(nst);
+  }
+  delegate_.captureSnapshot(s);
+  s.tick = next_tick_;
+  s.layout = snapshotLayoutHash();
+  s.changes = changes_;
+  s.paired = settings_.paired;
+  const size_t n = frameSize(kSnapshotLayout, &s);
+  uint8_t* dst = tlm_.queue().append(n);
+  if (dst == nullptr || encodeFrame(kSnapshotLayout, &s, dst, n) != n) return;
+  tlm_.queue().commit(n);
+  tlm_.snapshotQueued(n);
+  snapshot_wanted_ = false;
 }
 
 // --- input ---------------------------------------------------------------
@@ -138,11 +244,13 @@ void Console::poll(uint32_t now_ms) {
   serviceStore();
   flush();
   // Bounded per call so a flood of input cannot starve the control tick.
+  // Input waits while telemetry is queued too: records never starve.
   for (int budget = 256; budget > 0 && !waiting(); --budget) {
     const int c = port_.read();
     if (c < 0) break;
     byte(static_cast<char>(c));
   }
+  serviceSnapshot();
   flush();
 }
 
@@ -207,6 +315,7 @@ void Console::serviceStore() {
 }
 
 void Console::finishSave(bool ok, const char* why) {
+  if (ok) countChange("save");  // the stored record changed: a later `load` reads it
   if (!save_waiting_) {  // answered already (timeout): the late result only updates the state
     if (ok) {
       warning_[0] = '\0';
@@ -350,9 +459,14 @@ void Console::replyOk(const char* text) {
   commitLine(t);
 }
 
-bool Console::busy() const { return out_len_ > out_head_ || stream_next_ >= 0 || evq_len_ > 0; }
+bool Console::busy() const {
+  return out_len_ > out_head_ || stream_next_ >= 0 || evq_len_ > 0 || !tlm_.queue().empty();
+}
 
-void Console::startParamsStream() {
+void Console::startStream(uint8_t kind) {
+  stream_kind_ = kind;
+  stream_next_ = 0;
+  if (kind != 0) return;  // the dictionary is all pieces
   TextOut t = beginLine();
   t.raw("{\"arm\":");
   t.str(arm_->name);
@@ -360,10 +474,30 @@ void Console::startParamsStream() {
   t.integer(table_.count());
   t.raw(",\"params\":[");
   out_len_ += t.size();  // the line stays open until pumpStream closes it
-  stream_next_ = 0;
 }
 
 void Console::pumpStream() {
+  while (stream_next_ >= 0 && stream_kind_ == 1) {  // dictionary
+    size_t cap = 0;
+    char* dst = lineStart(cap);
+    char piece[kEntryRoom];
+    TextOut t(piece, sizeof piece);
+    if (!writeDictionaryPiece(stream_next_, t)) {
+      if (cap < 2) return;
+      dst[0] = '\n';
+      out_len_ += 1;
+      stream_next_ = -1;
+      return;
+    }
+    if (t.overflow()) {  // a test keeps every piece within kDictionaryPieceMax
+      ++stream_next_;
+      continue;
+    }
+    if (t.size() >= cap) return;  // wait for the port
+    std::memcpy(dst, piece, t.size());
+    out_len_ += t.size();
+    ++stream_next_;
+  }
   while (stream_next_ >= 0) {
     size_t cap = 0;
     char* dst = lineStart(cap);
@@ -408,11 +542,20 @@ void Console::moveEvents() {
 }
 
 void Console::flush() {
+  // A telemetry line half written owns the port until it ends.
+  if (tlm_.queue().lineOpen()) {
+    tlm_.queue().drain(port_);
+    if (tlm_.queue().lineOpen()) return;
+  }
   for (;;) {
     pumpStream();
     moveEvents();
     const size_t pending = out_len_ - out_head_;
-    if (pending == 0) return;
+    if (pending == 0) {
+      // Telemetry lines go out between the console's own lines, whole.
+      if (stream_next_ < 0 && evq_len_ == 0) tlm_.queue().drain(port_);
+      return;
+    }
     size_t n = port_.writable();
     if (n == 0) return;
     if (n > pending) n = pending;
@@ -423,10 +566,12 @@ void Console::flush() {
 }
 
 void Console::emitEvent(uint32_t now_ms, const char* kind, const char* fields) {
-  char line[kEventLine];
+  char line[kConsoleEventLine];
   TextOut t(line, sizeof line);
   t.raw("E {\"t\":");
   t.integer(now_ms);
+  t.raw(",\"tick\":");  // before (console) or at (control tick) this tick
+  t.integer(next_tick_);
   t.raw(",\"event\":");
   t.str(kind ? kind : "");
   if (fields && fields[0]) {
@@ -457,7 +602,11 @@ void Console::emitEvent(uint32_t now_ms, const char* kind, const char* fields) {
   evq_len_ += t.size();
 }
 
-TelemetryWriter::Outcome Console::telemetry(const TelemetryRecord& r) { return tlm_.offer(r, port_, busy()); }
+void Console::telemetry(const InputRecord& in, const StateRecord& state, const HealthRecord& health) {
+  tlm_.tick(in, state, health);
+  serviceSnapshot();
+  flush();
+}
 
 bool Console::setPaired(bool paired, uint32_t now_ms) {
   now_ = now_ms;

@@ -20,14 +20,19 @@
 #include "wiiarm/hal.h"
 #include "wiiarm/param_table.h"
 #include "wiiarm/settings.h"
+#include "wiiarm/snapshot_record.h"
 #include "wiiarm/telemetry.h"
 
 namespace wiiarm {
 
-constexpr int kConsoleProtocolVersion = 1;
+// 2: telemetry version 2 (input/state/snapshot/health records), events
+// carry "tick", console changes are counted and announced (`cmd` events),
+// `snapshot` and `dictionary` commands, loop health in `status`.
+constexpr int kConsoleProtocolVersion = 2;
 constexpr size_t kConsoleLineSize = 96;     // longest accepted line is 95 bytes
 constexpr size_t kConsoleOutSize = 1536;    // one reply plus its event lines
 constexpr size_t kConsoleEventQueue = 512;  // events raised while a long reply streams
+constexpr size_t kConsoleEventLine = 256;   // one event line, with its newline
 constexpr int kStatusMaxWarnings = 4;
 // A store that has not reported a `save` after this long gets an error
 // reply (the console cannot wait forever); the write is not retried.
@@ -45,6 +50,11 @@ struct ConsoleStatus {
   float gripper = 0.f;
   uint16_t flags = 0;         // TeleopOutput::flags (TeleopFlag), as in telemetry
   uint32_t late_ticks = 0;    // control ticks that ran more than a period late
+  // Loop health (the app's counters and its ports').
+  uint32_t overruns = 0;        // ticks whose own run took longer than the period
+  uint32_t worst_tick_us = 0;   // longest tick since boot
+  uint32_t servo_dropped = 0;   // ServoSerial::droppedBytes()
+  uint32_t console_dropped = 0; // TextPort::droppedBytes()
   uint8_t warning_count = 0;
   const char* warnings[kStatusMaxWarnings] = {};  // static strings
 };
@@ -63,6 +73,9 @@ class ConsoleDelegate {
   virtual bool setHold(bool on) = 0;
   virtual bool goHome() = 0;
   virtual bool openPairing() = 0;
+  // The application's part of a state snapshot (snapshot_record.h): tick,
+  // t_ms, dh_hash, teleop and app. Called between control ticks only.
+  virtual void captureSnapshot(SnapshotRecord& out) = 0;
 };
 
 struct ConsoleConfig {
@@ -101,8 +114,22 @@ class Console {
   // `fields` is JSON object content without braces, e.g. "\"mode\":\"joint\"".
   // Dropped (and counted) if the event buffer is full.
   void emitEvent(uint32_t now_ms, const char* kind, const char* fields);
-  // Once per control tick; sends, skips (decimation/off) or drops the record.
-  TelemetryWriter::Outcome telemetry(const TelemetryRecord& r);
+  // Once per control tick, after it: the tick's records to the telemetry
+  // queue (telemetry.h), then a snapshot if one is due.
+  void telemetry(const InputRecord& in, const StateRecord& state, const HealthRecord& health);
+  // The number of the next control tick (events carry it; the app calls
+  // this after every tick and at start).
+  void setNextTick(uint32_t tick) { next_tick_ = tick; }
+  uint32_t nextTick() const { return next_tick_; }
+  // Console commands that changed the device's state so far (set, save,
+  // load, defaults, arm, mode, hold, home, pair): each is announced with a
+  // `cmd` event carrying this count, and every input record carries its low
+  // byte, so a replay applies each on its exact tick and notices one missing.
+  uint32_t changes() const { return changes_; }
+  // Replay: the running settings, paired flag and change count of a
+  // snapshot, applied as a load would (no event, not counted). false: the
+  // record cannot be used here (why says so; nothing changed).
+  bool restoreState(const WireBytes& settings, bool paired, uint32_t changes, TextOut* why);
   // The paired flag, stored under its own key (StoreKey::kPairing) as soon
   // as the store is free: the settings record is never written for it, so
   // unsaved tuning is not saved behind the user's back and a stored record
@@ -117,6 +144,7 @@ class Console {
   const ArmDescriptor& arm() const { return *arm_; }
   const ParamTable& table() const { return table_; }
   const TelemetryWriter& telemetryWriter() const { return tlm_; }
+  TelemetryWriter& telemetryWriter() { return tlm_; }
   uint32_t eventsDropped() const { return events_dropped_; }
   const char* warning() const { return warning_; }  // "" when none
   const char* pairingWarning() const { return pairing_warning_; }  // "" when none
@@ -142,9 +170,13 @@ class Console {
   void finishSave(bool ok, const char* why);
   void announceSettings(const char* source);
   void configureTelemetry();
-  void startParamsStream();
+  void startStream(uint8_t kind);
   void pumpStream();
   void moveEvents();
+  void serviceSnapshot();
+  void countChange(const char* line);  // a state-changing command succeeded: `cmd` event
+  bool telemetryFits(uint16_t control_hz, TextOut* why) const;
+  void checkTelemetryBudget();  // after settings were replaced
 
   TextPort& port_;
   SettingsStore& store_;
@@ -179,7 +211,13 @@ class Console {
   char out_[kConsoleOutSize];
   size_t out_head_ = 0;
   size_t out_len_ = 0;
-  int stream_next_ = -1;  // next params entry, count() = closing bracket, -1 = idle
+  int stream_next_ = -1;  // next piece of the streamed reply, -1 = idle
+  uint8_t stream_kind_ = 0;  // 0: params, 1: dictionary
+  bool snapshot_wanted_ = false;
+  uint32_t changes_ = 0;
+  uint32_t next_tick_ = 0;
+  uint8_t snap_settings_[kSettingsMaxRecord];  // the running settings' record, for a snapshot
+  uint8_t snap_stored_[kSettingsMaxRecord];    // the stored record, for a snapshot
 
   char evq_[kConsoleEventQueue];
   size_t evq_len_ = 0;

@@ -43,7 +43,18 @@ void ConsoleCommands::help(Console& c, int, char**) {
   c.commitLine(t);
 }
 
-void ConsoleCommands::params(Console& c, int, char**) { c.startParamsStream(); }
+void ConsoleCommands::params(Console& c, int, char**) { c.startStream(0); }
+
+void ConsoleCommands::dictionary(Console& c, int, char**) { c.startStream(1); }
+
+// Copies a command line as typed ("set x 0.20" is announced with the value
+// as stored: the line a replay types again).
+static void lineOf(TextOut& t, int argc, char** argv) {
+  for (int i = 0; i < argc; ++i) {
+    if (i) t.ch(' ');
+    t.raw(argv[i]);
+  }
+}
 
 void ConsoleCommands::get(Console& c, int, char** argv) {
   const int i = c.table_.find(argv[1]);
@@ -64,12 +75,22 @@ void ConsoleCommands::get(Console& c, int, char** argv) {
 }
 
 void ConsoleCommands::set(Console& c, int, char** argv) {
-  char msg[128];
+  char msg[192];
   TextOut m(msg, sizeof msg);
+  const uint16_t hz_before = c.settings_.teleop.control_hz;
   const ParamError e = c.table_.set(c.settings_, argv[1], argv[2], &m);
   if (e != ParamError::kOk) {
     c.replyErr(paramErrorCode(e), msg);
     return;
+  }
+  if (c.settings_.teleop.control_hz != hz_before && c.tlm_.enabled()) {
+    TextOut w(msg, sizeof msg);
+    w.raw("telemetry is on and ");
+    if (!c.telemetryFits(c.settings_.teleop.control_hz, &w)) {
+      c.settings_.teleop.control_hz = hz_before;  // all or nothing
+      c.replyErr("conflict", msg);
+      return;
+    }
   }
   const int i = c.table_.find(argv[1]);
   TextOut t = c.beginLine();
@@ -78,6 +99,15 @@ void ConsoleCommands::set(Console& c, int, char** argv) {
   t.ch(' ');
   c.table_.writeText(c.settings_, i, t);
   c.commitLine(t);
+  {
+    char line[kConsoleLineSize + 32];
+    TextOut l(line, sizeof line);
+    l.raw("set ");
+    l.raw(argv[1]);
+    l.ch(' ');
+    c.table_.writeText(c.settings_, i, l);
+    c.countChange(line);
+  }
   ParamInfo info{};
   c.table_.info(i, info);
   if (info.device_state) {  // bt.paired: stored now, under its own key
@@ -139,7 +169,9 @@ void ConsoleCommands::load(Console& c, int, char**) {
   t.raw(arm->name);
   if (r == LoadResult::kMigrated) t.raw(" (from older firmware: save to keep it in the new format)");
   c.commitLine(t);
+  c.countChange("load");
   c.announceSettings("load");
+  c.checkTelemetryBudget();
 }
 
 void ConsoleCommands::defaults(Console& c, int, char**) {
@@ -150,10 +182,12 @@ void ConsoleCommands::defaults(Console& c, int, char**) {
   t.raw(c.arm_->name);
   t.raw(" (not saved)");
   c.commitLine(t);
+  c.countChange("defaults");
   c.announceSettings("defaults");
+  c.checkTelemetryBudget();
 }
 
-void ConsoleCommands::arm(Console& c, int, char** argv) {
+void ConsoleCommands::arm(Console& c, int argc, char** argv) {
   const ArmDescriptor* a = c.config_.find_arm ? c.config_.find_arm(argv[1]) : nullptr;
   if (a == nullptr) {
     c.replyErr("unknown_arm", "no such arm in this firmware (see arms)");
@@ -166,7 +200,12 @@ void ConsoleCommands::arm(Console& c, int, char** argv) {
   t.raw(a->name);
   t.raw(" (defaults, not saved)");
   c.commitLine(t);
+  char line[kConsoleLineSize];
+  TextOut l(line, sizeof line);
+  lineOf(l, argc, argv);
+  c.countChange(line);
   c.announceSettings("arm");
+  c.checkTelemetryBudget();
 }
 
 void ConsoleCommands::status(Console& c, int, char**) {
@@ -196,6 +235,14 @@ void ConsoleCommands::status(Console& c, int, char**) {
   t.num(1e6f / static_cast<float>(controlPeriodUs(c.settings_.teleop.control_hz)));
   t.raw(",\"late_ticks\":");
   t.integer(st.late_ticks);
+  t.raw(",\"overruns\":");
+  t.integer(st.overruns);
+  t.raw(",\"worst_tick_us\":");
+  t.integer(st.worst_tick_us);
+  t.raw(",\"servo_dropped\":");
+  t.integer(st.servo_dropped);
+  t.raw(",\"console_dropped\":");
+  t.integer(st.console_dropped);
   t.raw(",\"settings\":");
   t.str(loadResultName(c.stored_));
   t.raw(",\"telemetry\":");
@@ -204,6 +251,14 @@ void ConsoleCommands::status(Console& c, int, char**) {
   t.integer(c.tlm_.sent());
   t.raw(",\"tlm_dropped\":");
   t.integer(c.tlm_.dropped());
+  t.raw(",\"tlm_inputs\":");
+  t.integer(c.tlm_.inputsSent());
+  t.raw(",\"input_lost\":");
+  t.integer(c.tlm_.inputLost());
+  t.raw(",\"snapshots\":");
+  t.integer(c.tlm_.snapshots());
+  t.raw(",\"changes\":");
+  t.integer(c.changes_);
   t.raw(",\"events_dropped\":");
   t.integer(c.events_dropped_);
   t.raw(",\"warnings\":[");
@@ -230,12 +285,40 @@ void ConsoleCommands::telemetry(Console& c, int, char** argv) {
     c.replyErr("bad_args", "usage: telemetry on|off");
     return;
   }
+  char msg[192];
+  TextOut m(msg, sizeof msg);
+  if (on && !c.telemetryFits(c.settings_.teleop.control_hz, &m)) {
+    c.replyErr("link_budget", msg);  // refused: a stream that cannot be replayed exactly
+    return;
+  }
   c.tlm_.setEnabled(on);
   TextOut t = c.beginLine();
   t.raw(on ? "ok telemetry on " : "ok telemetry off ");
-  // The rate records actually go out at, after decimation.
-  t.num(1e6f / static_cast<float>(controlPeriodUs(c.settings_.teleop.control_hz)) / c.tlm_.decimation());
+  // State records/s (after decimation and the budget the inputs leave), then
+  // input records/s (every tick).
+  const float hz = 1e6f / static_cast<float>(controlPeriodUs(c.settings_.teleop.control_hz));
+  const float state = stateRate(c.settings_.teleop.control_hz, c.settings_.telemetry_hz, c.arm_->joints, c.config_.baud);
+  t.num(state * hz / static_cast<float>(c.settings_.teleop.control_hz));
+  t.raw(" input ");
+  t.num(hz);
   c.commitLine(t);
+  if (on) {
+    c.snapshot_wanted_ = true;  // the first record: where a replay starts
+    c.serviceSnapshot();
+  }
+}
+
+void ConsoleCommands::snapshot(Console& c, int, char**) {
+  if (!c.tlm_.enabled()) {
+    c.replyErr("refused", "telemetry is off: a snapshot is a telemetry record (telemetry on sends one)");
+    return;
+  }
+  c.snapshot_wanted_ = true;  // goes out as soon as the queue has room (never two at once)
+  TextOut t = c.beginLine();
+  t.raw("ok snapshot ");
+  t.integer(c.next_tick_);
+  c.commitLine(t);
+  c.serviceSnapshot();
 }
 
 void ConsoleCommands::id(Console& c, int, char**) {
@@ -259,6 +342,8 @@ void ConsoleCommands::id(Console& c, int, char**) {
   // Changes whenever the table's names or types do: a host may cache `params` by it.
   t.raw(",\"table_hash\":\"");
   t.hex8(param_layout::tableHash(c.settings_));
+  t.raw("\",\"snapshot_layout\":\"");
+  t.hex8(snapshotLayoutHash());
   t.raw("\",\"baud\":");
   t.integer(c.config_.baud);
   t.ch('}');
@@ -276,6 +361,11 @@ void ConsoleCommands::mode(Console& c, int, char** argv) {
   t.raw("ok mode ");
   t.raw(modeName(m));
   c.commitLine(t);
+  char line[32];
+  TextOut l(line, sizeof line);
+  l.raw("mode ");
+  l.raw(modeName(m));
+  c.countChange(line);
 }
 
 void ConsoleCommands::hold(Console& c, int, char** argv) {
@@ -283,16 +373,19 @@ void ConsoleCommands::hold(Console& c, int, char** argv) {
   if (!parseOnOff(argv[1], on)) return c.replyErr("bad_args", "usage: hold on|off");
   if (!c.delegate_.setHold(on)) return c.replyErr("refused", "the application refused hold");
   c.replyOk(on ? "ok hold on" : "ok hold off");
+  c.countChange(on ? "hold on" : "hold off");
 }
 
 void ConsoleCommands::home(Console& c, int, char**) {
   if (!c.delegate_.goHome()) return c.replyErr("refused", "cannot go home now");
   c.replyOk("ok home");
+  c.countChange("home");
 }
 
 void ConsoleCommands::pair(Console& c, int, char**) {
   if (!c.delegate_.openPairing()) return c.replyErr("refused", "cannot open the pairing window now");
   c.replyOk("ok pair");
+  c.countChange("pair");
 }
 
 void ConsoleCommands::arms(Console& c, int, char**) {
@@ -335,6 +428,8 @@ const ConsoleCommands::Entry ConsoleCommands::kTable[] = {
     {"pair", 0, 0, "pair", &ConsoleCommands::pair},
     {"arms", 0, 0, "arms", &ConsoleCommands::arms},
     {"arm", 1, 1, "arm <name>", &ConsoleCommands::arm},
+    {"snapshot", 0, 0, "snapshot", &ConsoleCommands::snapshot},
+    {"dictionary", 0, 0, "dictionary", &ConsoleCommands::dictionary},
 };
 const int ConsoleCommands::kCount = sizeof(kTable) / sizeof(kTable[0]);
 

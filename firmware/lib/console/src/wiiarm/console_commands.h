@@ -26,6 +26,8 @@ struct ConsoleCommands {
   static void load(Console&, int, char**);
   static void defaults(Console&, int, char**);
   static void arm(Console&, int, char**);
+  static void snapshot(Console&, int, char**);
+  static void dictionary(Console&, int, char**);
   static void status(Console&, int, char**);
   static void telemetry(Console&, int, char**);
   static void id(Console&, int, char**);

@@ -164,6 +164,31 @@ bool limited(const Settings& shape, int j) { return (shape.limited_mask >> j) & 
 
 int globalCount() { return sections().global; }
 
+int defCount() { return static_cast<int>(sizeof(kDefs) / sizeof(kDefs[0])); }
+
+const Def& defAt(int i) { return kDefs[i < 0 ? 0 : (i >= defCount() ? defCount() - 1 : i)]; }
+
+const char* scopeName(Scope s) {
+  switch (s) {
+    case Scope::kGlobal: return "kGlobal";
+    case Scope::kJointLimit: return "kJointLimit";
+    case Scope::kJoint: return "kJoint";
+    case Scope::kGripper: return "kGripper";
+    case Scope::kDevice: return "kDevice";
+  }
+  return "?";
+}
+
+const char* dimName(Dim d) {
+  switch (d) {
+    case Dim::kFixed: return "kFixed";
+    case Dim::kJointValue: return "kJointValue";
+    case Dim::kJointLimit: return "kJointLimit";
+    case Dim::kJointSpeed: return "kJointSpeed";
+  }
+  return "?";
+}
+
 bool locate(const Settings& shape, int index, Slot& out) {
   if (index < 0) return false;
   const Sections sec = sections();

@@ -49,6 +49,12 @@ constexpr float kTiltRampMin = 0.5f;           // deg, the narrowest ramp teleop
 
 bool limited(const Settings& shape, int j);
 int globalCount();  // entries before the first joint's
+// The definition rows themselves, in table order (the dictionary exports
+// them: the arm-file loader checks against these numbers).
+int defCount();
+const Def& defAt(int i);
+const char* scopeName(Scope s);  // "kGlobal", "kJointLimit", ... (the C++ names)
+const char* dimName(Dim d);      // "kFixed", "kJointValue", ...
 // Table index -> definition (and joint) for settings of this shape.
 bool locate(const Settings& shape, int index, Slot& out);
 void writeName(const Slot& slot, char* out);  // kParamNameSize bytes

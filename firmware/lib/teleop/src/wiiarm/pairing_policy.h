@@ -33,6 +33,17 @@ class PairingPolicy {
   bool onRemoteConnected(uint32_t now_ms);
   bool hasPairedBefore() const { return paired_; }
 
+  // The whole state, for a state snapshot (the window is timed by the clock).
+  bool windowFlag() const { return window_; }
+  uint32_t windowStart() const { return window_start_; }
+  uint32_t windowLength() const { return window_len_; }
+  void restore(bool paired, bool window, uint32_t start, uint32_t length) {
+    paired_ = paired;
+    window_ = window;
+    window_start_ = start;
+    window_len_ = length;
+  }
+
  private:
   bool paired_ = false;
   bool window_ = false;

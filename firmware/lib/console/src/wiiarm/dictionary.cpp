@@ -1,0 +1,256 @@
+#include "wiiarm/dictionary.h"
+
+#include <cstring>
+
+#include "wiiarm/button_map.h"
+#include "wiiarm/console.h"
+#include "wiiarm/param_defs.h"
+#include "wiiarm/snapshot_record.h"
+#include "wiiarm/teleop_config.h"
+#include "wiiarm/teleop_controller.h"
+#include "wiiarm/telemetry.h"
+
+namespace wiiarm {
+
+namespace {
+
+const WireLayout* const kLayouts[] = {&kInputLayout, &kInputAxesLayout, &kStateLayout, &kSnapshotLayout,
+                                      &kHealthLayout};
+constexpr int kLayoutCount = sizeof(kLayouts) / sizeof(kLayouts[0]);
+
+void key(TextOut& t, const char* k) {
+  t.str(k);
+  t.ch(':');
+}
+
+void head(TextOut& t) {
+  t.raw("{\"format\":\"wiiarm-dictionary\",\"version\":1,");
+  key(t, "protocol");
+  t.integer(kConsoleProtocolVersion);
+  t.raw(",\"telemetry_version\":");
+  t.integer(kTelemetryVersion);
+  t.raw(",\"settings_version\":");
+  t.integer(kSettingsVersion);
+  t.raw(",\"snapshot_layout\":\"");
+  t.hex8(snapshotLayoutHash());
+  t.raw("\",\"console\":{\"baud\":");
+  t.integer(kConsoleBaud);
+  t.raw(",\"line_max\":");
+  t.integer(kConsoleLineSize - 1);
+  t.raw(",\"out_buffer\":");
+  t.integer(kConsoleOutSize);
+  t.raw(",\"event_queue\":");
+  t.integer(kConsoleEventQueue);
+  t.raw(",\"event_line_max\":");
+  t.integer(kConsoleEventLine - 1);
+  t.raw(",\"bits_per_byte\":10},");
+}
+
+void telemetryFacts(TextOut& t) {
+  t.raw("\"telemetry\":{\"line\":\"T <base64>\",\"link_share\":");
+  t.num(kTelemetryLinkShare);
+  t.raw(",\"queue_bytes\":");
+  t.integer(kTelemetryQueueBytes);
+  t.raw(",\"crc\":\"crc16-ccitt-false\",\"frame\":\"u8 code, the fields little-endian and packed, zero bytes to "
+        "a multiple of 3, u16 CRC of all before it\",\"decimation\":\"input: every tick; state: every "
+        "ceil(ctl.hz / tlm.hz) ticks at most, when the budget left by the inputs has room; health: every "
+        "ctl.hz ticks\",\"budget\":\"link_share x baud / bits_per_byte bytes/s; telemetry on is refused when "
+        "input_axes lines at ctl.hz exceed it\"},");
+}
+
+template <typename F>
+void nameList(TextOut& t, const char* k, int n, F name, bool last = false) {
+  if (std::strcmp(k, "flags") == 0) t.raw("\"names\":{");
+  key(t, k);
+  t.ch('[');
+  for (int i = 0; i < n; ++i) {
+    if (i) t.ch(',');
+    t.str(name(i));
+  }
+  t.ch(']');
+  t.raw(last ? "}," : ",");
+}
+
+// "name:shift:width ..." as {"name":[shift,width],...}
+void bitsObject(TextOut& t, const char* bits) {
+  t.ch('{');
+  bool first = true;
+  const char* p = bits;
+  while (*p) {
+    while (*p == ' ') ++p;
+    if (!*p) break;
+    const char* colon = std::strchr(p, ':');
+    if (!colon) break;
+    if (!first) t.ch(',');
+    first = false;
+    char name[24];
+    const size_t n = static_cast<size_t>(colon - p) < sizeof name - 1 ? static_cast<size_t>(colon - p) : sizeof name - 1;
+    std::memcpy(name, p, n);
+    name[n] = '\0';
+    t.str(name);
+    t.raw(":[");
+    p = colon + 1;
+    int shift = 0, width = 0;
+    while (*p >= '0' && *p <= '9') shift = shift * 10 + (*p++ - '0');
+    if (*p == ':') ++p;
+    while (*p >= '0' && *p <= '9') width = width * 10 + (*p++ - '0');
+    t.integer(shift);
+    t.ch(',');
+    t.integer(width);
+    t.ch(']');
+  }
+  t.ch('}');
+}
+
+// Wire offset of field i, -1 when it depends on a variable-size field before it.
+int wireOffset(const WireLayout& l, int i) {
+  int off = 1;
+  for (int k = 0; k < i; ++k) {
+    const WireField& f = l.fields[k];
+    if (f.counted || f.type == WireType::kBytes) return -1;
+    off += static_cast<int>(wireTypeSize(f.type)) * f.count;
+  }
+  return off;
+}
+
+bool fixedSize(const WireLayout& l) {
+  for (int k = 0; k < l.field_count; ++k)
+    if (l.fields[k].counted || l.fields[k].type == WireType::kBytes) return false;
+  return true;
+}
+
+void layoutOpen(TextOut& t, int li) {
+  const WireLayout& l = *kLayouts[li];
+  if (li == 0) t.raw("\"records\":{");
+  key(t, l.name);
+  t.raw("{\"code\":");
+  t.integer(l.code);
+  t.raw(",\"doc\":");
+  t.str(l.doc);
+  t.raw(",\"size\":");
+  if (fixedSize(l))
+    t.integer(static_cast<int64_t>(maxFrameSize(l)));
+  else
+    t.raw("null");
+  t.raw(",\"max_size\":");
+  t.integer(static_cast<int64_t>(l.code == kRecordSnapshot ? maxSnapshotFrame() : maxFrameSize(l)));
+  t.raw(",\"fields\":[");
+}
+
+void layoutField(TextOut& t, int li, int fi) {
+  const WireLayout& l = *kLayouts[li];
+  const WireField& f = l.fields[fi];
+  if (fi) t.ch(',');
+  t.raw("{\"name\":");
+  t.str(f.name);
+  t.raw(",\"type\":");
+  t.str(wireTypeName(f.type));
+  t.raw(",\"count\":");
+  t.integer(f.count);
+  if (f.counted) {
+    t.raw(",\"count_from\":");
+    t.str(l.fields[fi - 1].name);
+  }
+  t.raw(",\"offset\":");
+  const int off = wireOffset(l, fi);
+  if (off >= 0)
+    t.integer(off);
+  else
+    t.raw("null");
+  if (f.bits) {
+    t.raw(",\"bits\":");
+    bitsObject(t, f.bits);
+  }
+  t.ch('}');
+}
+
+void layoutClose(TextOut& t, int li) { t.raw(li + 1 == kLayoutCount ? "]}}," : "]},"); }
+
+void paramConstants(TextOut& t) {
+  using namespace param_detail;
+  t.raw("\"params\":{\"constants\":{\"REVOLUTE_BOUND\":");
+  t.num(kRevoluteBound);
+  t.raw(",\"PRISMATIC_BOUND\":");
+  t.num(kPrismaticBound);
+  t.raw(",\"REVOLUTE_SPEED_MAX\":");
+  t.num(kRevoluteSpeedMax);
+  t.raw(",\"PRISMATIC_SPEED_MAX\":");
+  t.num(kPrismaticSpeedMax);
+  t.raw(",\"RAW_MAX\":");
+  t.num(kRawMax);
+  t.raw(",\"TILT_RAMP_MIN\":");
+  t.num(kTiltRampMin);
+  t.raw(",\"MAX_JOINTS\":");
+  t.integer(kMaxJoints);
+  t.raw(",\"ARM_NAME_SIZE\":");
+  t.integer(kArmNameSize);
+  t.raw(",\"MIN_INPUT_TIMEOUT_MS\":");
+  t.integer(kMinInputTimeoutMs);
+  t.raw("},\"rows\":[");
+}
+
+void paramRow(TextOut& t, int i) {
+  using namespace param_detail;
+  const Def& d = defAt(i);
+  if (i) t.ch(',');
+  t.raw("{\"name\":");
+  t.str(d.name);
+  t.raw(",\"scope\":");
+  t.str(scopeName(d.scope));
+  t.raw(",\"type\":");
+  t.str(paramTypeName(d.type));
+  t.raw(",\"dim\":");
+  t.str(dimName(d.dim));
+  t.raw(",\"unit\":");
+  if (d.unit)
+    t.str(d.unit);
+  else
+    t.raw("null");
+  t.raw(",\"lo\":");
+  t.num(d.lo);
+  t.raw(",\"hi\":");
+  t.num(d.hi);
+  t.raw(",\"lo_open\":");
+  t.boolean(d.lo_open);
+  if (d.names) {
+    t.raw(",\"values\":[");
+    for (int k = 0; k < d.name_count; ++k) {
+      if (k) t.ch(',');
+      t.str(d.names[k]);
+    }
+    t.ch(']');
+  }
+  t.ch('}');
+}
+
+}  // namespace
+
+bool writeDictionaryPiece(int i, TextOut& t) {
+  if (i < 0) return false;
+  int k = i;
+  if (k == 0) return head(t), true;
+  if (--k == 0) return telemetryFacts(t), true;
+  --k;
+  if (k == 0) return nameList(t, "flags", kTeleopFlagCount, teleopFlagName), true;
+  if (k == 1) return nameList(t, "modes", kModeCount, [](int m) { return modeName(static_cast<Mode>(m)); }), true;
+  if (k == 2) return nameList(t, "buttons", kButtonCount, buttonName), true;
+  if (k == 3)
+    return nameList(t, "devices", kInputDeviceCount,
+                    [](int d) { return inputDeviceName(static_cast<InputDevice>(d)); }, true),
+           true;
+  k -= 4;
+  for (int li = 0; li < kLayoutCount; ++li) {
+    const int n = kLayouts[li]->field_count;
+    if (k == 0) return layoutOpen(t, li), true;
+    if (k <= n) return layoutField(t, li, k - 1), true;
+    if (k == n + 1) return layoutClose(t, li), true;
+    k -= n + 2;
+  }
+  const int rows = param_detail::defCount();
+  if (k == 0) return paramConstants(t), true;
+  if (k <= rows) return paramRow(t, k - 1), true;
+  if (k == rows + 1) return t.raw("]}}"), true;
+  return false;
+}
+
+}  // namespace wiiarm
