@@ -18,6 +18,8 @@
 #include "app_session.h"
 #include "array_io.h"
 #include "bindings.h"
+#include "wiiarm/dictionary.h"
+#include "wiiarm/snapshot_record.h"
 
 namespace wiiarm::host {
 
@@ -34,73 +36,9 @@ nb::list timedLines(const std::vector<TimedLine>& lines) {
   return out;
 }
 
-// Telemetry records as columns; q is (m, kMaxJoints) with `joints` per row
-// (an arm switch on the console changes the joint count mid-run).
-nb::dict telemetryColumns(const std::vector<TelemetryRecord>& recs, const std::vector<uint32_t>& rx) {
-  const size_t m = recs.size();
-  auto tick = newArray<uint32_t>({m});
-  auto t_ms = newArray<uint32_t>({m});
-  auto rx_ms = newArray<uint32_t>({m});
-  auto mode = newArray<uint8_t>({m});
-  auto connected = newArray<bool>({m});
-  auto fresh = newArray<bool>({m});
-  auto accel_valid = newArray<bool>({m});
-  auto limit_mask = newArray<uint8_t>({m});
-  auto flags = newArray<uint16_t>({m});
-  auto buttons = newArray<uint16_t>({m});
-  auto accel = newArray<int16_t>({m, 3});
-  auto target = newArray<float>({m, 3});
-  auto ee = newArray<float>({m, 3});
-  auto joints = newArray<uint8_t>({m});
-  auto q = newArray<float>({m, size_t(kMaxJoints)});
-  auto gripper = newArray<float>({m});
-  auto lambda = newArray<float>({m});
-  for (size_t i = 0; i < m; ++i) {
-    const TelemetryRecord& r = recs[i];
-    tick.data()[i] = r.tick;
-    t_ms.data()[i] = r.t_ms;
-    rx_ms.data()[i] = rx[i];
-    mode.data()[i] = r.mode;
-    connected.data()[i] = r.connected;
-    fresh.data()[i] = r.fresh;
-    accel_valid.data()[i] = r.accel_valid;
-    limit_mask.data()[i] = r.limit_mask;
-    flags.data()[i] = r.flags;
-    buttons.data()[i] = r.buttons;
-    for (int k = 0; k < 3; ++k) {
-      accel.data()[i * 3 + k] = r.accel[k];
-      target.data()[i * 3 + k] = r.target[k];
-      ee.data()[i * 3 + k] = r.ee[k];
-    }
-    joints.data()[i] = r.joints;
-    for (int j = 0; j < kMaxJoints; ++j) q.data()[i * kMaxJoints + j] = j < r.joints ? r.q[j] : 0.f;
-    gripper.data()[i] = r.gripper;
-    lambda.data()[i] = r.lambda;
-  }
-  nb::dict d;
-  d["tick"] = tick;
-  d["t_ms"] = t_ms;
-  d["rx_ms"] = rx_ms;
-  d["mode"] = mode;
-  d["connected"] = connected;
-  d["fresh"] = fresh;
-  d["accel_valid"] = accel_valid;
-  d["buttons"] = buttons;
-  d["accel"] = accel;
-  d["target"] = target;
-  d["ee"] = ee;
-  d["joints"] = joints;
-  d["q"] = q;
-  d["gripper"] = gripper;
-  d["lambda"] = lambda;
-  d["flags"] = flags;
-  d["limit_mask"] = limit_mask;
-  return d;
-}
-
 nb::dict outputDict(Capture&& c, std::vector<TimedLine> script_log) {
   nb::dict d;
-  d["telemetry"] = telemetryColumns(c.telemetry, c.telemetry_rx_ms);
+  d["telemetry"] = timedLines(c.telemetry);
   d["telemetry_bad"] = c.telemetry_bad;
   d["events"] = timedLines(c.events);
   d["replies"] = timedLines(c.replies);
@@ -128,7 +66,7 @@ nb::dict outputDict(Capture&& c, std::vector<TimedLine> script_log) {
   return d;
 }
 
-RemoteSample sampleOf(bool connected, bool fresh, bool accel_valid, uint16_t buttons, nb::handle accel) {
+RemoteSample sampleFromArgs(bool connected, bool fresh, bool accel_valid, uint32_t buttons, nb::handle accel) {
   RemoteSample s;
   s.connected = connected;
   s.fresh = fresh;
@@ -180,8 +118,13 @@ class PyApp {
  public:
   PyApp(const std::string& arm, std::optional<nb::bytes> settings, bool pair, int64_t console_baud,
         bool serial, bool pwm, int pwm_outputs, int64_t start_ms, std::optional<std::string> script,
-        std::optional<nb::bytes> pairing) {
+        std::optional<nb::bytes> pairing, std::tuple<int64_t, int64_t> slow_ticks) {
     SessionOptions o;
+    const auto [every, us] = slow_ticks;
+    if (every < 0 || us < 0 || us > 10000000 || every > 0xFFFFFFFFLL)
+      throw nb::value_error("slow_ticks: (every, us) with every >= 0 ticks and 0 <= us <= 10 s");
+    o.slow_tick_every = static_cast<uint32_t>(every);
+    o.slow_tick_us = static_cast<uint32_t>(us);
     o.arm = arm;
     if (settings) {
       o.has_settings = true;
@@ -217,11 +160,11 @@ class PyApp {
     return outputDict(session_->takeCapture(), std::move(log));
   }
 
-  nb::dict tick(int64_t t_ms, bool connected, bool fresh, bool accel_valid, uint16_t buttons, nb::handle accel,
+  nb::dict tick(int64_t t_ms, bool connected, bool fresh, bool accel_valid, uint32_t buttons, nb::handle accel,
                 const std::vector<std::string>& console) {
     TickInput in;
     in.t_ms = timeArg(t_ms);
-    in.remote = sampleOf(connected, fresh, accel_valid, buttons, accel);
+    in.remote = sampleFromArgs(connected, fresh, accel_valid, buttons, accel);
     if (static_cast<int32_t>(in.t_ms - session_->now()) < 0)
       throw nb::value_error(("t_ms " + std::to_string(in.t_ms) + " is before the session's time " +
                              std::to_string(session_->now())).c_str());
@@ -238,9 +181,8 @@ class PyApp {
   }
 
   nb::dict runTicks(In1<uint32_t> t_ms, In1<bool> connected, In1<bool> fresh, In1<bool> accel_valid,
-                    In1<uint16_t> buttons, In2<int16_t> accel,
-                    const std::vector<std::tuple<size_t, std::string>>& console,
-                    const std::vector<std::tuple<size_t, nb::handle, int, float, bool>>& holds) {
+                    In1<uint32_t> buttons, In2<int16_t> accel,
+                    const std::vector<std::tuple<size_t, std::string>>& console) {
     const size_t n = t_ms.shape(0);
     if (connected.shape(0) != n || fresh.shape(0) != n || accel_valid.shape(0) != n || buttons.shape(0) != n ||
         accel.shape(0) != n || accel.shape(1) != 3)
@@ -266,20 +208,6 @@ class PyApp {
         throw nb::value_error("run_ticks: console lines must be sorted by tick index");
       lines.push_back({tick, consoleLine(line)});
     }
-    std::vector<HoldAt> hold_list;
-    const int joints = session_->joints();
-    for (const auto& [tick, q, mode, gripper, keep] : holds) {
-      if (tick >= n) throw nb::value_error("run_ticks: a hold's tick index is past the end");
-      if (!hold_list.empty() && tick < hold_list.back().tick)
-        throw nb::value_error("run_ticks: holds must be sorted by tick index");
-      if (mode < 0 || mode > 2) throw nb::value_error("run_ticks: hold mode must be 0, 1 or 2");
-      HoldAt h{tick, {}, keep};
-      const DoubleVec qv = toDoubleVec(q, "hold q", size_t(joints));
-      for (int j = 0; j < joints; ++j) h.pose.q[j] = float(qv.view()(j));
-      h.pose.mode = static_cast<uint8_t>(mode);
-      h.pose.gripper = gripper;
-      hold_list.push_back(h);
-    }
     auto out_t = newArray<uint32_t>({n});
     auto out_q = newArray<float>({n, size_t(kMaxJoints)});
     auto out_target = newArray<float>({n, 3});
@@ -294,7 +222,7 @@ class PyApp {
     {
       BusyGuard guard(busy_);
       nb::gil_scoped_release release;
-      session_->runTicks(in.data(), n, lines, hold_list, out);
+      session_->runTicks(in.data(), n, lines, out);
     }
     nb::dict ticks;
     ticks["t_ms"] = out_t;
@@ -321,6 +249,20 @@ class PyApp {
       throw nb::value_error(e.what());
     }
     return take();
+  }
+
+  nb::bytes snapshot() {
+    std::vector<uint8_t> buf(maxSnapshotFrame());
+    BusyGuard guard(busy_);
+    const size_t n = session_->snapshot(buf.data(), buf.size());
+    return nb::bytes(reinterpret_cast<const char*>(buf.data()), n);
+  }
+
+  void restoreSnapshot(nb::bytes frame) {
+    BusyGuard guard(busy_);
+    std::string why;
+    if (!session_->restoreSnapshot(static_cast<const uint8_t*>(frame.data()), frame.size(), why))
+      throw nb::value_error(why.c_str());
   }
 
   nb::object settings() { return blob(0); }  // StoreKey::kSettings
@@ -357,7 +299,135 @@ class PyApp {
 
 }  // namespace
 
+// --- exact replay (replay_session.cpp) -------------------------------------
+
+template <typename T>
+const T* column(const nb::dict& cols, const char* name, size_t n, size_t width = 1) {
+  if (!cols.contains(name)) throw nb::value_error((std::string("replay: inputs need '") + name + "'").c_str());
+  auto a = nb::cast<nb::ndarray<const T, nb::c_contig, nb::device::cpu>>(cols[name]);
+  const size_t rows = a.ndim() >= 1 ? a.shape(0) : 0;
+  const size_t cols_ = a.ndim() == 2 ? a.shape(1) : 1;
+  if (rows != n || cols_ != width || (width > 1 && a.ndim() != 2))
+    throw nb::value_error((std::string("replay: input '") + name + "' needs " + std::to_string(n) + " rows of " +
+                           std::to_string(width)).c_str());
+  return a.data();
+}
+
+nb::dict replayRecording(const std::string& arm, nb::bytes snapshot, nb::dict inputs,
+                         const std::vector<std::tuple<uint32_t, uint32_t, std::string>>& commands,
+                         const std::vector<std::string>& overrides, const std::vector<std::string>& overridden,
+                         const std::vector<std::string>& skipped,
+                         const std::vector<std::tuple<uint32_t, nb::bytes>>& checkpoints) {
+  SessionOptions o;
+  o.arm = arm;
+  o.console_baud = 0;
+  o.serial = false;  // the servo outputs are not replayed (PROTOCOL.md section 7)
+  o.pwm = false;
+  std::unique_ptr<AppSession> session;
+  try {
+    session = std::make_unique<AppSession>(o);
+  } catch (const std::invalid_argument& e) {
+    throw nb::value_error(e.what());
+  }
+  ReplayInput in;
+  const auto* snap = static_cast<const uint8_t*>(snapshot.data());
+  in.snapshot.assign(snap, snap + snapshot.size());
+  const auto t = nb::cast<nb::ndarray<const uint32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>>(inputs["tick"]);
+  const size_t n = t.shape(0);
+  in.n = n;
+  in.tick = t.data();
+  in.t_ms = column<uint32_t>(inputs, "t_ms", n);
+  in.link = column<uint8_t>(inputs, "link", n);
+  in.report_age = column<uint16_t>(inputs, "report_age_ms", n);
+  in.buttons = column<uint32_t>(inputs, "buttons", n);
+  in.accel = column<int16_t>(inputs, "accel", n, 3);
+  in.axes = column<int16_t>(inputs, "axes", n, 6);
+  in.seq = column<uint8_t>(inputs, "seq", n);
+  for (size_t i = 1; i < n; ++i)
+    if (in.tick[i] != in.tick[i - 1] + 1u || static_cast<int32_t>(in.t_ms[i] - in.t_ms[i - 1]) < 0)
+      throw nb::value_error(("replay: row " + std::to_string(i) + " is not the tick after the one before it").c_str());
+  for (const auto& [tick, seq, line] : commands) {
+    if (!in.commands.empty() && seq <= in.commands.back().seq)
+      throw nb::value_error("replay: commands must be sorted by seq");
+    in.commands.push_back({tick, seq, consoleLine(line)});
+  }
+  for (const std::string& l : overrides) in.overrides.push_back(consoleLine(l));
+  in.overridden = overridden;
+  in.skipped = skipped;
+  for (const auto& [tick, frame] : checkpoints) {
+    const auto* p = static_cast<const uint8_t*>(frame.data());
+    in.checkpoints.push_back({tick, std::vector<uint8_t>(p, p + frame.size())});
+  }
+  auto out_q = newArray<float>({n, size_t(kMaxJoints)});
+  auto out_target = newArray<float>({n, 3});
+  auto out_ee = newArray<float>({n, 3});
+  auto out_gripper = newArray<float>({n});
+  auto out_lambda = newArray<float>({n});
+  auto out_mode = newArray<uint8_t>({n});
+  auto out_flags = newArray<uint16_t>({n});
+  auto out_limits = newArray<uint8_t>({n});
+  TickOutputs out{nullptr, out_q.data(), out_target.data(), out_ee.data(), out_gripper.data(),
+                  out_lambda.data(), out_mode.data(), out_flags.data(), out_limits.data()};
+  ReplayResult r;
+  {
+    nb::gil_scoped_release release;
+    r = session->replay(in, out);
+  }
+  nb::dict ticks;
+  ticks["q"] = out_q;
+  ticks["target"] = out_target;
+  ticks["ee"] = out_ee;
+  ticks["gripper"] = out_gripper;
+  ticks["lambda"] = out_lambda;
+  ticks["mode"] = out_mode;
+  ticks["flags"] = out_flags;
+  ticks["limit_mask"] = out_limits;
+  nb::dict d;
+  d["ticks"] = ticks;
+  d["ran"] = r.ran;
+  d["error"] = r.error;
+  d["error_is_override"] = r.error_is_override;
+  d["error_command"] = r.error_command;
+  nb::list checks;
+  for (const CheckpointResult& c : r.checkpoints) checks.append(nb::make_tuple(c.tick, c.equal, c.field));
+  d["checkpoints"] = checks;
+  d["joints"] = session->joints();
+  return d;
+}
+
+std::string dictionaryJson() {
+  std::string all;
+  char piece[kDictionaryPieceMax];
+  for (int i = 0;; ++i) {
+    TextOut t(piece, sizeof piece);
+    if (!writeDictionaryPiece(i, t)) break;
+    if (t.overflow()) throw std::runtime_error("dictionary piece " + std::to_string(i) + " overflows (a firmware bug)");
+    all += piece;
+  }
+  return all;
+}
+
 void bindApp(nb::module_& m) {
+  m.def("replay", &replayRecording, "arm"_a, "snapshot"_a, "inputs"_a, "commands"_a,
+        "overrides"_a = std::vector<std::string>{}, "overridden"_a = std::vector<std::string>{},
+        "skipped"_a = std::vector<std::string>{},
+        "checkpoints"_a = std::vector<std::tuple<uint32_t, nb::bytes>>{},
+        "Exact replay of a recording (host/native/replay_session.cpp): the application loop\n"
+        "restored from `snapshot` (a state snapshot frame), then one control tick per row of\n"
+        "`inputs` (columns tick, t_ms (uint32, full), link (uint8), report_age_ms (uint16),\n"
+        "buttons (uint32), accel (n, 3 int16), axes (n, 6 int16), seq (uint8), from the\n"
+        "snapshot's tick on). commands: (tick, seq, line) console changes, sorted by seq, each\n"
+        "typed before its tick. overrides: 'set NAME VALUE' lines typed after the restore (and\n"
+        "after every settings replacement); recorded sets of `overridden` and `skipped` names\n"
+        "are left out. checkpoints: (tick, frame) later snapshots compared with the replay's\n"
+        "state. Returns {'ticks': columns (q (n, 6), target, ee, gripper, lambda, mode, flags,\n"
+        "limit_mask), 'ran': rows replayed, 'error': why it stopped early ('' if not),\n"
+        "'error_is_override', 'error_command', 'checkpoints': [(tick, equal, first field)]}.\n"
+        "Releases the GIL: several replays run in parallel threads.");
+  m.def("dictionary", &dictionaryJson,
+        "The firmware's protocol facts as JSON text: what the `dictionary` console command\n"
+        "sends (firmware/lib/console/src/wiiarm/dictionary.h).");
+
   nb::class_<PyApp>(m, "App",
                     "The firmware's application loop (firmware/lib/app) in this process, on\n"
                     "in-memory ports and a virtual clock: the native twin without a subprocess.\n\n"
@@ -366,14 +436,16 @@ void bindApp(nb::module_& m) {
                     "as the twin's fast mode does. Outputs accumulate until taken: every call\n"
                     "that runs the loop returns what it produced (see take()).")
       .def(nb::init<const std::string&, std::optional<nb::bytes>, bool, int64_t, bool, bool, int, int64_t,
-                    std::optional<std::string>, std::optional<nb::bytes>>(),
+                    std::optional<std::string>, std::optional<nb::bytes>, std::tuple<int64_t, int64_t>>(),
            "arm"_a = "lynx6", "settings"_a = nb::none(), "pair"_a = false, "console_baud"_a = int64_t(kConsoleBaud),
            "serial"_a = true, "pwm"_a = true, "pwm_outputs"_a = 16, "start_ms"_a = 0, "script"_a = nb::none(),
-           "pairing"_a = nb::none(),
+           "pairing"_a = nb::none(), "slow_ticks"_a = std::make_tuple(int64_t(0), int64_t(0)),
            "arm: used when `settings` (a stored settings record, bytes) is absent or unusable;\n"
            "pairing: the stored pairing record (bytes), kept apart from the settings.\n"
            "pair: the pairing button is held at boot. console_baud: the link the telemetry\n"
-           "budget assumes (0: unlimited). serial/pwm: which servo outputs are attached.")
+           "budget assumes (0: unlimited). serial/pwm: which servo outputs are attached.\n"
+           "slow_ticks: (every, us): every n-th control tick takes `us` microseconds longer\n"
+           "(loop-health tests; (0, 0): never).")
       .def("tick", &PyApp::tick, "t_ms"_a, "connected"_a, "fresh"_a = true, "accel_valid"_a = true,
            "buttons"_a = 0, "accel"_a = nb::make_tuple(0, 0, 0), "console"_a = std::vector<std::string>{},
            "One control tick at t_ms (or as soon after as the loop's schedule allows) with this\n"
@@ -381,11 +453,9 @@ void bindApp(nb::module_& m) {
            "plus 't_ms', when the tick ran.")
       .def("run_ticks", &PyApp::runTicks, "t_ms"_a, "connected"_a, "fresh"_a, "accel_valid"_a, "buttons"_a,
            "accel"_a, "console"_a = std::vector<std::tuple<size_t, std::string>>{},
-           "holds"_a = std::vector<std::tuple<size_t, nb::handle, int, float, bool>>{},
            "Many ticks in one C++ loop. Inputs: one row per tick (uint32 t_ms, bool connected,\n"
-           "fresh, accel_valid, uint16 buttons, int16 accel (n, 3)). console: (tick index, line)\n"
-           "typed before that tick (index n: after the last). holds: (tick index, q, mode,\n"
-           "gripper, keep_history) poses restored before that tick. Returns take() plus 'ticks':\n"
+           "fresh, accel_valid, uint32 buttons, int16 accel (n, 3)). console: (tick index, line)\n"
+           "typed before that tick (index n: after the last). Returns take() plus 'ticks':\n"
            "per-tick arrays of the loop's output (t_ms, q (n, 6), target, ee, gripper, lambda,\n"
            "mode, flags, limit_mask).")
       .def("run_script", &PyApp::runScript, "end_ms"_a = 0,
@@ -412,6 +482,10 @@ void bindApp(nb::module_& m) {
            "gripper, lambda, flags, limit_mask), events and replies [(t_ms, text)], serial\n"
            "(bytes) with serial_index (k, 3: t_ms, offset, length), pwm (k, 3: t_ms, output,\n"
            "us), remote [(t_ms, text)]: LEDs, rumble, pairing (and a script's own log).")
+      .def("snapshot", &PyApp::snapshot, "The state snapshot record of now (bytes; snapshot_record.h).")
+      .def("restore_snapshot", &PyApp::restoreSnapshot, "frame"_a,
+           "Puts the loop in the state of a snapshot frame (Application::restoreSnapshot);\n"
+           "ValueError says why one is refused.")
       .def_prop_ro("now", [](PyApp& a) { return a.s().now(); }, "the virtual clock, ms")
       .def_prop_ro("joints", [](PyApp& a) { return a.s().joints(); })
       .def_prop_ro("arm", [](PyApp& a) { return std::string(a.s().app().console().arm().name); })

@@ -43,6 +43,7 @@ AppSession::AppSession(const SessionOptions& options)
     b.bytes = opt_.pairing;
     b.present = true;
   }
+  fed_.slow(opt_.slow_tick_every, opt_.slow_tick_us);
   RemoteLink* remote = &fed_;
   if (!opt_.script.empty()) {
     std::vector<twin::ScriptEvent> events;
@@ -74,6 +75,13 @@ void AppSession::drainConsole() {
   app_->serviceConsole();  // the last line's reply
 }
 
+std::string AppSession::typeLine(const std::string& line) {
+  const size_t before = capture_.replies.size();
+  port_.type(line);
+  drainConsole();
+  return capture_.replies.size() > before ? capture_.replies.back().text : std::string();
+}
+
 void AppSession::console(const std::vector<std::string>& lines) {
   for (const std::string& l : lines) port_.type(l);
   drainConsole();
@@ -102,19 +110,15 @@ uint32_t AppSession::tick(const TickInput& in, const std::vector<std::string>& l
 }
 
 size_t AppSession::runTicks(const TickInput* in, size_t n, const std::vector<ConsoleAt>& console_at,
-                            const std::vector<HoldAt>& holds, const TickOutputs& out) {
+                            const TickOutputs& out) {
   if (script_) throw std::logic_error("this session is driven by its script (run_script)");
-  size_t c = 0, h = 0;
+  size_t c = 0;
   for (size_t i = 0; i < n; ++i) {
     const uint32_t now = clock_.millis();
     if (static_cast<int32_t>(in[i].t_ms - now) > 0) clock_.advance(in[i].t_ms - now);
     if (c < console_at.size() && console_at[c].tick <= i) {
       while (c < console_at.size() && console_at[c].tick <= i) port_.type(console_at[c++].line);
       drainConsole();
-    }
-    while (h < holds.size() && holds[h].tick <= i) {
-      restorePose(holds[h].pose, holds[h].keep_history);
-      ++h;
     }
     runOneTick(in[i]);
     const TeleopOutput& o = app_->lastOutput();
@@ -156,6 +160,13 @@ void AppSession::runScript(uint32_t end_ms) {
 
 void AppSession::restorePose(const PoseHold& pose, bool keep_history) {
   app_->restorePose(pose.q, static_cast<Mode>(pose.mode), pose.gripper, keep_history);
+}
+
+bool AppSession::restoreSnapshot(const uint8_t* frame, size_t len, std::string& why) {
+  char buf[256] = "";
+  const bool ok = app_->restoreSnapshot(frame, len, buf, sizeof buf);
+  why = buf;
+  return ok;
 }
 
 Capture AppSession::takeCapture() {

@@ -3,8 +3,11 @@
 // binding (app_bindings.cpp) only converts arguments and results.
 //
 // Two ways to drive it:
-//  - tick by tick with the remote state given by the caller (replay, tools,
-//    tests): tick(), or runTicks() for a whole recording in one C++ loop;
+//  - tick by tick with the remote state given by the caller (tools, tests):
+//    tick(), or runTicks() for many ticks in one C++ loop;
+//  - a recording, exactly (replay_session.cpp): restore the state snapshot
+//    the recording starts with, then its input records and console changes
+//    tick by tick (`wiiarm replay`, `tune-offline`);
 //  - from a scripted-remote file (.wiis, firmware/src/twin/scripted_remote.h):
 //    runScript(), the twin's fast mode (what `wiiarm demo` shows).
 #pragma once
@@ -34,6 +37,8 @@ struct SessionOptions {
   uint8_t pwm_outputs = 16;
   uint32_t start_ms = 0;            // clock at begin()
   std::string script;               // path of a .wiis file: scripted remote
+  uint32_t slow_tick_every = 0;     // every n-th tick takes slow_tick_us longer (loop health)
+  uint32_t slow_tick_us = 0;
 };
 
 // One row of input for a control tick.
@@ -42,8 +47,7 @@ struct TickInput {
   RemoteSample remote{};  // last_report_ms is derived (FedRemote)
 };
 
-// Recorded pose to hold the arm in before a tick (replay of a log that
-// starts mid-session); keep_history as Application::restorePose.
+// A pose to put the arm in (Application::restorePose).
 struct PoseHold {
   JointArray q{};
   uint8_t mode = 0;
@@ -68,10 +72,47 @@ struct ConsoleAt {
   std::string line;
 };
 
-struct HoldAt {
-  size_t tick;       // before this tick
-  PoseHold pose;
-  bool keep_history; // as restorePose's keep_solver_history
+// A recording to replay (replay_session.cpp). The input columns have one
+// row per control tick from the snapshot's tick on, with full tick numbers
+// and times (the reader unwrapped the records' 16 bits).
+struct ReplayCommand {
+  uint32_t tick;     // typed before this tick
+  uint32_t seq;      // Console::changes() after it (the `cmd` event's seq)
+  std::string line;
+};
+
+struct ReplayInput {
+  std::vector<uint8_t> snapshot;       // the state snapshot frame the replay starts from
+  size_t n = 0;
+  const uint32_t* tick = nullptr;
+  const uint32_t* t_ms = nullptr;
+  const uint8_t* link = nullptr;       // InputRecord::link
+  const uint16_t* report_age = nullptr;
+  const uint32_t* buttons = nullptr;
+  const int16_t* accel = nullptr;      // n x 3
+  const int16_t* axes = nullptr;       // n x 6
+  const uint8_t* seq = nullptr;
+  std::vector<ReplayCommand> commands;   // sorted by seq
+  std::vector<std::string> overrides;    // "set NAME VALUE" lines typed after the restore (--set)
+  std::vector<std::string> overridden;   // names whose recorded sets are skipped (the overrides)
+  std::vector<std::string> skipped;      // names never replayed (device state: pairing, link, outputs)
+  // Later snapshots of the recording, compared with the replay's own state
+  // at their tick (no overrides): (tick, frame).
+  std::vector<std::pair<uint32_t, std::vector<uint8_t>>> checkpoints;
+};
+
+struct CheckpointResult {
+  uint32_t tick;
+  bool equal;
+  std::string field;  // the first field that differs ("" when equal)
+};
+
+struct ReplayResult {
+  size_t ran = 0;       // rows of the outputs that hold a replayed tick
+  std::string error;    // why it stopped before the last row ("": it did not)
+  bool error_is_override = false;  // the error is about a --set, not the log
+  long error_command = -1;         // index into commands of the refused one, -1 none
+  std::vector<CheckpointResult> checkpoints;
 };
 
 class AppSession {
@@ -88,14 +129,17 @@ class AppSession {
   // One control tick at in.t_ms (or as soon after as the loop's schedule
   // allows, 1 ms steps), after typing `lines`. Returns the tick's time.
   uint32_t tick(const TickInput& in, const std::vector<std::string>& lines = {});
-  // n ticks in one loop; console lines and pose holds are sparse (sorted by
-  // tick). Returns the number of ticks run.
-  size_t runTicks(const TickInput* in, size_t n, const std::vector<ConsoleAt>& console,
-                  const std::vector<HoldAt>& holds, const TickOutputs& out);
+  // n ticks in one loop; console lines are sparse (sorted by tick). Returns
+  // the number of ticks run.
+  size_t runTicks(const TickInput* in, size_t n, const std::vector<ConsoleAt>& console, const TickOutputs& out);
+  // A recording, exactly: outputs of every replayed tick into `out` (n rows).
+  ReplayResult replay(const ReplayInput& in, const TickOutputs& out);
   // Scripted remote: runs the twin's fast loop until end_ms (0: the script's
   // end). Throws std::logic_error without a script.
   void runScript(uint32_t end_ms = 0);
   void restorePose(const PoseHold& pose, bool keep_history);
+  size_t snapshot(uint8_t* buf, size_t cap) { return app_->snapshot(buf, cap); }
+  bool restoreSnapshot(const uint8_t* frame, size_t len, std::string& why);
 
   uint32_t now() { return clock_.millis(); }
   const Capture& capture() const { return capture_; }
@@ -112,6 +156,8 @@ class AppSession {
  private:
   void drainConsole();
   void runOneTick(const TickInput& in);
+  // Types a line and answers it; the reply.
+  std::string typeLine(const std::string& line);
 
   SessionOptions opt_;
   Capture capture_;

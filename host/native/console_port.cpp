@@ -24,10 +24,9 @@ void ConsolePort::line(const char* text, size_t len) {
   if (len && text[len - 1] == '\r') --len;
   const uint32_t now = clock_.millis();
   if (len >= 2 && text[0] == 'T' && text[1] == ' ') {
-    TelemetryRecord r;
-    if (parseTelemetryLine(text, len, r)) {
-      out_.telemetry.push_back(r);
-      out_.telemetry_rx_ms.push_back(now);
+    uint8_t frame[2048];
+    if (parseTelemetryLine(text, len, frame, sizeof frame) > 0) {
+      out_.telemetry.push_back({now, std::string(text, len)});
     } else {
       ++out_.telemetry_bad;
       out_.replies.push_back({now, std::string(text, len)});  // kept visible

@@ -36,12 +36,12 @@ struct PwmWrite {
 };
 
 // What the firmware did, in order. Console lines are split by kind the way
-// the host reads a device: "T <base64>" telemetry (decoded with the
-// firmware's own parseTelemetryLine), "E {json}" events, and replies.
+// the host reads a device: "T <base64>" telemetry lines (as sent: the host
+// decodes them as it decodes a device's or a log's, wiiarm/telemetry.py),
+// "E {json}" events, and replies.
 struct Capture {
-  std::vector<TelemetryRecord> telemetry;
-  std::vector<uint32_t> telemetry_rx_ms;  // when each record was written
-  uint32_t telemetry_bad = 0;             // "T" lines that did not decode (a bug if > 0)
+  std::vector<TimedLine> telemetry;       // whole "T <base64>" lines, with when they were written
+  uint32_t telemetry_bad = 0;             // "T" lines that are not base64 of a frame (a bug if > 0)
   std::vector<TimedLine> events;          // text after "E "
   std::vector<TimedLine> replies;
   std::vector<uint8_t> serial;
@@ -68,16 +68,27 @@ class VirtualClock final : public Clock {
   uint64_t now_us_ = 0;
 };
 
-// The Wii Remote as the caller feeds it, one state per control tick. The
-// time of the latest report follows from `fresh`, as in the twin's replay
-// (firmware/src/twin/replay_remote.cpp): what the input timeout looks at.
+// The input device as the caller feeds it, one sample per control tick.
+// The time of its latest report: the sample's own (a replay gives it, from
+// the recorded age: set(s, true)), or derived from `fresh` (the reports
+// arrive with the ticks: what the input timeout then looks at).
+// slow(every, us): every n-th tick takes `us` longer (loop-health tests).
 class FedRemote final : public RemoteLink {
  public:
-  FedRemote(Clock& clock, Capture& out) : clock_(clock), out_(out) {}
-  void set(const RemoteSample& s) { next_ = s; }
+  FedRemote(VirtualClock& clock, Capture& out) : clock_(clock), out_(out) {}
+  void set(const RemoteSample& s, bool has_report_time = false) {
+    next_ = s;
+    has_report_time_ = has_report_time;
+  }
+  void slow(uint32_t every, uint32_t us) {
+    slow_every_ = every;
+    slow_us_ = us;
+  }
 
   RemoteSample poll(uint32_t now_ms) override {
+    if (slow_every_ && ++polls_ % slow_every_ == 0) clock_.advanceUs(slow_us_);
     RemoteSample s = next_;
+    if (has_report_time_) return s;
     if (s.fresh || !have_report_) {
       last_report_ms_ = now_ms;
       have_report_ = true;
@@ -96,12 +107,14 @@ class FedRemote final : public RemoteLink {
   void log(const char* what, unsigned value) {
     out_.remote.push_back({clock_.millis(), std::string(what) + " " + std::to_string(value)});
   }
-  Clock& clock_;
+  VirtualClock& clock_;
   Capture& out_;
   RemoteSample next_{};
+  bool has_report_time_ = false;
   uint32_t last_report_ms_ = 0;
   bool have_report_ = false;
   bool allow_new_ = true;  // the twin's scripted remote starts open too
+  uint32_t slow_every_ = 0, slow_us_ = 0, polls_ = 0;
 };
 
 // The console: lines typed by the caller, output split into lines.

@@ -37,12 +37,13 @@ import time
 
 import serial
 
+from wiiarm import protocol
 from wiiarm.cli import UserError
 
-BAUD = 230400
+BAUD = protocol.CONSOLE_BAUD           # the firmware's kConsoleBaud (its dictionary)
 DEFAULT_TIMEOUT = 2.0
 PARAMS_TIMEOUT = 10.0   # ~12 kB reply; ~0.5 s at 230400 baud
-MAX_LINE = 95           # longest line the console accepts
+MAX_LINE = protocol.LINE_MAX           # longest line the console accepts
 READ_SLICE = 0.02       # s, longest single blocking read
 PORT_ENV = "WIIARM_PORT"
 # Ctrl-U (a control byte: the console discards the line) and LF: exactly one
@@ -357,11 +358,26 @@ class Device:
         table_hash, ...), cached until the arm may have changed."""
         if self._id is None or refresh:
             ident = self._json("id")
-            if ident.get("protocol") != 1:
+            if ident.get("protocol") != protocol.PROTOCOL_VERSION:
                 raise ProtocolError(f"{self.port} speaks console protocol {ident.get('protocol')}, "
-                                    "this host speaks 1: update the host tools or the firmware")
+                                    f"this host speaks {protocol.PROTOCOL_VERSION}: update the host tools "
+                                    "or the firmware (they come together)")
             self._id = ident
         return self._id
+
+    def dictionary(self) -> dict:
+        """The firmware's protocol facts (the ``dictionary`` reply: record
+        layouts, names, bounds; wiiarm.protocol)."""
+        return self._json("dictionary", max(self.timeout, PARAMS_TIMEOUT))
+
+    def snapshot(self) -> int:
+        """Asks for a state snapshot record (telemetry must be on); returns
+        the tick it will describe."""
+        text = self.request("snapshot")
+        try:
+            return int(text.split()[-1])
+        except (IndexError, ValueError):
+            raise ProtocolError(f"snapshot: unexpected reply 'ok {text}'") from None
 
     def params(self, refresh: bool = True) -> dict:
         """The ``params`` reply: ``{"arm":..,"count":N,"params":[entry,...]}``
@@ -423,13 +439,17 @@ class Device:
     def status(self) -> dict:
         return self._json("status")
 
-    def telemetry_on(self, on: bool = True) -> int:
-        """Turns the telemetry stream on/off; returns records/s."""
+    def telemetry_on(self, on: bool = True) -> float:
+        """Turns the telemetry stream on/off; returns state records/s (input
+        records go at the control rate). A link that cannot carry the input
+        records at the control rate refuses: DeviceError link_budget."""
         text = self.request("telemetry on" if on else "telemetry off")
+        words = text.split()
         try:
-            return int(text.split()[-1])
+            rate = float(words[1])
         except (IndexError, ValueError):
             raise ProtocolError(f"telemetry: unexpected reply 'ok {text}'") from None
+        return int(rate) if rate == int(rate) else rate
 
     def mode(self, mode: str) -> str:
         return self.request(f"mode {mode}")

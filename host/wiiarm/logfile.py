@@ -1,60 +1,55 @@
-"""Telemetry logs (`wiiarm record`): NDJSON, one JSON object per line.
+"""Telemetry logs (`wiiarm record`): one record per line, appendable, each
+line written whole (a recorder killed mid-write leaves at most its last line
+cut, which readers drop with a warning).
 
-Format "wiiarm-log", version 1. Line 1 is the header::
+Format "wiiarm-log", version 2 (readers also read version 1, see below).
+Line 1 is the header, JSON::
 
-    {"type":"header","format":"wiiarm-log","version":1,
+    {"type":"header","format":"wiiarm-log","version":2,
      "firmware":"0.1.0","arm":"lynx6","dh_hash":"0055e36e","joints":5,
      "id":{...the device's `id` reply...},
+     "dictionary":{...the device's `dictionary` reply: record layouts, names...},
      "params":{"ik.lambda":0.05,...every parameter: value at the start...},
-     "recorded_at":"2025-01-01T12:00:00+00:00",
      "table":[{"name":"ik.lambda","type":"float","unit":"m","min":0,"max":10,
                "min_exclusive":true,"default":0.05},...],
-     "port":"/dev/pts/3","telemetry_hz":100,"ctl_hz":100,"tick_step":1}
+     "recorded_at":"2025-01-01T12:00:00+00:00",
+     "port":"/dev/pts/3","ctl_hz":100,"telemetry_hz":100}
 
-(table: the device's parameter table, its `params` reply without values and
-descriptions, so values in the log are checked against the ranges of the
-device that recorded it; logs written before it existed lack it.)
-(telemetry_hz: records/s the device sends; tick_step: the expected
-difference between consecutive tick numbers, the decimation; a bigger one
-is a dropped record). Then, in the order they arrived from the device:
+Then, in the order they arrived from the device:
 
-    {"type":"tick","tick":..,"t_ms":..,"mode":..,"connected":..,"fresh":..,
-     "accel_valid":..,"buttons":..,"accel":[3],"target":[3],"ee":[3],"q":[N],
-     "gripper":..,"lambda":..,"flags":..,"limit_mask":..}
-    {"type":"event","t_ms":..,"event":"<kind>",...the E line's other fields}
+    T <base64>                                   a telemetry record, exactly as sent
+    {"type":"event","t_ms":..,"tick":..,"event":"<kind>",...}
 
-Ticks are decoded telemetry records (wiiarm/telemetry.py documents each
-field; mode is the number, 0 cartesian, 1 spherical, 2 joint). Events are the
-device's E lines with "t" renamed "t_ms"; the ones a replay needs:
-
-- ``param``: ``{"param": name, "value": v}`` — one parameter changed.
-- ``settings``: all settings were replaced (``source`` load/defaults/arm);
-  the recorder then re-reads the table and writes
-- ``params`` (written by the host, ``"host": true``): ``{"params": {name:
-  value,...}, "source": .., "arm": .., "dh_hash": .., "joints": ..}``, all
-  values after that replacement, with the t_ms of the ``settings`` event it
-  follows. They are read back right after that event (one `get` each, so no
-  telemetry is lost); a `set` made within those few ms may already show in
-  it, and has its own ``param`` event as well.
+The telemetry lines are the device's own (PROTOCOL.md section 7): per-tick
+input records, decimated state records, state snapshots, health records,
+each CRC-checked. They are decoded with the dictionary in the header, so a
+log describes itself: no copy of the layouts is needed to read it
+(wiiarm/telemetry.py). Events are the device's E lines with "t" renamed
+"t_ms"; every console change the device made has a ``cmd`` event (its line,
+its tick, its sequence number), which is what a replay types again. Host
+events (``"host": true``): ``params`` (all values, re-read after a settings
+event), ``params_unavailable``, ``record_end`` (counters), ``resync``.
 
 So the parameters in effect at time t are the header's, updated by every
-``param``/``params`` event with t_ms <= t. Other host events (``"host":
-true``): ``record_end`` (ticks, dropped, bad_records, device_dropped, ...),
-``params_unavailable`` (the re-read after a settings event failed). Unknown record
-types and fields must be ignored by readers (they may be added without a
-version change); a change that breaks readers bumps "version".
-
-Floats are the shortest decimals of the device's float32 values.
+``param``/``params`` event with t_ms <= t. Unknown record types and fields
+must be ignored by readers (they may be added without a version change); a
+change that breaks readers bumps "version".
 
 Reading is strict (:func:`read_log`): every record is checked before a tool
 does any work, and the first problem is reported as ``LOG:LINE: reason``
-(:class:`LogError`): a tick without a field or with a field of the wrong
-type, a non-finite number, a ``q`` whose length is not the header's joint
-count, a tick number that does not increase (a repeated or reordered
-record, or a device restart), time going backwards, an event without
-``t_ms``, a parameter the log's table does not have or a value outside its
-range, a second header. Only a last line cut off mid-record (a recorder
-killed, a log still being written) is dropped, with a :class:`LogWarning`.
+(:class:`LogError`): a telemetry line that is not a record of the header's
+dictionary (base64, size, code, CRC, padding), a tick or time that goes
+backwards or repeats, a state record whose joint count is not the header's,
+a non-finite value, an event without ``t_ms``, a parameter the log's table
+does not have or a value outside its range, a second header, a header
+without a dictionary. Missing input records (the link lost them; the device
+then sends a snapshot) are not an error: the replay starts again at the next
+snapshot. Only a last line cut off mid-record is dropped, with a
+:class:`LogWarning`.
+
+Version 1 logs (recorded before exact replay: one JSON "tick" line per
+decimated record, no snapshot) are still read -- `wiiarm export` and plots
+work on them -- but cannot be replayed exactly (wiiarm/replay.py says so).
 """
 
 import csv
@@ -65,13 +60,17 @@ import os
 import re
 import warnings
 
+import numpy as np
+
+from wiiarm import telemetry
 from wiiarm.cli import UserError
 from wiiarm.paramtable import ParamTable, ParamValueError, compact_entries
 from wiiarm.telemetry import FIELDS, MAX_JOINTS, MODE_NAMES
 
 FORMAT = "wiiarm-log"
-VERSION = 1
-MAX_LINE = 1 << 20   # bytes; a header with the whole table is ~15 kB, a tick ~400 B
+VERSION = 2
+READS = (1, 2)       # versions this reader reads
+MAX_LINE = 1 << 20   # bytes; a header with the table and the dictionary is ~45 kB, a record < 2 kB
 
 VEC3 = ("accel", "target", "ee")
 SCALARS_BEFORE = ("tick", "t_ms", "mode", "connected", "fresh", "accel_valid", "buttons")
@@ -99,17 +98,33 @@ class Log(tuple):
     - tick_lines[i], event_lines[k]: the line number (from 1) of ticks[i]
       and events[k], for messages that name the line;
     - table: the log's parameter table (:class:`wiiarm.paramtable.ParamTable`)
-      or None for a log recorded without one.
+      or None for a log recorded without one;
+    - version: the log format version (1 or 2);
+    - records: the decoded telemetry (:class:`wiiarm.telemetry.Records`:
+      input, state, snapshot and health columns), None for version 1;
+    - runs: index ranges [start, end) of the input records that follow each
+      other without a gap (lost records split them);
+    - dictionary: the recording firmware's dictionary (version 2).
+
+    For version 2, ticks are the state records with the inputs of their
+    tick (a :class:`wiiarm.telemetry.TickTable`: dicts on demand, columns
+    in ``ticks.columns``).
     """
 
     def __new__(cls, header, ticks, events, path=None, tick_lines=None, event_lines=None,
-                table=None, header_line=1):
+                table=None, header_line=1, version=1, records=None, runs=None):
         self = super().__new__(cls, (header, ticks, events))
         self.path = path
         self.tick_lines = tick_lines if tick_lines is not None else []
         self.event_lines = event_lines if event_lines is not None else []
         self.table = table
         self.header_line = header_line
+        self.version = version
+        self.records = records
+        self.runs = runs if runs is not None else []
+        self.dictionary = header.get("dictionary") if isinstance(header, dict) else None
+        if hasattr(ticks, "columns"):
+            ticks.log = self  # replay(header, ticks, events) finds the records
         return self
 
     header = property(lambda self: self[0])
@@ -243,61 +258,68 @@ class _Reader:
         self.joints = 0
         self.ticks, self.tick_lines = [], []
         self.events, self.event_lines = [], []
-        self.last_tick = None  # (tick, t_ms, line)
+        self.last_tick = None  # (tick, t_ms, line), version 1
+        self.payloads, self.payload_lines = [], []  # version 2 telemetry lines
 
     def fail(self, line, reason):
         raise LogError(f"{self.path}:{line}: {reason}" if line else f"{self.path}: {reason}")
 
     def read(self) -> Log:
         try:
-            f = open(self.path, "rb")
+            with open(self.path, "rb") as f:
+                data = f.read()
         except OSError as err:
             raise LogError(f"cannot read {self.path}: {err.strerror or err}") from err
-        with f:
-            try:
-                self._lines(f)
-            except OSError as err:
-                raise LogError(f"cannot read {self.path}: {err.strerror or err}") from err
-            except MemoryError:
-                raise LogError(f"{self.path}: too large to read into memory") from None
+        except MemoryError:
+            raise LogError(f"{self.path}: too large to read into memory") from None
+        self._lines(data)
         if self.header is None:
             self.fail(0, "is empty: no wiiarm-log header")
-        return Log(self.header, self.ticks, self.events, self.path, self.tick_lines,
-                   self.event_lines, self.table, self.header_line)
+        if self.header["version"] == 1:
+            return Log(self.header, self.ticks, self.events, self.path, self.tick_lines,
+                       self.event_lines, self.table, self.header_line, version=1)
+        return self._telemetry()
 
-    def _lines(self, f):
+    def _lines(self, data: bytes):
+        lines = data.split(b"\n")
+        cut = lines.pop() if lines else b""  # what follows the last newline: a line cut off, or b""
         number = 0
-        pending = None  # (number, raw) of an unparsable line without its newline
-        while True:
-            raw = f.readline(MAX_LINE + 1)
-            if not raw:
-                break
-            number += 1
-            if pending is not None:
-                # More came after a line without its newline: the log is being
-                # written as we read it, and that line was its end then.
-                break
-            if len(raw) > MAX_LINE:
-                self.fail(number, f"line longer than {MAX_LINE} bytes: not a wiiarm log record")
-            complete = raw.endswith(b"\n")
-            if not raw.strip():
-                continue
-            try:
-                rec = json.loads(raw)
-                if not isinstance(rec, dict):
-                    raise ValueError("not a JSON object")
-            except (ValueError, RecursionError) as err:
-                if not complete and self.header is not None:
-                    pending = (number, raw)
-                    continue
-                if self.header is None:
-                    self.fail(number, "not a wiiarm log (the first line is not a JSON header)")
-                self.fail(number, f"corrupt record ({err})")
-            self._record(rec, number)
-        if pending is not None:
-            warnings.warn(f"{self.path}:{pending[0]}: the last line is cut off (recording "
-                          f"interrupted?); kept the {len(self.ticks)} ticks before it",
-                          LogWarning, stacklevel=3)
+        for number, raw in enumerate(lines, start=1):
+            self._line(raw, number, complete=True)
+        if cut.strip():
+            self._line(cut, number + 1, complete=False)
+
+    def _line(self, raw, number, complete):
+        if len(raw) > MAX_LINE:
+            self.fail(number, f"line longer than {MAX_LINE} bytes: not a wiiarm log record")
+        if raw[:2] == b"T " and self.header is not None and self.header["version"] >= 2:
+            payload = raw[2:].rstrip(b"\r")
+            if not complete:
+                try:
+                    self.codec.decode_frame(telemetry.frame_of(payload))
+                except telemetry.TelemetryError:
+                    return self._cut(number)
+            self.payloads.append(payload)
+            self.payload_lines.append(number)
+            return
+        if not raw.strip():
+            return
+        try:
+            rec = json.loads(raw)
+            if not isinstance(rec, dict):
+                raise ValueError("not a JSON object")
+        except (ValueError, RecursionError) as err:
+            if not complete and self.header is not None:
+                return self._cut(number)
+            if self.header is None:
+                self.fail(number, "not a wiiarm log (the first line is not a JSON header)")
+            self.fail(number, f"corrupt record ({err})")
+        self._record(rec, number)
+
+    def _cut(self, number):
+        kept = len(self.payloads) if self.header["version"] >= 2 else len(self.ticks)
+        warnings.warn(f"{self.path}:{number}: the last line is cut off (recording interrupted?); "
+                      f"kept the {kept} records before it", LogWarning, stacklevel=4)
 
     def _record(self, rec, line):
         kind = rec.pop("type", None)
@@ -305,7 +327,7 @@ class _Reader:
             if kind != "header" or rec.get("format") != FORMAT:
                 self.fail(line, f"not a wiiarm log (no {FORMAT} header on its first line)")
             self._header(rec, line)
-        elif kind == "tick":
+        elif kind == "tick" and self.header["version"] == 1:
             self._tick(rec, line)
         elif kind == "event":
             self._event(rec, line)
@@ -328,9 +350,12 @@ class _Reader:
         joints = h.get("joints")
         if type(joints) is not int or not 1 <= joints <= MAX_JOINTS:
             self.fail(line, f"header: joints {json.dumps(joints)} is not a joint count 1..{MAX_JOINTS}")
-        for key in ("ctl_hz", "telemetry_hz", "tick_step"):
+        for key in ("ctl_hz", "tick_step"):
             if key in h and h[key] is not None and (type(h[key]) is not int or h[key] < 1):
                 self.fail(line, f"header: {key} {json.dumps(h[key])} is not a positive integer")
+        if "telemetry_hz" in h and h["telemetry_hz"] is not None and not (_finite(h["telemetry_hz"])
+                                                                          and h["telemetry_hz"] >= 0):
+            self.fail(line, f"header: telemetry_hz {json.dumps(h['telemetry_hz'])} is not a rate")
         if "id" in h and not isinstance(h["id"], dict):
             self.fail(line, "header: id must be an object (the device's id reply)")
         if "table" in h:
@@ -343,8 +368,95 @@ class _Reader:
         problem = _values_problem(h["params"], self.table, "header: params")
         if problem:
             self.fail(line, problem)
+        if h["version"] >= 2:
+            d = h.get("dictionary")
+            if not isinstance(d, dict):
+                self.fail(line, "header: no dictionary (the firmware's record layouts): "
+                                "a version 2 log cannot be decoded without it")
+            try:
+                self.codec = telemetry.Codec(d)
+            except (telemetry.TelemetryError, KeyError, TypeError, ValueError) as err:
+                self.fail(line, f"header: the dictionary cannot decode records: {err}")
         h["type"] = "header"
         self.header, self.header_line, self.joints = h, line, joints
+
+    def _telemetry(self) -> Log:
+        """Version 2: the telemetry lines decoded at once, then checked."""
+        try:
+            records = self.codec.decode_many(self.payloads, self.payload_lines)
+        except telemetry.TelemetryError as err:
+            text = str(err)
+            if text.startswith("line "):
+                number, _, reason = text[5:].partition(": ")
+                self.fail(int(number), reason)
+            self.fail(0, text)
+        runs = self._check_inputs(records)
+        self._check_states(records)
+        for snap in records.snapshots:
+            if snap.get("layout") is not None and f"{snap['layout']:08x}" != self.header["dictionary"].get(
+                    "snapshot_layout"):
+                self.fail(snap["line"], "a snapshot of another layout than the header's dictionary says")
+        ticks = telemetry.joined_ticks(records)
+        lines = records.states["line"].tolist() if records.states else []
+        return Log(self.header, ticks, self.events, self.path, lines, self.event_lines, self.table,
+                   self.header_line, version=2, records=records, runs=runs)
+
+    def _check_inputs(self, records):
+        inp = records.inputs
+        if not inp:
+            return []
+        try:
+            starts = records.unwrap()
+        except telemetry.TelemetryError as err:
+            self.fail(int(inp["line"][0]), str(err))
+        dt = np.diff(inp["tick"])
+        dm = np.diff(inp["t_ms"]) & 0xFFFF if len(inp["t_ms"]) > 1 else np.zeros(0, dtype=np.int64)
+        lines = inp["line"]
+        bad = np.nonzero(dt == 0)[0]
+        if len(bad):
+            i = bad[0] + 1
+            self.fail(int(lines[i]), f"input record of tick {int(inp['tick'][i])} repeats the one of line "
+                                     f"{int(lines[i - 1])}")
+        back = np.nonzero((np.diff(inp["tick16"].astype(np.int64)) & 0xFFFF) >= 0x8000)[0]
+        if len(back):
+            i = back[0] + 1
+            self.fail(int(lines[i]), f"input record of tick {int(inp['tick16'][i])} (16 bits) comes after "
+                                     f"{int(inp['tick16'][i - 1])} (line {int(lines[i - 1])}): records out of "
+                                     "order, or the device restarted during the recording")
+        back = np.nonzero(dm >= 0x8000)[0]
+        if len(back):
+            i = back[0] + 1
+            self.fail(int(lines[i]), f"time goes backwards: input record at {int(inp['t16'][i])} ms (16 bits) "
+                                     f"after {int(inp['t16'][i - 1])} (line {int(lines[i - 1])})")
+        ends = list(starts[1:]) + [len(inp["tick"])]
+        return [(int(a), int(b)) for a, b in zip(starts, ends)]
+
+    def _check_states(self, records):
+        st = records.states
+        if not st:
+            return
+        lines = st["line"]
+        wrong = np.nonzero(st["joints"] != self.joints)[0]
+        if len(wrong):
+            i = wrong[0]
+            self.fail(int(lines[i]), f"q has {int(st['joints'][i])} values, the log's arm has {self.joints} joints")
+        for key in ("target", "ee", "q", "gripper", "lambda"):
+            col = st[key].reshape(len(lines), -1)
+            bad = np.nonzero(~np.isfinite(col).all(axis=1))[0]
+            if len(bad):
+                self.fail(int(lines[bad[0]]), f"{key} {col[bad[0]].tolist()} is not finite")
+        if int(st["mode"].max(initial=0)) >= len(MODE_NAMES):
+            i = int(np.argmax(st["mode"] >= len(MODE_NAMES)))
+            self.fail(int(lines[i]), f"mode {int(st['mode'][i])} is not a mode number (0..{len(MODE_NAMES) - 1})")
+        tick = st["tick"].astype(np.int64)
+        t = st["t_ms"].astype(np.int64)
+        for i in np.nonzero(np.diff(tick) <= 0)[0][:1]:
+            what = "repeats the tick of" if tick[i + 1] == tick[i] else "comes after a later tick, of"
+            self.fail(int(lines[i + 1]), f"state record of tick {int(tick[i + 1])} {what} line {int(lines[i])}: "
+                                         "records out of order, or the device restarted during the recording")
+        for i in np.nonzero(np.diff(t) < 0)[0][:1]:
+            self.fail(int(lines[i + 1]), f"time goes backwards: t_ms {int(t[i + 1])} after {int(t[i])} "
+                                         f"(line {int(lines[i])})")
 
     def _tick(self, rec, line):
         if not _tick_ok(rec, self.joints):
@@ -406,9 +518,10 @@ def read_log(path) -> Log:
     return _Reader(path).read()
 
 
-def make_header(ident: dict, values: dict, table=None, **extra) -> dict:
-    """The header record for a device's `id` reply, `{name: value}` and
-    (optionally) the `params` entries, kept as the log's table."""
+def make_header(ident: dict, values: dict, table=None, dictionary=None, **extra) -> dict:
+    """The header record for a device's `id` reply, `{name: value}`, the
+    `params` entries (kept as the log's table) and the device's dictionary
+    (how its telemetry lines decode)."""
     h = {
         "type": "header", "format": FORMAT, "version": VERSION,
         "firmware": ident.get("firmware"), "arm": ident.get("arm"),
@@ -418,6 +531,8 @@ def make_header(ident: dict, values: dict, table=None, **extra) -> dict:
     }
     if table is not None:
         h["table"] = compact_entries(table)
+    if dictionary is not None:
+        h["dictionary"] = dictionary
     h.update(extra)
     return h
 
@@ -425,7 +540,8 @@ def make_header(ident: dict, values: dict, table=None, **extra) -> dict:
 class LogWriter:
     """Writes a log: the header at once, then records. Each record is one
     complete line written with a single call, so an interruption between
-    records never leaves half a line; `flush()` pushes it to the OS."""
+    records never leaves half a line (a kill mid-call leaves at most the
+    last line cut, which readers drop); `flush()` pushes it to the OS."""
 
     def __init__(self, path, header: dict):
         self.path = path
@@ -441,8 +557,11 @@ class LogWriter:
     def write(self, rec: dict):
         self._f.write(json.dumps(rec, separators=(",", ":")) + "\n")
 
-    def tick(self, rec: dict):
-        self.write({"type": "tick", **rec})
+    def telemetry(self, line: str):
+        """A ``T <base64>`` line as the device sent it (no newline)."""
+        if not line.startswith("T ") or "\n" in line or "\r" in line:
+            raise ValueError(f"not a telemetry line: {line[:40]!r}")
+        self._f.write(line + "\n")
         self.ticks += 1
 
     def event(self, ev: dict):

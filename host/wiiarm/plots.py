@@ -12,9 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from wiiarm.cli import UserError  # noqa: E402
+from wiiarm.protocol import MODE_NAMES  # noqa: E402,F401  (the firmware's names)
 from wiiarm.safe_write import check_writable, replace_atomically  # noqa: E402
-
-MODE_NAMES = ("cartesian", "spherical", "joint")
 
 
 def _arrays(ticks):

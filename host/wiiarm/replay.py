@@ -1,41 +1,48 @@
-"""Replaying a recorded log through the native build of the same firmware
-code, and the metrics used to compare runs (`wiiarm replay`,
-`wiiarm tune-offline`).
+"""Replaying a recorded log, exactly, through the firmware's own application
+loop in this process (wiiarm._native.replay), and the metrics used to compare
+runs (`wiiarm replay`, `wiiarm tune-offline`).
 
-The replay applies the recorded parameters (from the log header, then every
-`param` event at its time) and feeds every tick's remote input (connected,
-fresh, buttons, accelerometer) to the twin, one control tick per recorded
-tick.
+A recording (log format 2) starts with a state snapshot: the firmware's
+whole internal state before the first recorded tick -- settings, tilt
+filter and rest pose, target, holds, home run, limits in force, the solver's
+weight history, counters. The replay restores it, then feeds every recorded
+input record (the input sample of one control tick) at its recorded time,
+and types every recorded console change (``cmd`` events) before the tick it
+preceded on the device. So it is exact from the first record of any
+recording, wherever in a session it started: no held prefix, nothing of the
+firmware's rules re-derived here. Input records lost on the link (a gap in
+their tick numbers) end a stretch; the device sends a snapshot after such a
+loss, and the replay starts again there. Later snapshots in the log are
+compared with the replay's own state on the way (`checkpoints`).
 
-A recording usually starts in the middle of a session, when the device's
-internal state (tilt rest pose, filter, weight history) is not in the log.
-So the replay is held on the recorded pose ("sync") until the first tick at
-which the firmware re-derives that state from what the log shows: the remote
-connecting or coming back, a mode change, a hold released, a re-center.
-From that tick on (`free_from`) it runs free and is compared. A recording
-that starts before the remote connects is free from its first connection.
+`--set` overrides are typed after the restore (and after every settings
+replacement the log holds); recorded changes of the same parameter are left
+out: what another value would have done.
 
-Values are checked before the twin runs (check_log_values, parse_sets,
+Version 1 logs (no snapshot, no input records) are refused with a message:
+they cannot be replayed exactly; `wiiarm export` and plots still read them.
+
+Values are checked before anything runs (check_log_values, parse_sets,
 parse_sweep) against the log's parameter table; a value the firmware still
-refuses in the replay (a rule between parameters) raises ReplayError naming
-the log line it came from, and so does a complaint of the twin about its
-input file: messages never name the temporary replay input."""
+refuses (a rule between parameters) raises ReplayError naming the log line
+it came from or the --set."""
 
 import math
-import re
-import tempfile
-from dataclasses import dataclass
-from pathlib import Path
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from wiiarm import twin
+from wiiarm import protocol, twin
 from wiiarm.cli import UserError
 from wiiarm.paramtable import ParamTable, ParamValueError, format_value
+from wiiarm.telemetry import TickTable
 
 # Parameters that describe the device, not the control: not replayed.
 NOT_REPLAYED = {"bt.paired", "tlm.boot", "tlm.hz", "out.kind", "out.baud"}
 ALIASES = {"lambda": "ik.lambda"}
+# Flag bits a replay does not reproduce: the servo outputs are not replayed.
+SERVO_RAMPING = protocol.flag_bit("servo_ramping")
+RAMPING = protocol.flag_bit("ramping")
 
 
 class ReplayError(UserError):
@@ -43,34 +50,14 @@ class ReplayError(UserError):
     the log line or the option."""
 
 
-# Telemetry bits (teleop_controller.h TeleopFlag, remote_state.h Button).
-FLAG_HOLD, FLAG_INPUT_LOST, FLAG_DISCONNECTED = 1 << 0, 1 << 2, 1 << 3
-BUTTON_ONE = 1 << 6
-
-
-def first_known_state(ticks):
-    """Index of the first tick at which the firmware re-centres (target on
-    the end effector, new tilt rest pose) for a reason the log shows; from
-    there the replay can run free. len(ticks) when the log has none."""
-    for i in range(1, len(ticks)):
-        a, b = ticks[i - 1], ticks[i]
-        fault = FLAG_INPUT_LOST | FLAG_DISCONNECTED
-        if (b["connected"] and not a["connected"]) or b["mode"] != a["mode"] \
-                or (a["flags"] & FLAG_HOLD and not b["flags"] & FLAG_HOLD) \
-                or (a["flags"] & fault and not b["flags"] & fault) \
-                or (b["buttons"] & BUTTON_ONE and not a["buttons"] & BUTTON_ONE and b["mode"] != 2):
-            return i
-    return len(ticks)
-
-
-# --- the parameter table and the values a replay sets ------------------------
-
 def _where(log, line):
     path = getattr(log, "path", None)
     if path is None:
         return f"log line {line}" if line else "the log"
     return f"{path}:{line}" if line else str(path)
 
+
+# --- the parameter table and the values a replay sets ------------------------
 
 def table_for(log, arm: str) -> ParamTable:
     """The parameter table to check values against: the one the log carries
@@ -80,8 +67,9 @@ def table_for(log, arm: str) -> ParamTable:
 
 
 def check_log_values(log, table: ParamTable) -> None:
-    """The header's values and every param/params event against `table`
-    (the reader already did this when the log carries its own table)."""
+    """The header's values, every param/params event against `table` (the
+    reader already did this when the log carries its own table) and the
+    console changes (cmd events) a replay types."""
     header, _, events = log
     lines = getattr(log, "event_lines", None) or [None] * len(events)
     for name, value in header.get("params", {}).items():
@@ -94,8 +82,16 @@ def check_log_values(log, table: ParamTable) -> None:
             changes = {ev["param"]: ev["value"]}
         elif kind == "params":
             changes = ev["params"]
+        elif kind == "cmd":
+            if not (type(ev.get("tick")) is int and ev["tick"] >= 0 and type(ev.get("seq")) is int
+                    and ev["seq"] > 0 and isinstance(ev.get("line"), str)
+                    and 0 < len(ev["line"]) <= protocol.LINE_MAX and ev["line"].isascii()
+                    and "\n" not in ev["line"] and "\r" not in ev["line"]):
+                raise ReplayError(f"{_where(log, line)}: cmd event needs \"tick\" and \"seq\" (integers) and "
+                                  f"\"line\" (one console line of at most {protocol.LINE_MAX} bytes)")
+            continue
         else:
-            if kind == "params_unavailable":
+            if kind == "params_unavailable" and getattr(log, "version", 2) == 1:
                 raise ReplayError(f"{_where(log, line)}: the recorder could not read the parameters "
                                   "after a settings change, so the replay does not know them from here")
             continue
@@ -124,153 +120,273 @@ def parse_sets(items, table: ParamTable) -> dict:
     return out
 
 
-# --- the twin's input ----------------------------------------------------------
-
-def _pose(tick):
-    return f"{tick['mode']} {tick['gripper']!r} " + " ".join(repr(float(v)) for v in tick["q"])
-
+# --- what can be replayed -------------------------------------------------------
 
 @dataclass
-class _Input:
-    lines: list         # the replay input file, one entry per line
-    origins: list       # per line: the log line it comes from (int), or a label, or None
-    console: list       # per console line, in order: what it came from (for the twin's replies)
-    counted: list       # per console line: True if a refusal is an error
+class Stretch:
+    """Input records [start, end) of the log replayed from one snapshot."""
+    snapshot: dict
+    start: int
+    end: int
 
 
-def _build(header, ticks, events, overrides, free_from, log=None):
-    overrides = dict(overrides or {})
-    tick_lines = getattr(log, "tick_lines", None) or [None] * len(ticks)
-    event_lines = getattr(log, "event_lines", None) or [None] * len(events)
-    header_line = getattr(log, "header_line", 1) if log is not None else None
-    inp = _Input(["# wiiarm replay input v1", f"init {_pose(ticks[0])}"], [None, tick_lines[0]], [], [])
-    params = dict(header.get("params", {}))
-    params.update(overrides)
-    initial = [(name, v) for name, v in sorted(params.items()) if name not in NOT_REPLAYED]
-    pending = []  # (console line, origin, counted)
-    # The recorded values go in twice: a rule between parameters (q_a != q_b,
-    # min < max) may refuse one of them while its partner still holds the
-    # default; the second pass is the one that must be refused by nothing.
-    for counted in (False, True):
-        for name, v in initial:
-            origin = ("--set", f"{name}={format_value(v)}") if name in overrides else \
-                ("header", header_line, name)
-            pending.append((f"set {name} {format_value(v)}", origin, counted))
-    pending.append(("telemetry on", None, True))
-    order = sorted(range(len(events)), key=lambda k: events[k]["t_ms"] or 0)
-    ev = [k for k in order if events[k].get("event") in ("param", "params")]
-    j = 0
-    for i, tick in enumerate(ticks[1:], start=1):
-        if 1 < i <= free_from:  # tick free_from itself starts from the recorded pose too
-            inp.lines.append(f"sync {_pose(ticks[i - 1])}")
-            inp.origins.append(tick_lines[i - 1])
-        while j < len(ev) and (events[ev[j]]["t_ms"] or 0) <= tick["t_ms"]:
-            e = events[ev[j]]
-            changes = e["params"] if e["event"] == "params" else {e["param"]: e["value"]}
-            for name, value in sorted(changes.items()):
-                if name not in NOT_REPLAYED and name not in overrides:
-                    pending.append((f"set {name} {format_value(value)}",
-                                    ("event", event_lines[ev[j]], name), True))
-            j += 1
-        for text, origin, counted in pending:
-            inp.lines.append(f"console {text}")
-            inp.origins.append(origin[1] if origin and origin[0] != "--set" else origin)
-            inp.console.append((text, origin))
-            inp.counted.append(counted)
-        pending = []
-        inp.lines.append("tick {} {} {} {} {} {} {} {}".format(
-            tick["t_ms"], int(tick["connected"]), int(tick["fresh"]), int(tick["accel_valid"]),
-            tick["buttons"], *tick["accel"]))
-        inp.origins.append(tick_lines[i])
-    return inp
-
-
-def build_input(header, ticks, events, overrides=None, free_from=1):
-    """Text of a replay input file (firmware/src/twin/replay_remote.h): held
-    on the recorded pose before tick `free_from`, free from there."""
-    return "\n".join(_build(header, ticks, events, overrides, free_from).lines) + "\n"
-
-
-def _refusal(log, origin, text, reply):
-    reason = reply[4:] if reply.startswith("err ") else reply
-    if origin is None:
-        return f"the twin refused `{text}`: {reason}"
-    if origin[0] == "--set":
-        return f"--set {origin[1]}: the firmware refused it: {reason}"
-    kind, line, name = origin
-    what = "the header's" if kind == "header" else "the param event's"
-    return f"{_where(log, line)}: the firmware refused {what} {name}: {reason}"
-
-
-_TWIN_LINE = re.compile(r"^(?:twin: )?(\S+):(\d+): (.*)$", re.M)
-
-
-def _twin_failure(err, inp, log, input_path):
-    """A twin error about its input file, said about the log line instead."""
-    text = str(err)
-    m = _TWIN_LINE.search(getattr(err, "stderr", "") or text)
-    if m and Path(m.group(1)).name == Path(input_path).name:
-        number = int(m.group(2))
-        origin = inp.origins[number - 1] if 0 < number <= len(inp.origins) else None
-        if isinstance(origin, int):
-            return ReplayError(f"{_where(log, origin)}: {m.group(3)}")
-        if isinstance(origin, tuple):
-            return ReplayError(f"--set {origin[1]}: {m.group(3)}")
-        return ReplayError(f"{_where(log, None)}: {m.group(3)}")
-    return ReplayError(f"replaying {_where(log, None)} failed: {text}")
-
-
-@dataclass
-class Replay:
-    ticks: list      # replayed ticks, ticks[j] is the replay of recorded tick j + 1
-    errors: list     # console replies that were errors (always empty: refusals raise)
-    free_from: int   # first recorded tick the replay ran free (see the module doc)
-
-    def recorded_part(self, recorded):
-        """The recorded ticks the replay can be compared with."""
-        return recorded[self.free_from:]
-
-    def free_part(self):
-        return self.ticks[self.free_from - 1:]
+def stretches(log) -> list:
+    """The parts of a log a replay runs: from each snapshot to the next gap
+    in the input records (or the log's end), later snapshots inside a part
+    being checkpoints. Raises ReplayError for a log that has none."""
+    if getattr(log, "version", 1) < 2 or getattr(log, "records", None) is None:
+        raise ReplayError(f"{_where(log, getattr(log, 'header_line', 1))}: a version 1 log (recorded before "
+                          "exact replay): it holds no state snapshot, so it cannot be replayed exactly; "
+                          "`wiiarm export` and plots still read it: record again with this firmware")
+    rec = log.records
+    inp = rec.inputs
+    if not rec.snapshots:
+        raise ReplayError(f"{_where(log, None)}: the log has no state snapshot (the first record of "
+                          "`telemetry on`): it cannot be replayed")
+    if not inp:
+        raise ReplayError(f"{_where(log, None)}: the log has no input records: nothing to replay")
+    ticks = inp["tick"]
+    out = []
+    covered = -1
+    for snap in rec.snapshots:
+        if snap["tick"] <= covered:
+            continue  # a checkpoint inside a stretch already found
+        start = int(np.searchsorted(ticks, snap["tick"]))
+        if start >= len(ticks) or ticks[start] != snap["tick"]:
+            continue  # no input record of its tick (lost with the others)
+        run_end = next(b for a, b in log.runs if a <= start < b)
+        out.append(Stretch(snap, start, run_end))
+        covered = int(ticks[run_end - 1])
+    if not out:
+        raise ReplayError(f"{_where(log, rec.snapshots[0]['line'])}: no input record follows the log's "
+                          "snapshot: nothing to replay")
+    return out
 
 
 def replayable_from(ticks, log=None) -> int:
-    """The first tick the replay runs free from (see the module doc); raises
-    ReplayError for a log that cannot be replayed at all."""
-    if len(ticks) < 2:
-        raise ReplayError(f"{_where(log, None)}: the log has fewer than two ticks: nothing to replay")
-    free_from = max(1, first_known_state(ticks))
-    if free_from >= len(ticks):
-        raise ReplayError(f"{_where(log, None)}: nothing in this log fixes the device's state (no "
-                          "connection, mode change, hold release or re-center): record from before "
-                          "the remote connects, or press 1 (re-center) during the recording")
-    return free_from
+    """Kept for callers of the former held-prefix replay: the index of the
+    first recorded tick the replay reproduces (0: all of them, exactly).
+    Raises ReplayError for a log that cannot be replayed."""
+    log = log if log is not None else getattr(ticks, "log", None)
+    stretches(log)
+    return 0
+
+
+# --- the replay -------------------------------------------------------------------
+
+@dataclass
+class Replay:
+    ticks: TickTable            # the replay, every replayed tick (columns: .ticks.columns)
+    recorded: TickTable         # the log's state records of the replayed ticks
+    errors: list = field(default_factory=list)       # why a stretch stopped early (LOG:LINE: ...)
+    checkpoints: list = field(default_factory=list)  # (tick, equal, first differing field)
+    stretches: list = field(default_factory=list)
+    free_from: int = 0          # (the held prefix of the past: there is none)
+
+    def recorded_part(self, recorded=None):
+        """The recorded ticks the replay covers (all of them, unless a stretch
+        stopped early or records were lost)."""
+        return self.recorded
+
+    def free_part(self):
+        """The replay at every tick it ran (a superset of the recorded ticks
+        when the state records were decimated)."""
+        return self.ticks
+
+    def at_recorded(self):
+        """The replay at the recorded ticks: one per recorded state record,
+        index-aligned with recorded_part()."""
+        return self.ticks[_positions(self.ticks.columns["tick"], self.recorded.columns["tick"])] \
+            if len(self.recorded) else self.ticks[:0]
+
+
+def _positions(have, want):
+    idx = np.searchsorted(have, want)
+    return np.clip(idx, 0, max(len(have) - 1, 0))
+
+
+def _take(cols, idx):
+    return {k: v[idx] for k, v in cols.items()}
+
+
+def _inputs(inp, a, b):
+    return {
+        "tick": np.ascontiguousarray(inp["tick"][a:b], dtype=np.uint32),
+        "t_ms": np.ascontiguousarray(inp["t_ms"][a:b], dtype=np.uint32),
+        "link": np.ascontiguousarray(inp["link"][a:b], dtype=np.uint8),
+        "report_age_ms": np.ascontiguousarray(inp["report_age_ms"][a:b], dtype=np.uint16),
+        "buttons": np.ascontiguousarray(inp["buttons"][a:b], dtype=np.uint32),
+        "accel": np.ascontiguousarray(inp["accel"][a:b], dtype=np.int16),
+        "axes": np.ascontiguousarray(inp["axes"][a:b], dtype=np.int16) if "axes" in inp
+        else np.zeros((b - a, 6), dtype=np.int16),
+        "seq": np.ascontiguousarray(inp["seq"][a:b], dtype=np.uint8),
+    }
+
+
+def _commands(log):
+    out = []
+    for ev, line in zip(log.events, log.event_lines or [None] * len(log.events)):
+        if ev.get("event") == "cmd":
+            out.append((int(ev["tick"]), int(ev["seq"]), ev["line"], line))
+    out.sort(key=lambda c: c[1])
+    for a, b in zip(out, out[1:]):
+        if a[1] == b[1]:
+            raise ReplayError(f"{_where(None if b[3] is None else log, b[3])}: a second console change "
+                              f"with seq {b[1]} (line {a[3]} has it): two logs joined, or a repeated event")
+    return out
+
+
+def check_snapshot_layout(log) -> None:
+    """A snapshot of other firmware cannot be restored: say so before any work."""
+    mine = protocol.from_extension().get("snapshot_layout")
+    theirs = log.dictionary.get("snapshot_layout") if log.dictionary else None
+    if theirs != mine:
+        raise ReplayError(f"{_where(log, log.header_line)}: recorded by firmware {log.header.get('firmware')} "
+                          f"whose state snapshot has another layout ({theirs}; these tools' firmware: {mine}): "
+                          "replay it with the host tools of that firmware")
+
+
+def prepare(log, overrides=None):
+    """Everything a replay needs, checked: (stretches, commands, override
+    lines, overridden names). Raises ReplayError."""
+    parts = stretches(log)
+    check_snapshot_layout(log)
+    commands = _commands(log)
+    overrides = dict(overrides or {})
+    lines = [f"set {name} {format_value(v)}" for name, v in sorted(overrides.items())]
+    return parts, commands, lines, sorted(overrides)
+
+
+def run(log, prepared, checkpoints=True):
+    """Runs a prepared replay (prepare()); returns a Replay. Safe to call
+    from several threads at once (the native replay releases the GIL)."""
+    from wiiarm.native import extension
+    native = extension()
+    parts, commands, lines, overridden = prepared
+    rec = log.records
+    inp = rec.inputs
+    arm = log.header["arm"]
+    cols, errors, checks = [], [], []
+    snaps = rec.snapshots
+    for part in parts:
+        a, b = part.start, part.end
+        first, last = int(inp["tick"][a]), int(inp["tick"][b - 1])
+        cps = [(s["tick"], s["frame"]) for s in snaps
+               if first < s["tick"] <= last] if checkpoints and not overridden else []
+        cmds = [(t, s, text) for t, s, text, _ in commands if first <= t <= last + 1]
+        try:
+            out = native.replay(arm, part.snapshot["frame"], _inputs(inp, a, b), cmds, lines, overridden,
+                                sorted(NOT_REPLAYED), cps)
+        except ValueError as err:
+            raise ReplayError(f"{_where(log, part.snapshot['line'])}: {err}") from None
+        ran = int(out["ran"])
+        if out["error"]:
+            if out["error_is_override"]:
+                raise ReplayError(f"--set: {out['error']}")
+            k = int(out["error_command"])
+            if k >= 0:
+                cmd = [c for c in commands if first <= c[0] <= last + 1][k]
+                raise ReplayError(f"{_where(log, cmd[3])}: {out['error']}")
+            if ran == 0 and part.snapshot is not None and "tick" not in out["error"]:
+                raise ReplayError(f"{_where(log, part.snapshot['line'])}: the snapshot cannot be restored: "
+                                  f"{out['error']}")
+            at = int(inp["line"][min(a + ran, len(inp['line']) - 1)])
+            errors.append(f"{_where(log, at)}: {out['error']}; the replay of this stretch stops here")
+        t = out["ticks"]
+        part_cols = {k: t[k][:ran] for k in ("q", "target", "ee", "gripper", "lambda", "mode", "flags",
+                                            "limit_mask")}
+        for k in ("tick", "t_ms"):
+            part_cols[k] = inp[k][a:a + ran].astype(np.int64)
+        for k in ("connected", "fresh", "accel_valid"):
+            part_cols[k] = inp[k][a:a + ran]
+        part_cols["buttons"] = inp["buttons"][a:a + ran].astype(np.int64)
+        part_cols["accel"] = inp["accel"][a:a + ran].astype(np.int64)
+        cols.append(part_cols)
+        for tick, equal, fld in out["checkpoints"]:
+            checks.append((int(tick), bool(equal), fld))
+    joined = {k: np.concatenate([c[k] for c in cols]) for k in cols[0]} if cols else {}
+    replayed = TickTable(joined, log.header["joints"])
+    st = log.ticks.columns
+    if st and joined:
+        keep = np.isin(st["tick"], joined["tick"])
+        recorded = TickTable(_take(st, np.nonzero(keep)[0]), log.header["joints"])
+    else:
+        recorded = log.ticks[:0] if len(log.ticks) else TickTable({}, log.header["joints"])
+    return Replay(replayed, recorded, errors, checks, parts)
+
+
+def replay_log(log, overrides=None, checkpoints=True):
+    """Replays a log (wiiarm.logfile.Log, version 2); returns a Replay."""
+    return run(log, prepare(log, overrides), checkpoints)
 
 
 def replay(header, ticks, events, overrides=None, workdir=None, log=None):
-    """Runs the log through the twin; returns a Replay. `log` (the
-    :class:`wiiarm.logfile.Log` the three came from) lets messages name the
-    log's lines. Raises ReplayError when the firmware refuses a value."""
-    free_from = replayable_from(ticks, log)
-    inp = _build(header, ticks, events, overrides, free_from, log)
-    with tempfile.TemporaryDirectory() as tmp:
-        base = Path(workdir or tmp)
-        path = base / "replay.txt"
-        path.write_text("\n".join(inp.lines) + "\n")
-        try:
-            run = twin.run_replay(header["arm"], path, base)
-        except UserError as err:
-            raise _twin_failure(err, inp, log, path) from None
-    replies = [r for r in run.replies if r == "ok" or r.startswith(("ok ", "err "))]
-    if len(replies) != len(inp.console):
-        bad = [r for r in replies if r.startswith("err")]
-        if bad:
-            raise ReplayError(f"{_where(log, None)}: the firmware refused a value: {bad[0][4:]}")
-    else:
-        for (text, origin), counted, reply in zip(inp.console, inp.counted, replies):
-            if counted and reply.startswith("err"):
-                raise ReplayError(_refusal(log, origin, text, reply))
-    return Replay(run.ticks, [], free_from)
+    """The log's replay (see replay_log); `log` is the Log the three come
+    from. workdir: unused (nothing is written), kept for older callers."""
+    log = log if log is not None else getattr(ticks, "log", None)
+    if log is None:
+        raise ReplayError("replay() needs the log itself (wiiarm.logfile.read_log): its records")
+    return replay_log(log, overrides)
+
+
+# --- comparing runs -------------------------------------------------------------------
+
+def _columns(ticks):
+    if hasattr(ticks, "columns"):
+        return ticks.columns
+    if not len(ticks):
+        return {}
+    return {
+        "tick": np.array([r["tick"] for r in ticks], dtype=np.int64),
+        "t_ms": np.array([r["t_ms"] for r in ticks], dtype=np.int64),
+        "target": np.array([r["target"] for r in ticks], dtype=np.float32),
+        "ee": np.array([r["ee"] for r in ticks], dtype=np.float32),
+        "q": np.array([r["q"] for r in ticks], dtype=np.float32),
+        "gripper": np.array([r["gripper"] for r in ticks], dtype=np.float32),
+        "lambda": np.array([r["lambda"] for r in ticks], dtype=np.float32),
+        "mode": np.array([r["mode"] for r in ticks], dtype=np.int64),
+        "flags": np.array([r["flags"] for r in ticks], dtype=np.int64),
+        "limit_mask": np.array([r["limit_mask"] for r in ticks], dtype=np.int64),
+    }
+
+
+def compare(recorded, replayed):
+    """Largest per-tick differences between a recording and a replay, tick
+    by tick (matched by tick number: the replay has every tick, a recording
+    may have every d-th). "exact": every compared value is bit-identical (the
+    servo-ramping flag excepted: the servo outputs are not replayed)."""
+    a, b = _columns(recorded), _columns(replayed)
+    if not a or not b:
+        return {"ticks": 0, "max_q_diff": 0.0, "max_ee_diff_m": 0.0, "exact": True, "length_mismatch": bool(a) != bool(b),
+                "first_difference": None}
+    pos = np.searchsorted(b["tick"], a["tick"])
+    ok = (pos < len(b["tick"])) & (b["tick"][np.clip(pos, 0, len(b["tick"]) - 1)] == a["tick"])
+    ia, ib = np.nonzero(ok)[0], pos[ok]
+    n = len(ia)
+    if n == 0:
+        return {"ticks": 0, "max_q_diff": 0.0, "max_ee_diff_m": 0.0, "exact": True, "length_mismatch": True,
+                "first_difference": None}
+    joints = a["q"].shape[1] if a["q"].ndim == 2 else 0
+    qa, qb = a["q"][ia][:, :joints].astype(np.float64), b["q"][ib][:, :joints].astype(np.float64)
+    eea, eeb = a["ee"][ia].astype(np.float64), b["ee"][ib].astype(np.float64)
+    mask = np.where(a["flags"][ia] & SERVO_RAMPING, ~(SERVO_RAMPING | RAMPING), ~SERVO_RAMPING)
+    same = np.ones(n, dtype=bool)
+    for k in ("target", "ee", "gripper", "lambda", "q"):
+        x, y = a[k][ia], b[k][ib]
+        if k == "q":
+            x, y = x[:, :joints], y[:, :joints]
+        x = np.ascontiguousarray(x, dtype=np.float32).view(np.uint32).reshape(n, -1)
+        y = np.ascontiguousarray(y, dtype=np.float32).view(np.uint32).reshape(n, -1)
+        same &= (x == y).all(axis=1)
+    for k in ("mode", "limit_mask"):
+        same &= a[k][ia].astype(np.int64) == b[k][ib].astype(np.int64)
+    same &= (a["flags"][ia].astype(np.int64) & mask) == (b["flags"][ib].astype(np.int64) & mask)
+    bad = np.nonzero(~same)[0]
+    return {"ticks": int(n), "max_q_diff": float(np.abs(qa - qb).max()) if joints else 0.0,
+            "max_ee_diff_m": float(np.linalg.norm(eea - eeb, axis=1).max()),
+            "exact": bool(len(bad) == 0),
+            "first_difference": int(a["tick"][ia[bad[0]]]) if len(bad) else None,
+            "length_mismatch": bool(n != len(a["tick"]))}
 
 
 @dataclass
@@ -289,18 +405,22 @@ class Metrics:
 
 
 def metrics(ticks, reach_tol=0.005, horizon_s=5.0):
-    t = np.array([r["t_ms"] for r in ticks], dtype=float) / 1000.0
-    target = np.array([r["target"] for r in ticks], dtype=float)
-    ee = np.array([r["ee"] for r in ticks], dtype=float)
-    q = np.array([r["q"] for r in ticks], dtype=float)
+    c = _columns(ticks)
+    if not c:
+        return Metrics(0.0, 0.0, 0, 0.0, 0.0)
+    joints = ticks.joints if hasattr(ticks, "joints") and np.ndim(ticks.joints) == 0 else None
+    t = c["t_ms"].astype(float) / 1000.0
+    target = c["target"].astype(float)
+    ee = c["ee"].astype(float)
+    q = c["q"].astype(float)
+    if joints is not None:
+        q = q[:, :joints]
     err = np.linalg.norm(target - ee, axis=1)
     rms = float(np.sqrt(np.mean(err ** 2))) * 1000 if len(err) else 0.0
 
     # Lag: for each tick, how long until the end effector is within reach_tol
     # of where the target was then (capped at horizon_s; ticks already within
     # tolerance count 0). Vectorised over a sliding window.
-    # The tick period; the logs' ticks keep time order (logfile.read_log), but
-    # a real-time twin catching up can give two ticks the same t_ms.
     steps = np.diff(t)
     steps = steps[steps > 0]
     dt = float(np.median(steps)) if len(steps) else 0.01
@@ -318,8 +438,9 @@ def metrics(ticks, reach_tol=0.005, horizon_s=5.0):
     lag[pending] = horizon_s
     max_lag = float(lag.max()) if len(lag) else 0.0
 
-    masks = [r["limit_mask"] for r in ticks]
-    hits = sum(bin(m & ~p).count("1") for p, m in zip([0] + masks[:-1], masks))
+    masks = c["limit_mask"].astype(np.int64)
+    new = masks & ~np.concatenate([[0], masks[:-1]])
+    hits = int(sum(bin(int(m)).count("1") for m in new[new != 0]))
     if len(q) > 1:
         steps = np.diff(t)
         dq = np.diff(q, axis=0) / np.where(steps > 0, steps, dt)[:, None]
@@ -333,20 +454,6 @@ def metrics(ticks, reach_tol=0.005, horizon_s=5.0):
     else:
         max_speed, osc = 0.0, 0.0
     return Metrics(rms, max_lag, hits, max_speed, osc)
-
-
-def compare(recorded, replayed):
-    """Largest per-tick differences between two runs of the same ticks."""
-    n = min(len(recorded), len(replayed))
-    if n == 0:
-        return {"ticks": 0}
-    q_a = np.array([r["q"] for r in recorded[:n]])
-    q_b = np.array([r["q"] for r in replayed[:n]])
-    ee_a = np.array([r["ee"] for r in recorded[:n]])
-    ee_b = np.array([r["ee"] for r in replayed[:n]])
-    return {"ticks": n, "max_q_diff": float(np.abs(q_a - q_b).max()),
-            "max_ee_diff_m": float(np.linalg.norm(ee_a - ee_b, axis=1).max()),
-            "length_mismatch": len(recorded) != len(replayed)}
 
 
 def parse_sweep(text, table: ParamTable = None):

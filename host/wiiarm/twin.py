@@ -3,17 +3,20 @@
 - `run_script`: a scripted Wii Remote session (.wiis, docs/twin.md) run
   in-process on the extension (wiiarm._native.App), as fast as possible:
   nothing is started, nothing is written to disk.
-- `run_script_program`, `run_replay`: the same through the twin program (the
-  one the package ships, or PlatformIO's), for cross-checks and for the
-  replay until it moves in-process.
+- `run_script_program`: the same through the twin program (the one the
+  package ships, or PlatformIO's), for cross-checks.
 - `wiiarm-twin`: the twin program itself, e.g. `wiiarm-twin --arm lynx6
   --script s.wiis --pty` for a fake board on a serial port (the device tests
   use it through tests/host/twin_fixtures.py).
 
-A run is a TwinRun: decoded telemetry records (dicts as wiiarm.telemetry
-decodes them), events, console replies, the serial servo byte stream with its
-per-write index, PWM writes and what the firmware did to the remote."""
+A run is a TwinRun: the telemetry lines as the firmware sent them (and,
+decoded, `records` and `ticks`: state records with the inputs of their tick,
+as wiiarm.telemetry joins them), events, console replies, the serial servo
+byte stream with its per-write index, PWM writes and what the firmware did
+to the remote. Replays are not here: wiiarm.replay runs them on the
+extension."""
 
+import base64
 import functools
 import json
 import os
@@ -22,15 +25,13 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from wiiarm.cli import UserError
 from wiiarm.native import NativeBuildError, ensure_built, extension
 
 
 @dataclass
 class TwinRun:
-    ticks: list = field(default_factory=list)    # decoded telemetry records (dicts)
+    telemetry: list = field(default_factory=list)  # "T <base64>" lines, in order
     events: list = field(default_factory=list)   # E lines as dicts
     replies: list = field(default_factory=list)  # other console lines
     ssc: bytes = b""                             # serial servo stream
@@ -38,6 +39,23 @@ class TwinRun:
     remote_log: list = field(default_factory=list)  # (t_ms, text)
     pwm: list = field(default_factory=list)      # (t_ms, output, pulse_us) per write
     settings: bytes = None                       # stored settings record at the end (in-process runs)
+    _records: object = None
+
+    @property
+    def records(self):
+        """The telemetry decoded (wiiarm.telemetry.Records), input ticks unwrapped."""
+        if self._records is None:
+            from wiiarm import telemetry
+            self._records = telemetry.codec().decode_many([line[2:].encode() for line in self.telemetry])
+            if self._records.inputs:
+                self._records.unwrap()
+        return self._records
+
+    @property
+    def ticks(self):
+        """State records with the inputs of their tick (dicts, wiiarm.telemetry.FIELDS)."""
+        from wiiarm import telemetry
+        return telemetry.joined_ticks(self.records)
 
 
 class TwinError(UserError):
@@ -55,39 +73,10 @@ def twin_binary():
         raise UserError(str(err)) from err
 
 
-def _floats(a):
-    # float32 -> the shortest decimal that reads back to it, as telemetry.decode does
-    return [float(str(v)) for v in np.asarray(a, dtype=np.float32).ravel()]
-
-
-def telemetry_records(columns):
-    """The extension's telemetry columns -> record dicts (wiiarm.telemetry's form)."""
-    n = len(columns["t_ms"])
-    if n == 0:
-        return []
-    fl = {k: _floats(columns[k]) for k in ("target", "ee", "gripper", "lambda")}
-    q = np.asarray(columns["q"], dtype=np.float32)
-    joints = columns["joints"]
-    tick, t_ms, mode = columns["tick"].tolist(), columns["t_ms"].tolist(), columns["mode"].tolist()
-    conn, fresh, valid = (columns[k].tolist() for k in ("connected", "fresh", "accel_valid"))
-    buttons, accel = columns["buttons"].tolist(), columns["accel"].tolist()
-    flags, limits = columns["flags"].tolist(), columns["limit_mask"].tolist()
-    out = []
-    for i in range(n):
-        out.append({
-            "tick": tick[i], "t_ms": t_ms[i], "mode": mode[i], "connected": conn[i],
-            "fresh": fresh[i], "accel_valid": valid[i], "buttons": buttons[i], "accel": accel[i],
-            "target": fl["target"][3 * i:3 * i + 3], "ee": fl["ee"][3 * i:3 * i + 3],
-            "q": _floats(q[i, :joints[i]]), "gripper": fl["gripper"][i], "lambda": fl["lambda"][i],
-            "flags": flags[i], "limit_mask": limits[i],
-        })
-    return out
-
-
 def run_from_output(out):
     """A TwinRun from what wiiarm._native.App returned (take())."""
     return TwinRun(
-        ticks=telemetry_records(out["telemetry"]),
+        telemetry=[text for _, text in out["telemetry"]],
         events=[json.loads(text) for _, text in out["events"]],
         replies=[text for _, text in out["replies"]],
         ssc=bytes(out["serial"]),
@@ -136,7 +125,8 @@ def parse_console(text):
     for line in text.splitlines():
         if line.startswith("T "):
             try:
-                run.ticks.append(decode(line))
+                decode(line)
+                run.telemetry.append(line)
             except TelemetryError:
                 run.replies.append(line)  # kept visible; a test will see it
         elif line.startswith("E "):
@@ -168,9 +158,10 @@ def _collect(workdir, proc):
 
 
 def run_script_program(arm, script, workdir, settings=None, pair=False, pwm=False, program=None,
-                       timeout=120):
+                       timeout=120, args=()):
     """The same session through the twin program (subprocess, files in
-    workdir): the reference the in-process run is checked against."""
+    workdir): the reference the in-process run is checked against. args:
+    more options of the program (--console-baud 115200, --slow-ticks ...)."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     argv = [str(program or twin_binary()), "--arm", arm, "--script", str(script),
@@ -182,16 +173,7 @@ def run_script_program(arm, script, workdir, settings=None, pair=False, pwm=Fals
         argv += ["--settings", str(settings)]
     if pair:
         argv.append("--pair")
-    proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
-    return _collect(workdir, proc)
-
-
-def run_replay(arm, replay_input, workdir, timeout=600):
-    """Runs a replay input file (see firmware/src/twin/replay_remote.h)."""
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    argv = [str(twin_binary()), "--arm", arm, "--replay", str(replay_input),
-            "--console-out", str(workdir / "console.txt")]
+    argv += [str(a) for a in args]
     proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
     return _collect(workdir, proc)
 
@@ -222,24 +204,50 @@ def param_table(arm):
 def write_log(run, path):
     """A wiiarm log (logfile.py format) from a fast-mode twin run whose
     script asked for `id` and `params` before `telemetry on`: the same file
-    `wiiarm record` makes from a device, for replay and offline tuning."""
+    `wiiarm record` makes from a device, for replay and offline tuning. The
+    dictionary is the extension's own (the twin's firmware)."""
+    from wiiarm import protocol
     from wiiarm.logfile import LogWriter, make_header
     ident = next((json.loads(r) for r in run.replies if r.startswith('{"firmware"')), None)
     table = next((json.loads(r) for r in run.replies if r.startswith('{"arm"') and '"params"' in r), None)
     if ident is None or table is None:
         raise UserError("the script must send 'console id' and 'console params' before 'console telemetry on'")
     values = {p["name"]: p["value"] for p in table["params"]}
-    with LogWriter(path, make_header(ident, values, table["params"], source="twin")) as log:
-        events = iter(sorted(run.events, key=lambda e: e["t"]))
-        pending = next(events, None)
-        for tick in run.ticks:
-            while pending is not None and pending["t"] <= tick["t_ms"]:
-                log.event(pending)
-                pending = next(events, None)
-            log.tick(tick)
-        while pending is not None:
-            log.event(pending)
-            pending = next(events, None)
+    with LogWriter(path, make_header(ident, values, table["params"], protocol.from_extension(),
+                                     source="twin", ctl_hz=values.get("ctl.hz"))) as log:
+        # Events by their tick, before the records of that tick (the console
+        # runs before the tick it precedes), records in the order sent.
+        recs = run.records
+        events = sorted(run.events, key=lambda e: (e.get("tick", 0), e.get("t", 0)))
+        tick_of = _line_ticks(run.telemetry, recs)
+        k = 0
+        for line, tick in zip(run.telemetry, tick_of):
+            while k < len(events) and events[k].get("tick", 0) <= tick:
+                log.event(events[k])
+                k += 1
+            log.telemetry(line)
+        for ev in events[k:]:
+            log.event(ev)
+
+
+def _line_ticks(lines, recs):
+    """The tick each telemetry line belongs to (for ordering events in a log)."""
+    out = []
+    last = 0
+    inp = iter(recs.inputs["tick"].tolist()) if recs.inputs else iter(())
+    st = iter(recs.states["tick"].tolist()) if recs.states else iter(())
+    snaps = iter([s["tick"] for s in recs.snapshots])
+    codes = {lay.code: lay.name for lay in recs.codec.layouts.values()}
+    for line in lines:
+        kind = codes.get(base64.b64decode(line[2:6])[0])  # the first 4 characters hold the code byte
+        if kind in ("input", "input_axes"):
+            last = next(inp, last)
+        elif kind == "state":
+            last = next(st, last)
+        elif kind == "snapshot":
+            last = next(snaps, last)
+        out.append(last)
+    return out
 
 
 def program_main():

@@ -42,7 +42,7 @@ class PtyPort final : public TextPort {
     drainRing();
     return ring_len_;
   }
-  uint32_t droppedBytes() const { return dropped_; }  // only if a caller ignored writable()
+  uint32_t droppedBytes() const override { return dropped_; }  // only if a caller ignored writable()
 
  private:
   void drainRing();

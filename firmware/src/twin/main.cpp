@@ -26,9 +26,14 @@
 //                          lines, as on UART0 (esp32_console_noise.h)
 //     --platform-warning TEXT  a target start-up warning for status (as the
 //                          ESP32 reports NVS erased at boot)
+//     --slow-ticks N:US    every N-th control tick takes US microseconds more
+//                          (loop health: overruns, late ticks; loop_faults.h)
+//     --lossy-console      the console port claims room it lacks and drops
+//                          what the line cannot take (loop health)
+//     --servo-drop-every N the servo line drops every N-th write (loop health)
 //
-//   program --arm lynx6 --replay INPUT --console-out FILE [--ssc-out F]
-//     runs recorded per-tick inputs (replay_remote.h) as fast as possible
+// Replay is not here: the host replays logs in-process on the extension
+// (host/native), from the snapshot a recording starts with.
 #include <poll.h>
 #include <signal.h>
 #include <unistd.h>
@@ -46,8 +51,8 @@
 #include "console_ports.h"
 #include "esp32_console_noise.h"
 #include "file_store.h"
+#include "loop_faults.h"
 #include "memory_store.h"
-#include "replay_remote.h"
 #include "scripted_remote.h"
 #include "servo_capture.h"
 #include "twin_clock.h"
@@ -64,10 +69,11 @@ void onSignal(int) { g_stop = 1; }
 
 struct Options {
   std::string arm = "lynx6";
-  std::string script, replay, console_out, settings, ssc_out, pwm_out, remote_log, pty_link;
+  std::string script, console_out, settings, ssc_out, pwm_out, remote_log, pty_link;
   std::string platform_warning;
   bool realtime = false, pty = false, pair = false, boot_noise = false;
-  bool virtual_clock = false, store_fail = false;
+  bool virtual_clock = false, store_fail = false, lossy_console = false;
+  long slow_every = 0, slow_us = 0, servo_drop_every = 0;
   float duration = -1.f;
   long console_baud = 0;
   long store_delay_ms = 0;
@@ -76,7 +82,9 @@ struct Options {
 int usage(const char* msg) {
   std::fprintf(stderr, "twin: %s\nusage: program --arm NAME --script FILE [--realtime] [--pty [LINK]] "
                "[--virtual-clock] [--console-out F] [--settings F] [--store-delay-ms N] [--store-fail] "
-               "[--ssc-out F] [--pwm-out F] [--remote-log F] [--pair] [--console-baud N] [--duration S]\n", msg);
+               "[--ssc-out F] [--pwm-out F] [--remote-log F] [--pair] [--console-baud N] [--duration S] "
+               "[--boot-noise] [--platform-warning TEXT] [--slow-ticks N:US] [--lossy-console] "
+               "[--servo-drop-every N]\n", msg);
   return 2;
 }
 
@@ -97,6 +105,7 @@ class BaudLimitedPort final : public TextPort {
     const double room = kFifo + credit_;
     return room > 0 ? size_t(room) : 0;
   }
+  uint32_t droppedBytes() const override { return inner_.droppedBytes(); }
 
  private:
   static constexpr double kFifo = 128;  // the ESP32 UART's hardware FIFO
@@ -132,6 +141,7 @@ class InjectingPort final : public TextPort {
   }
   void write(const char* d, size_t n) override { inner_.write(d, n); }
   size_t writable() override { return inner_.writable(); }
+  uint32_t droppedBytes() const override { return inner_.droppedBytes(); }
   bool pending() const { return !queue_.empty(); }
 
  private:
@@ -149,7 +159,6 @@ bool parseArgs(int argc, char** argv, Options& o, std::string& err) {
     };
     if (a == "--arm") { if (!value(o.arm)) return false; }
     else if (a == "--script") { if (!value(o.script)) return false; }
-    else if (a == "--replay") { if (!value(o.replay)) return false; }
     else if (a == "--console-out") { if (!value(o.console_out)) return false; }
     else if (a == "--settings") { if (!value(o.settings)) return false; }
     else if (a == "--ssc-out") { if (!value(o.ssc_out)) return false; }
@@ -161,6 +170,22 @@ bool parseArgs(int argc, char** argv, Options& o, std::string& err) {
     else if (a == "--platform-warning") { if (!value(o.platform_warning)) return false; }
     else if (a == "--virtual-clock") o.virtual_clock = true;
     else if (a == "--store-fail") o.store_fail = true;
+    else if (a == "--lossy-console") o.lossy_console = true;
+    else if (a == "--slow-ticks") {
+      std::string v;
+      if (!value(v)) return false;
+      char* end = nullptr;
+      o.slow_every = std::strtol(v.c_str(), &end, 10);
+      if (*end != ':' || o.slow_every < 1) return err = "--slow-ticks needs N:US (N >= 1, US >= 1)", false;
+      o.slow_us = std::strtol(end + 1, &end, 10);
+      if (*end != '\0' || o.slow_us < 1 || o.slow_us > 10000000) return err = "--slow-ticks needs N:US (N >= 1, US >= 1)", false;
+    } else if (a == "--servo-drop-every") {
+      std::string v;
+      if (!value(v)) return false;
+      char* end = nullptr;
+      o.servo_drop_every = std::strtol(v.c_str(), &end, 10);
+      if (*end != '\0' || o.servo_drop_every < 1) return err = "--servo-drop-every needs N >= 1", false;
+    }
     else if (a == "--pty") {
       o.pty = true;
       if (i + 1 < argc && argv[i + 1][0] != '-') o.pty_link = argv[++i];
@@ -188,12 +213,10 @@ bool parseArgs(int argc, char** argv, Options& o, std::string& err) {
       return err = "unknown option " + a, false;
     }
   }
-  if (o.script.empty() == o.replay.empty()) return err = "give --script or --replay", false;
+  if (o.script.empty()) return err = "give --script", false;
   if (o.virtual_clock && !o.pty) return err = "--virtual-clock needs --pty", false;
   if (o.virtual_clock && o.realtime) return err = "--virtual-clock and --realtime exclude each other", false;
   if (o.pty && !o.virtual_clock) o.realtime = true;
-  if (!o.replay.empty() && (o.realtime || o.pty))
-    return err = "--replay runs as fast as possible (no --pty/--realtime)", false;
   if (!findArm(o.arm.c_str())) return err = "unknown arm '" + o.arm + "'", false;
   // A settings path that cannot work is an error now, not "no saved settings".
   const std::string problem = FileStore::problemWith(o.settings);
@@ -208,47 +231,6 @@ void drainConsole(Application& app, ScriptedRemote& remote, InjectingPort& port)
   for (int guard = 0; (port.pending() || app.console().waiting()) && guard < 100000; ++guard)
     app.serviceConsole();
   app.serviceConsole();
-}
-
-// Replay: exactly one control tick per recorded tick, at its recorded time.
-int runReplay(const Options& opt) {
-  ReplayInput in;
-  std::string err;
-  if (!parseReplay(opt.replay, in, err)) {
-    std::fprintf(stderr, "twin: %s\n", err.c_str());
-    return 2;
-  }
-  TwinClock clock(false);
-  clock.advance(in.ticks.front().t_ms);
-  ReplayRemote remote(in);
-  MemoryStore store;  // a replay never touches the settings file
-  SerialCapture serial(clock, opt.ssc_out);
-  StreamPort base(opt.console_out);
-  InjectingPort port(base);
-  AppPorts ports{clock, remote, port, store, opt.ssc_out.empty() ? nullptr : &serial, nullptr, 16};
-  AppInfo info{"0.1.0+twin", opt.arm.c_str(), 0};  // no link budget: every record is kept
-  static Application app(ports, info);
-  app.begin(false);
-  if (in.has_init) app.restorePose(in.init.q, static_cast<Mode>(in.init.mode), in.init.gripper);
-  for (size_t i = 0; i < in.ticks.size() && !g_stop; ++i) {
-    const ReplayTick& t = in.ticks[i];
-    const uint64_t at = uint64_t(t.t_ms) * 1000u;
-    if (at > clock.nowUs()) clock.advanceUs(at - clock.nowUs());
-    for (const std::string& line : t.console_before) port.push(line);
-    for (int guard = 0; port.pending() && guard < 100000; ++guard) app.serviceConsole();
-    app.serviceConsole();  // the last line's reply
-    if (t.sync) app.restorePose(t.pose.q, static_cast<Mode>(t.pose.mode), t.pose.gripper, true);
-    remote.select(i);
-    const uint32_t before = app.stats().ticks;
-    for (int guard = 0; app.stats().ticks == before && guard < 100000; ++guard) {
-      app.poll();
-      if (app.stats().ticks == before) clock.advanceUs(std::max<uint32_t>(app.usUntilNextTick(), 1));  // came early
-    }
-  }
-  for (const std::string& line : in.console_after) port.push(line);
-  for (int k = 0; k < 4; ++k) app.poll();  // let trailing console lines run
-  serial.flush();
-  return 0;
 }
 
 }  // namespace
@@ -366,7 +348,6 @@ int main(int argc, char** argv) {
   Options opt;
   std::string err;
   if (!parseArgs(argc, argv, opt, err)) return usage(err.c_str());
-  if (!opt.replay.empty()) return runReplay(opt);
   std::vector<ScriptEvent> events;
   if (!parseScript(opt.script, events, err)) {
     std::fprintf(stderr, "twin: %s\n", err.c_str());
@@ -401,12 +382,17 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<TextPort> limited;
   if (opt.console_baud > 0) limited = std::make_unique<BaudLimitedPort>(*base, clock, opt.console_baud);
+  std::unique_ptr<TextPort> lossy;
+  if (opt.lossy_console) lossy = std::make_unique<LossyPort>(limited ? *limited : *base);
+  TextPort& line = lossy ? *lossy : limited ? *limited : *base;
   std::unique_ptr<TextPort> noisy;
-  if (opt.boot_noise) noisy = std::make_unique<Esp32ConsoleNoise>(limited ? *limited : *base);
-  InjectingPort port(noisy ? *noisy : limited ? *limited : *base);
+  if (opt.boot_noise) noisy = std::make_unique<Esp32ConsoleNoise>(line);
+  InjectingPort port(noisy ? *noisy : line);
+  SlowRemote slow(remote, clock, static_cast<uint32_t>(opt.slow_every), static_cast<uint32_t>(opt.slow_us));
+  DroppingSerial dropping(serial, static_cast<uint32_t>(opt.servo_drop_every));
 
-  AppPorts ports{clock, remote, port, store,
-                 opt.ssc_out.empty() ? nullptr : &serial,
+  AppPorts ports{clock, opt.slow_every ? static_cast<RemoteLink&>(slow) : remote, port, store,
+                 opt.ssc_out.empty() ? nullptr : (opt.servo_drop_every ? static_cast<ServoSerial*>(&dropping) : &serial),
                  opt.pwm_out.empty() ? nullptr : &pwm, 16};
   AppInfo info{"0.1.0+twin", opt.arm.c_str(),
                opt.console_baud > 0 ? static_cast<uint32_t>(opt.console_baud) : kConsoleBaud,

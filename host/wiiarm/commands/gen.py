@@ -1,25 +1,26 @@
 """`wiiarm gen [--check]`: the C++ arm headers from arms/*.toml, and the
-firmware's parameter bounds as host/wiiarm/param_bounds.py (read from the
-console's param_defs, so the arm files are checked with the device's own
-numbers)."""
+firmware's protocol facts as host/wiiarm/data/protocol.json (its dictionary,
+from the extension: the arm files are checked with the device's own bounds,
+and the telemetry decoders read the device's own layouts)."""
 
+import json
 import sys
-import types
 from pathlib import Path
 
-from wiiarm import gen_bounds, gen_headers, paths
+from wiiarm import gen_bounds, gen_headers, param_bounds, paths
 from wiiarm.armfile import all_arms
 from wiiarm.cli import UserError
 
-BOUNDS_MODULE = Path(gen_bounds.__file__).with_name(gen_bounds.MODULE_NAME)
+BOUNDS_MODULE = paths.DATA_DIR / gen_bounds.MODULE_NAME
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "gen", help="generate the C++ arm headers from the arm files",
         description="Write arm_<name>.h per arm file and all_arms.h, remove headers whose arm "
-                    "file is gone, and write the firmware's parameter bounds for the host "
-                    "(param_bounds.py). All or nothing: on any error no file changes.")
+                    "file is gone, and write the firmware's protocol facts for the host "
+                    "(data/protocol.json, from the extension's dictionary). All or nothing: on any "
+                    "error no file changes.")
     p.add_argument("--check", action="store_true",
                    help="write nothing; exit 1 and list the stale, missing and extra "
                         "files if the generated files are not up to date (for CI)")
@@ -28,16 +29,14 @@ def register(subparsers) -> None:
     p.add_argument("--out-dir", type=Path, default=paths.GENERATED_DIR,
                    help="directory of generated headers (default: %(default)s)")
     p.add_argument("--bounds-out", type=Path, default=BOUNDS_MODULE,
-                   help="the generated bounds module (default: %(default)s)")
+                   help="the generated protocol facts (default: %(default)s)")
     p.set_defaults(func=run)
 
 
-def _bounds(text: str, path: Path) -> types.ModuleType:
-    """The bounds just read from the C++, as a module: the arm files are
-    checked with these even before param_bounds.py is rewritten."""
-    module = types.ModuleType("param_bounds_fresh")
-    exec(compile(text, str(path), "exec"), module.__dict__)
-    return module
+def _bounds(text: str):
+    """The bounds of the protocol facts just read from the firmware: the arm
+    files are checked with these even before protocol.json is rewritten."""
+    return param_bounds.of(json.loads(text)["dictionary"])
 
 
 def run(args) -> int:
@@ -49,14 +48,14 @@ def run(args) -> int:
         args.out_dir = args.out_dir or paths.generated_dir(root)
         args.arms_dir = args.arms_dir or root / "arms"
         if args.bounds_out == BOUNDS_MODULE:  # not the installed copy: the checkout's
-            args.bounds_out = root / "host" / "wiiarm" / gen_bounds.MODULE_NAME
+            args.bounds_out = root / "host" / "wiiarm" / "data" / gen_bounds.MODULE_NAME
     try:
-        bounds_text = gen_bounds.render(root)
+        bounds_text = gen_bounds.render()
     except gen_bounds.BoundsSourceError as err:
-        raise UserError(f"reading the firmware's parameter bounds: {err}") from err
+        raise UserError(f"reading the firmware's protocol facts: {err}") from err
     # Every arm file is loaded and rendered before anything is written, so a
     # bad file leaves the previous outputs in place.
-    files = gen_headers.render(all_arms(args.arms_dir, _bounds(bounds_text, args.bounds_out)))
+    files = gen_headers.render(all_arms(args.arms_dir, _bounds(bounds_text)))
     bounds = (args.bounds_out.parent, {args.bounds_out.name: bounds_text})
     if args.check:
         drifts = [(args.out_dir, gen_headers.compare(files, args.out_dir)),

@@ -1,11 +1,16 @@
 """`wiiarm record LOG`: records the telemetry stream and the device's events
-to an NDJSON log (format in wiiarm/logfile.py) until Ctrl-C or --seconds.
+to a log (format in wiiarm/logfile.py) until Ctrl-C or --seconds.
 
-The header holds the device's id and every parameter's value; `param`
-events record later changes, so a replay knows the settings at every tick.
-Telemetry is turned on for the recording and off afterwards (left on if it
-was already streaming). Progress goes to stderr: ticks, rate, dropped
-records (gaps in the tick counter) and undecodable records.
+The header holds the device's id, its dictionary (how its records decode)
+and every parameter's value; then every telemetry line exactly as the
+device sent it -- a state snapshot first, an input record every control
+tick, state records as the link allows -- and every event, among them each
+console change with its tick. So `wiiarm replay` reproduces the recording
+exactly from its first record, wherever in a session it started. A link
+that cannot carry an input record per control tick is refused by the
+device (`err link_budget`): nothing unreplayable is recorded. Telemetry is
+turned on for the recording and off afterwards (left on if it was already
+streaming). Progress goes to stderr: ticks, rate, lost and bad records.
 """
 
 import math
@@ -16,24 +21,9 @@ import time
 
 from wiiarm import telemetry
 from wiiarm.cli import UserError
-from wiiarm.device import open_device, parse_value, port_options
+from wiiarm.device import DeviceError, open_device, parse_value, port_options
 from wiiarm.logfile import LogWriter, make_header
 from wiiarm.safe_write import check_writable
-
-LINK_SHARE = 0.6  # kTelemetryLinkShare
-
-
-def decimation(ctl_hz: int, tlm_hz: int, joints: int, baud: int) -> int:
-    """The firmware's telemetryDecimation (PROTOCOL.md section 7)."""
-    if not ctl_hz:
-        return 1
-    d = max(1, -(-ctl_hz // max(1, tlm_hz)))
-    if baud and 1 <= joints <= telemetry.MAX_JOINTS:
-        line = 4 * math.ceil(telemetry.frame_size(joints) / 3) + 3
-        budget = LINK_SHARE * baud / 10
-        while d < ctl_hz and ctl_hz / d * line > budget:
-            d += 1
-    return d
 
 
 class Recorder:
@@ -46,8 +36,12 @@ class Recorder:
 
     or start_background()/stop_background() to record while the same Device
     is used for commands from another thread (wiiarm tune's `record`).
-    Counters: ticks, dropped (missing tick numbers), bad (undecodable T
-    lines), events, resets (the device restarted: tick counter went back).
+    Counters: ticks (input records: one per control tick), states,
+    snapshots, dropped (input records that never arrived: a gap in their
+    tick numbers; a snapshot is asked for then, where a replay starts
+    again), bad (lines that are not records of the device's dictionary:
+    noise on the link), events, resets (the device restarted: the tick
+    counter went back).
     """
 
     def __init__(self, dev, path, progress=None):
@@ -55,18 +49,19 @@ class Recorder:
         self.path = path
         self.progress = progress  # callable(str) or None
         self.ticks = self.dropped = self.bad = self.events = self.resets = 0
+        self.states = self.snapshots = 0
+        self._codec = None
+        self._resync = False
         self.last_error = ""
         self._writer = None
         self._pending = []
         self._lock = threading.Lock()
         self._last_tick = None
-        self._last_t = None
+        self._last_t = None        # of the last input record (16 bits)
+        self._last_full_t = None   # of the last state record (ms since boot)
         self._refresh_at = None
-        self._step = 1
         self._joints = 0
         self._ctl_hz = 0
-        self._tlm_hz = 0
-        self._baud = 0
         self._types = {}
         self._was_on = False
         self._t0 = None
@@ -78,22 +73,32 @@ class Recorder:
 
     def _on_telemetry(self, line):
         try:
-            rec = telemetry.decode(line)
+            kind, rec = self._codec.decode(line)
         except telemetry.TelemetryError as err:
             with self._lock:
                 self.bad += 1
                 self.last_error = str(err)
+                self._resync = True  # an input record may be in it: a new starting point
             return
         with self._lock:
-            if self._last_tick is not None:
-                gap = (rec["tick"] - self._last_tick) & 0xFFFFFFFF
-                if gap >= 0x80000000 or (self._last_t is not None and rec["t_ms"] < self._last_t):
-                    self.resets += 1
-                elif gap > self._step:
-                    self.dropped += gap // self._step - 1
-            self._last_tick, self._last_t = rec["tick"], rec["t_ms"]
-            self.ticks += 1
-            self._emit(("tick", rec))
+            if kind in ("input", "input_axes"):
+                if self._last_tick is not None:
+                    gap = (rec["tick"] - self._last_tick) & 0xFFFF
+                    back = ((rec["t_ms"] - self._last_t) & 0xFFFF) >= 0x8000
+                    if gap == 0 or gap >= 0x8000 or back:
+                        self.resets += 1
+                    elif gap > 1:
+                        self.dropped += gap - 1
+                        self._resync = True
+                self._last_tick, self._last_t = rec["tick"], rec["t_ms"]
+                self.ticks += 1
+            elif kind == "state":
+                self.states += 1
+                self._last_full_t = rec["t_ms"]
+            elif kind == "snapshot":
+                self.snapshots += 1
+                self._resync = False
+            self._emit(("telemetry", line.strip()))
 
     def _on_event(self, ev):
         with self._lock:
@@ -102,18 +107,14 @@ class Recorder:
             kind = ev.get("event")
             if kind == "settings":
                 self._refresh_at = (ev.get("t", 0), ev.get("source"))
-            elif kind == "param" and ev.get("param") in ("ctl.hz", "tlm.hz"):
-                if ev["param"] == "ctl.hz":
-                    self._ctl_hz = int(ev.get("value") or 0)
-                else:
-                    self._tlm_hz = int(ev.get("value") or 0)
-                self._step = decimation(self._ctl_hz, self._tlm_hz, self._joints, self._baud)
+            elif kind == "param" and ev.get("param") == "ctl.hz":
+                self._ctl_hz = int(ev.get("value") or 0)
 
     def _emit(self, item):
         if self._writer is None:
             self._pending.append(item)
-        elif item[0] == "tick":
-            self._writer.tick(item[1])
+        elif item[0] == "telemetry":
+            self._writer.telemetry(item[1])
         else:
             self._writer.event(item[1])
 
@@ -122,6 +123,11 @@ class Recorder:
     def start(self):
         dev = self.dev
         ident = dev.id(refresh=True)
+        dictionary = dev.dictionary()
+        try:
+            self._codec = telemetry.Codec(dictionary)
+        except (telemetry.TelemetryError, KeyError, TypeError) as err:
+            raise UserError(f"{dev.port}: the device's dictionary does not describe its records: {err}") from err
         entries = dev.param_entries(True)
         values = {e["name"]: e["value"] for e in entries}
         self._types = {e["name"]: e["type"] for e in entries}
@@ -129,21 +135,22 @@ class Recorder:
         self._was_on = bool(st.get("telemetry"))
         self._dev_dropped0 = int(st.get("tlm_dropped", 0))
         self._joints = int(ident.get("joints") or 0)
-        self._baud = int(ident.get("baud") or 0)
         self._ctl_hz = int(values.get("ctl.hz", 0) or 0)
-        self._tlm_hz = int(values.get("tlm.hz", 0) or 0)
         self._prev_callbacks = (dev.on_event, dev.on_telemetry)
         dev.on_event, dev.on_telemetry = self._on_event, self._on_telemetry
         try:
             rate = dev.telemetry_on(True)
+        except DeviceError as err:
+            dev.on_event, dev.on_telemetry = self._prev_callbacks
+            if err.code == "link_budget":
+                raise UserError(f"cannot record exactly at this rate: {err.message} (the device refused "
+                                "to stream what a replay could not follow tick by tick)") from None
+            raise
         except BaseException:
             dev.on_event, dev.on_telemetry = self._prev_callbacks
             raise
-        self._step = decimation(self._ctl_hz, self._tlm_hz, self._joints, self._baud)
-        if rate and self._ctl_hz and abs(self._ctl_hz / self._step - rate) > 1:
-            self._step = max(1, round(self._ctl_hz / rate))
-        header = make_header(ident, values, entries, port=dev.port, telemetry_hz=rate,
-                             ctl_hz=self._ctl_hz, tick_step=self._step)
+        header = make_header(ident, values, entries, dictionary, port=dev.port, telemetry_hz=rate,
+                             ctl_hz=self._ctl_hz)
         with self._lock:
             try:
                 self._writer = LogWriter(self.path, header)
@@ -167,7 +174,7 @@ class Recorder:
     def summary(self):
         el = self.elapsed()
         rate = self.ticks / el if el > 0 else 0.0
-        s = (f"{self.ticks} ticks, {rate:.1f}/s, dropped {self.dropped}, bad {self.bad}, "
+        s = (f"{self.ticks} ticks, {rate:.1f}/s, {self.states} states, lost {self.dropped}, bad {self.bad}, "
              f"events {self.events}, {el:.1f} s")
         if self.resets:
             s += f", device restarted {self.resets}x"
@@ -187,11 +194,23 @@ class Recorder:
         return {e["name"]: e["value"] for e in entries}, dev.id(refresh=True)
 
     def _service(self):
-        """Work the callbacks deferred: re-read the parameters after a
+        """Work the callbacks deferred: a snapshot after lost or bad records
+        (where a replay starts again); re-read the parameters after a
         settings event and log them as a host `params` event."""
         with self._lock:
             pending = self._refresh_at
             self._refresh_at = None
+            resync = self._resync
+            self._resync = False
+        if resync:
+            try:
+                tick = self.dev.snapshot()
+                with self._lock:
+                    self._writer.event({"t_ms": self._last_full_t, "event": "resync", "host": True, "tick": tick,
+                                        "dropped": self.dropped, "bad_records": self.bad})
+            except UserError as err:
+                with self._lock:
+                    self.last_error = f"snapshot: {err}"
         if pending is None:
             return
         t, source = pending
@@ -204,10 +223,7 @@ class Recorder:
             return
         with self._lock:
             self._joints = int(ident.get("joints") or self._joints)
-            self._baud = int(ident.get("baud") or self._baud)
             self._ctl_hz = int(values.get("ctl.hz", self._ctl_hz) or 0)
-            self._tlm_hz = int(values.get("tlm.hz", self._tlm_hz) or 0)
-            self._step = decimation(self._ctl_hz, self._tlm_hz, self._joints, self._baud)
             self._writer.event({"t_ms": t, "event": "params", "host": True, "source": source,
                                 "params": values, "arm": ident.get("arm"),
                                 "dh_hash": ident.get("dh_hash"), "joints": ident.get("joints")})
@@ -252,7 +268,8 @@ class Recorder:
         finally:
             dev.on_event, dev.on_telemetry = self._prev_callbacks
         with self._lock:
-            end = {"t_ms": self._last_t, "event": "record_end", "host": True, "ticks": self.ticks,
+            end = {"t_ms": self._last_full_t, "event": "record_end", "host": True, "ticks": self.ticks,
+                   "states": self.states, "snapshots": self.snapshots,
                    "dropped": self.dropped, "bad_records": self.bad, "events": self.events,
                    "resets": self.resets, "seconds": round(self.elapsed(), 3)}
             if dev_dropped is not None:
@@ -322,7 +339,8 @@ def _run(args):
                 previous[sig] = signal.signal(sig, on_signal)
         try:
             rate = rec.start()
-            print(f"recording {args.log} from {dev.port} ({rec.dev.id()['arm']}, {rate} records/s)"
+            print(f"recording {args.log} from {dev.port} ({rec.dev.id()['arm']}, an input record every "
+                  f"control tick, {rate} state records/s)"
                   + ("" if args.seconds else "; Ctrl-C to stop"), file=sys.stderr, flush=True)
             rec.run(seconds=args.seconds, stop=stop)
         finally:

@@ -1,21 +1,30 @@
-"""`wiiarm replay LOG`: feed a recorded log's inputs and parameter changes
-through the native build of the same firmware code and compare tick by tick
-with what the device did. `--set ik.lambda=0.2` shows what another setting
-would have done. `wiiarm tune-offline LOG --sweep lambda=0.02:1.0` replays
-over a range of values and tabulates the trade-off.
+"""`wiiarm replay LOG`: the log's recorded inputs and console changes fed,
+tick by tick, through the firmware's own application loop in this process,
+starting from the state snapshot the recording begins with: the replay
+reproduces the recording bit for bit from its first record, and the
+comparison says so. `--set ik.lambda=0.2` shows what another setting would
+have done. `wiiarm tune-offline LOG --sweep lambda=0.02:1.0` replays over a
+range of values (in parallel) and tabulates the trade-off.
 
 Everything is checked before the first replay runs: the log (every line;
 errors read LOG:LINE: reason), its parameter values, each --set and --sweep
 value against the parameter table the log carries (the recording device's
-own ranges), and that the --plot file can be written."""
+own ranges), that the log's snapshot is of this firmware's layout, and that
+the --plot file can be written."""
 
 import json
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 from wiiarm import replay
 from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
 from wiiarm.logfile import read_log
 from wiiarm.paths import ARMS_DIR
+
+# Replays per second of one core, for deciding whether a progress display is
+# worth it (anything over ~2 s shows one).
+TICKS_PER_S = 300_000
 
 
 def _check_arm(log):
@@ -42,7 +51,8 @@ def _prepare(args):
     arm = _check_arm(log)
     table = replay.table_for(log, log.header["arm"])
     replay.check_log_values(log, table)
-    replay.replayable_from(log.ticks, log)
+    replay.stretches(log)
+    replay.check_snapshot_layout(log)
     return log, arm, table
 
 
@@ -52,6 +62,15 @@ def _check_plot(path):
         plots.check_output(path)
 
 
+def _progress(description, work_ticks):
+    """A progress display when the work takes over ~2 s, else nothing."""
+    from contextlib import nullcontext
+    if work_ticks / TICKS_PER_S < 2.0:
+        return nullcontext(None)
+    from wiiarm import progress
+    return progress.task(description, total=None)
+
+
 def _replay(args):
     if args.tolerance is not None and not args.tolerance >= 0:
         raise UserError(f"--tolerance {args.tolerance}: expected a number >= 0")
@@ -59,48 +78,70 @@ def _replay(args):
     log, arm, table = _prepare(args)
     header, ticks, events = log
     overrides = replay.parse_sets(args.set, table)
-    result = replay.replay(header, ticks, events, overrides, log=log)
-    recorded = result.recorded_part(ticks)
+    prepared = replay.prepare(log, overrides)
+    with _progress(f"replaying {args.log}", len(log.records.inputs["tick"])):
+        result = replay.run(log, prepared)
+    recorded = result.recorded_part()
     replayed = result.free_part()
     diff = replay.compare(recorded, replayed)
     m_rec, m_rep = replay.metrics(recorded), replay.metrics(replayed)
+    bad_checks = [c for c in result.checkpoints if not c[1]]
     if args.json:
         print(json.dumps({"compare": diff, "recorded": vars(m_rec), "replayed": vars(m_rep),
-                          "errors": result.errors, "free_from": result.free_from}))
+                          "errors": result.errors, "free_from": 0, "ticks_replayed": len(replayed),
+                          "checkpoints": [{"tick": t, "equal": e, "field": f} for t, e, f in result.checkpoints]}))
     else:
         label = "replayed" + (" (" + ", ".join(f"{k}={v}" for k, v in overrides.items()) + ")"
                               if overrides else "")
-        print(f"log {args.log}: {len(ticks)} ticks, arm {header['arm']}, firmware {header.get('firmware')}")
-        if result.free_from > 1:
-            print(f"held on the recorded pose for the first {result.free_from} ticks "
-                  f"({(ticks[result.free_from]['t_ms'] - ticks[0]['t_ms']) / 1000:.2f} s), until the "
-                  "device state is known (connection, mode change, hold release or re-center)")
+        print(f"log {args.log}: {len(log.records.inputs['tick'])} ticks ({len(ticks)} state records), "
+              f"arm {header['arm']}, firmware {header.get('firmware')}")
+        for err in result.errors:
+            print(f"warning: {err}")
         print(f"{'':24s}{replay.Metrics.HEADER}")
         print(f"{'recorded':24s}{m_rec.row()}")
         print(f"{label[:24]:24s}{m_rep.row()}")
         if not overrides:
-            print(f"largest difference over {diff['ticks']} ticks: q {diff['max_q_diff']:.3g}, "
-                  f"end effector {diff['max_ee_diff_m'] * 1000:.3g} mm")
+            verdict = "exact, bit for bit" if diff["exact"] else f"NOT exact from tick {diff['first_difference']}"
+            print(f"replayed {len(replayed)} ticks from the first record; {diff['ticks']} state records compared: "
+                  f"{verdict} (largest difference: q {diff['max_q_diff']:.3g}, end effector "
+                  f"{diff['max_ee_diff_m'] * 1000:.3g} mm)")
+            if result.checkpoints:
+                print(f"{len(result.checkpoints) - len(bad_checks)} of {len(result.checkpoints)} later snapshots "
+                      "match the replay's state" + (f"; tick {bad_checks[0][0]} differs in {bad_checks[0][2]}"
+                                                    if bad_checks else ""))
     if args.plot:
         from wiiarm import plots
-        plots.plot_session(recorded, arm, args.plot, f"replay of {args.log}", other=replayed,
+        plots.plot_session(recorded, arm, args.plot, f"replay of {args.log}", other=result.at_recorded(),
                            other_label="replay")
         print(f"wrote {args.plot}")
-    if not overrides and args.tolerance is not None and diff["max_q_diff"] > args.tolerance:
-        print(f"replay differs from the recording by more than {args.tolerance}")
+    if not overrides and args.tolerance is not None and (diff["max_q_diff"] > args.tolerance or result.errors):
+        print(f"replay differs from the recording by more than {args.tolerance}" if not result.errors
+              else "the replay stopped early")
         return 1
     return 0
+
+
+def sweep(log, name, values, threads=None):
+    """One replay per value, in parallel threads (the native replay
+    releases the GIL): [(value, Replay)] in the order of values."""
+    prepared = [replay.prepare(log, {name: v}) for v in values]
+    workers = threads or min(len(values), os.cpu_count() or 1)
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        results = list(pool.map(lambda p: replay.run(log, p, checkpoints=False), prepared))
+    return list(zip(values, results))
 
 
 def _tune_offline(args):
     log, _, table = _prepare(args)
     header, ticks, events = log
     name, values = replay.parse_sweep(args.sweep, table)
-    print(f"log {args.log}: {len(ticks)} ticks; sweeping {name} over {len(values)} values")
+    n = len(log.records.inputs["tick"])
+    print(f"log {args.log}: {n} ticks; sweeping {name} over {len(values)} values")
     print(f"{name:>10s}{replay.Metrics.HEADER}")
+    with _progress(f"replaying {args.log} {len(values)} times", n * len(values) / (os.cpu_count() or 1)):
+        runs = sweep(log, name, values)
     rows = []
-    for v in values:
-        result = replay.replay(header, ticks, events, {name: v}, log=log)
+    for v, result in runs:
         m = replay.metrics(result.free_part())
         rows.append((v, m))
         print(f"{v:10.4g}{m.row()}")
@@ -117,7 +158,7 @@ def _tune_offline(args):
 
 
 def register(sub):
-    p = sub.add_parser("replay", help="replay a telemetry log through the native firmware code",
+    p = sub.add_parser("replay", help="replay a telemetry log through the firmware code, exactly",
                        description=__doc__)
     p.add_argument("log")
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
@@ -125,15 +166,15 @@ def register(sub):
     p.add_argument("--plot", help="write a PNG: recorded vs replayed paths and joints")
     p.add_argument("--json", action="store_true")
     p.add_argument("--tolerance", type=float, default=None,
-                   help="exit 1 if a joint differs by more than this (rad/m)")
+                   help="exit 1 if a joint differs by more than this (rad/m), or the replay stopped early")
     p.set_defaults(func=_replay)
 
     t = sub.add_parser("tune-offline", help="replay a log over a range of a parameter",
-                       description="Replays LOG for each value of a parameter and reports tracking "
-                                   "error, lag, limit hits, joint speed and oscillation.")
+                       description="Replays LOG for each value of a parameter (in parallel) and reports "
+                                   "tracking error, lag, limit hits, joint speed and oscillation.")
     t.add_argument("log")
     t.add_argument("--sweep", required=True, metavar="NAME=LO:HI[:COUNT]",
-                   help="e.g. lambda=0.02:1.0:8 or ctl.hz=50:500:4 (geometric spacing; integers "
+                   help="e.g. lambda=0.02:1.0:8 or ctl.hz=50:200:4 (geometric spacing; integers "
                         "for an int parameter)")
     t.add_argument("--json", action="store_true")
     t.set_defaults(func=_tune_offline)

@@ -82,6 +82,8 @@ class Application final : private ConsoleDelegate {
 
   const TeleopOutput& lastOutput() const { return teleop_->output(); }
   const Console& console() const { return console_; }
+  // The state snapshot record of now (snapshot_record.h); bytes, 0 if cap is too small.
+  size_t snapshot(uint8_t* buf, size_t cap) { return console_.encodeSnapshot(buf, cap); }
   const AppStats& stats() const { return stats_; }
   const ServoOutputStatus& servoStatus() const { return servo_.status(); }
 

@@ -210,10 +210,7 @@ bool Console::restoreState(const WireBytes& record, bool paired, uint32_t change
 // A snapshot when one was asked for (telemetry on, `snapshot`) or input
 // records were lost, as soon as the queue and the budget have room; always
 // between control ticks (the console runs between them).
-void Console::serviceSnapshot() {
-  if (!tlm_.enabled() || !(snapshot_wanted_ || tlm_.resyncWanted())) return;
-  if (!tlm_.snapshotRoom(maxSnapshotFrame())) return;
-  SnapshotRecord s;
+void Console::fillSnapshot(SnapshotRecord& s) {
   const size_t ns = encodeSettings(settings_, snap_settings_, sizeof snap_settings_);
   s.settings.data = snap_settings_;
   s.settings.len = static_cast<uint16_t>(ns);
@@ -229,6 +226,19 @@ void Console::serviceSnapshot() {
   s.layout = snapshotLayoutHash();
   s.changes = changes_;
   s.paired = settings_.paired;
+}
+
+size_t Console::encodeSnapshot(uint8_t* buf, size_t cap) {
+  SnapshotRecord s;
+  fillSnapshot(s);
+  return encodeFrame(kSnapshotLayout, &s, buf, cap);
+}
+
+void Console::serviceSnapshot() {
+  if (!tlm_.enabled() || !(snapshot_wanted_ || tlm_.resyncWanted())) return;
+  if (!tlm_.snapshotRoom(maxSnapshotFrame())) return;
+  SnapshotRecord s;
+  fillSnapshot(s);
   const size_t n = frameSize(kSnapshotLayout, &s);
   uint8_t* dst = tlm_.queue().append(n);
   if (dst == nullptr || encodeFrame(kSnapshotLayout, &s, dst, n) != n) return;
@@ -604,6 +614,7 @@ void Console::emitEvent(uint32_t now_ms, const char* kind, const char* fields) {
 
 void Console::telemetry(const InputRecord& in, const StateRecord& state, const HealthRecord& health) {
   tlm_.tick(in, state, health);
+  next_tick_ = state.tick + 1;  // a snapshot taken now is the state before the next tick
   serviceSnapshot();
   flush();
 }

@@ -130,6 +130,9 @@ class Console {
   // snapshot, applied as a load would (no event, not counted). false: the
   // record cannot be used here (why says so; nothing changed).
   bool restoreState(const WireBytes& settings, bool paired, uint32_t changes, TextOut* why);
+  // The state snapshot record of now (between ticks): bytes written, 0 if
+  // cap is too small (maxSnapshotFrame() always fits). Replay checks and tests.
+  size_t encodeSnapshot(uint8_t* buf, size_t cap);
   // The paired flag, stored under its own key (StoreKey::kPairing) as soon
   // as the store is free: the settings record is never written for it, so
   // unsaved tuning is not saved behind the user's back and a stored record
@@ -174,6 +177,7 @@ class Console {
   void pumpStream();
   void moveEvents();
   void serviceSnapshot();
+  void fillSnapshot(SnapshotRecord& s);
   void countChange(const char* line);  // a state-changing command succeeded: `cmd` event
   bool telemetryFits(uint16_t control_hz, TextOut* why) const;
   void checkTelemetryBudget();  // after settings were replaced

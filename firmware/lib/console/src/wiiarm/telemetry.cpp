@@ -201,7 +201,7 @@ int TelemetryQueue::drain(TextPort& port) {
       if (room == 0) break;
       if (written_ < 2) {
         const size_t k = room < 2 - written_ ? room : 2 - written_;
-        port.write("T " + written_, k);
+        port.write(&"T "[written_], k);
         written_ += k;
         continue;
       }
