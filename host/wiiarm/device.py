@@ -444,9 +444,9 @@ class Device:
         records go at the control rate). A link that cannot carry the input
         records at the control rate refuses: DeviceError link_budget."""
         text = self.request("telemetry on" if on else "telemetry off")
-        words = text.split()
+        words = text.split()  # "telemetry on <state> input <input>"
         try:
-            rate = float(words[1])
+            rate = float(words[2])
         except (IndexError, ValueError):
             raise ProtocolError(f"telemetry: unexpected reply 'ok {text}'") from None
         return int(rate) if rate == int(rate) else rate

@@ -71,6 +71,7 @@ FORMAT = "wiiarm-log"
 VERSION = 2
 READS = (1, 2)       # versions this reader reads
 MAX_LINE = 1 << 20   # bytes; a header with the table and the dictionary is ~45 kB, a record < 2 kB
+MAX_FILE = 1 << 30   # bytes; a day at 100 Hz is ~1.1 GB
 
 VEC3 = ("accel", "target", "ee")
 SCALARS_BEFORE = ("tick", "t_ms", "mode", "connected", "fresh", "accel_valid", "buttons")
@@ -259,7 +260,8 @@ class _Reader:
         self.ticks, self.tick_lines = [], []
         self.events, self.event_lines = [], []
         self.last_tick = None  # (tick, t_ms, line), version 1
-        self.payloads, self.payload_lines = [], []  # version 2 telemetry lines
+        self.buf = None  # version 2: the file, and where its telemetry lines are in it
+        self.t_starts = self.t_lengths = self.t_lines = np.zeros(0, dtype=np.int64)
 
     def fail(self, line, reason):
         raise LogError(f"{self.path}:{line}: {reason}" if line else f"{self.path}: {reason}")
@@ -267,11 +269,15 @@ class _Reader:
     def read(self) -> Log:
         try:
             with open(self.path, "rb") as f:
-                data = f.read()
+                data = f.read(MAX_FILE + 1)
         except OSError as err:
             raise LogError(f"cannot read {self.path}: {err.strerror or err}") from err
         except MemoryError:
             raise LogError(f"{self.path}: too large to read into memory") from None
+        if len(data) > MAX_FILE:
+            raise LogError(f"{self.path}: larger than {MAX_FILE >> 20} MiB: not a log these tools read "
+                           "(split it, or record shorter sessions)")
+        self.data = data
         self._lines(data)
         if self.header is None:
             self.fail(0, "is empty: no wiiarm-log header")
@@ -281,27 +287,71 @@ class _Reader:
         return self._telemetry()
 
     def _lines(self, data: bytes):
-        lines = data.split(b"\n")
-        cut = lines.pop() if lines else b""  # what follows the last newline: a line cut off, or b""
-        number = 0
-        for number, raw in enumerate(lines, start=1):
-            self._line(raw, number, complete=True)
-        if cut.strip():
-            self._line(cut, number + 1, complete=False)
-
-    def _line(self, raw, number, complete):
-        if len(raw) > MAX_LINE:
-            self.fail(number, f"line longer than {MAX_LINE} bytes: not a wiiarm log record")
-        if raw[:2] == b"T " and self.header is not None and self.header["version"] >= 2:
-            payload = raw[2:].rstrip(b"\r")
-            if not complete:
+        """Every line at once: telemetry lines stay in the buffer (decoded in
+        bulk later, version 2), the few others are parsed one by one."""
+        buf = np.frombuffer(data, dtype=np.uint8)
+        nl = np.flatnonzero(buf == 10)
+        starts = np.concatenate([[0], nl + 1]).astype(np.int64)
+        ends = np.concatenate([nl, [len(buf)]]).astype(np.int64)
+        if starts[-1] == len(buf):  # nothing after the last newline
+            starts, ends = starts[:-1], ends[:-1]
+        complete_upto = len(nl)  # lines [0, complete_upto) end with a newline
+        if len(starts) == 0:
+            return
+        long = np.flatnonzero(ends - starts > MAX_LINE)
+        first_long = int(long[0]) if len(long) else None
+        cr = ends > starts
+        cr[cr] = buf[ends[cr] - 1] == 13
+        ends = ends - cr  # CR LF ends a line too
+        two = ends - starts >= 2
+        is_t = np.zeros(len(starts), dtype=bool)
+        is_t[two] = (buf[starts[two]] == ord("T")) & (buf[starts[two] + 1] == ord(" "))
+        others = np.flatnonzero(~is_t)
+        self.buf = buf
+        t_rows = np.flatnonzero(is_t)
+        header_row = None
+        for row in others:
+            row = int(row)
+            if first_long is not None and row >= first_long:
+                break
+            if self.header is not None and header_row is not None and self.header["version"] >= 2:
+                break  # the rest of the non-telemetry lines: below, in order with the records
+            self._line(data[starts[row]:ends[row]], row + 1, complete=row < complete_upto)
+            if self.header is not None:
+                header_row = row
+                break
+        if first_long is not None and (header_row is None or first_long <= header_row):
+            self.fail(first_long + 1, f"line longer than {MAX_LINE} bytes: not a wiiarm log record")
+        if self.header is None:
+            return
+        if self.header["version"] >= 2:
+            if first_long is not None:
+                self.fail(first_long + 1, f"line longer than {MAX_LINE} bytes: not a wiiarm log record")
+            t_rows = t_rows[t_rows > header_row]
+            cut = t_rows[t_rows >= complete_upto]
+            if len(cut):  # a telemetry line cut off: kept only if it is a whole record
+                row = int(cut[0])
+                payload = data[starts[row] + 2:ends[row]]
                 try:
                     self.codec.decode_frame(telemetry.frame_of(payload))
                 except telemetry.TelemetryError:
-                    return self._cut(number)
-            self.payloads.append(payload)
-            self.payload_lines.append(number)
-            return
+                    t_rows = t_rows[t_rows < complete_upto]
+                    self._cut(row + 1)
+            self.t_starts = starts[t_rows] + 2
+            self.t_lengths = ends[t_rows] - starts[t_rows] - 2
+            self.t_lines = t_rows + 1
+            for row in others[others > header_row]:
+                row = int(row)
+                self._line(data[starts[row]:ends[row]], row + 1, complete=row < complete_upto)
+        else:
+            for row in range(header_row + 1, len(starts)):
+                if first_long is not None and row == first_long:
+                    self.fail(row + 1, f"line longer than {MAX_LINE} bytes: not a wiiarm log record")
+                self._line(data[starts[row]:ends[row]], row + 1, complete=row < complete_upto)
+
+    def _line(self, raw, number, complete):
+        if raw[:2] == b"T " and self.header is not None and self.header["version"] >= 2:
+            return  # decoded in bulk (_telemetry)
         if not raw.strip():
             return
         try:
@@ -317,7 +367,7 @@ class _Reader:
         self._record(rec, number)
 
     def _cut(self, number):
-        kept = len(self.payloads) if self.header["version"] >= 2 else len(self.ticks)
+        kept = len(self.t_lines) if self.header["version"] >= 2 and hasattr(self, "t_lines") else len(self.ticks)
         warnings.warn(f"{self.path}:{number}: the last line is cut off (recording interrupted?); "
                       f"kept the {kept} records before it", LogWarning, stacklevel=4)
 
@@ -383,7 +433,7 @@ class _Reader:
     def _telemetry(self) -> Log:
         """Version 2: the telemetry lines decoded at once, then checked."""
         try:
-            records = self.codec.decode_many(self.payloads, self.payload_lines)
+            records = self.codec.decode_buffer(self.buf, self.t_starts, self.t_lengths, self.t_lines, self.data)
         except telemetry.TelemetryError as err:
             text = str(err)
             if text.startswith("line "):

@@ -73,10 +73,12 @@ def app_loop_rates(minutes=10):
         t0 = time.process_time()
         out = app.run_script()
         scripted_s = time.process_time() - t0
-    cols = out["telemetry"]
+    run = twin.run_from_output(out)
+    cols = run.records.inputs
     n = len(cols["t_ms"])
-    inputs = {k: np.ascontiguousarray(cols[k]) for k in ("t_ms", "connected", "fresh", "accel_valid",
-                                                          "buttons", "accel")}
+    types = {"t_ms": np.uint32, "connected": bool, "fresh": bool, "accel_valid": bool, "buttons": np.uint32,
+             "accel": np.int16}
+    inputs = {k: np.ascontiguousarray(cols[k], dtype=t) for k, t in types.items()}
     rates = {"ticks": n, "scripted_tps": n / scripted_s}
     for label, console in (("batch_tps", []), ("batch_telemetry_tps", [(0, "telemetry on")])):
         best = float("inf")

@@ -418,25 +418,10 @@ def metrics(ticks, reach_tol=0.005, horizon_s=5.0):
     err = np.linalg.norm(target - ee, axis=1)
     rms = float(np.sqrt(np.mean(err ** 2))) * 1000 if len(err) else 0.0
 
-    # Lag: for each tick, how long until the end effector is within reach_tol
-    # of where the target was then (capped at horizon_s; ticks already within
-    # tolerance count 0). Vectorised over a sliding window.
+    max_lag = lag_max(t, target, ee, err, reach_tol, horizon_s)
     steps = np.diff(t)
     steps = steps[steps > 0]
     dt = float(np.median(steps)) if len(steps) else 0.01
-    window = max(1, int(horizon_s / dt))
-    lag = np.zeros(len(t))
-    pending = err > reach_tol
-    for shift in range(1, window + 1):
-        if not pending.any():
-            break
-        idx = np.nonzero(pending)[0]
-        idx = idx[idx + shift < len(t)]
-        hit = np.linalg.norm(ee[idx + shift] - target[idx], axis=1) <= reach_tol
-        lag[idx[hit]] = t[idx[hit] + shift] - t[idx[hit]]
-        pending[idx[hit]] = False
-    lag[pending] = horizon_s
-    max_lag = float(lag.max()) if len(lag) else 0.0
 
     masks = c["limit_mask"].astype(np.int64)
     new = masks & ~np.concatenate([[0], masks[:-1]])
@@ -454,6 +439,46 @@ def metrics(ticks, reach_tol=0.005, horizon_s=5.0):
     else:
         max_speed, osc = 0.0, 0.0
     return Metrics(rms, max_lag, hits, max_speed, osc)
+
+
+def lag_max(t, target, ee, err, reach_tol=0.005, horizon_s=5.0) -> float:
+    """The longest lag of a run: for each tick whose end effector is more
+    than reach_tol from the target, the time until the end effector comes
+    within reach_tol of where the target was then (capped at horizon_s).
+
+    Exact and fast: from each tick the search jumps ahead by as many ticks
+    as the end effector needs, at its fastest step in this run, to close the
+    distance still left, so far-off targets cost a few steps, not one per
+    tick of the horizon."""
+    n = len(t)
+    if n == 0:
+        return 0.0
+    pending = np.nonzero(err > reach_tol)[0]
+    if len(pending) == 0:
+        return 0.0
+    steps = np.linalg.norm(np.diff(ee, axis=0), axis=1) if n > 1 else np.zeros(0)
+    step_max = float(steps.max()) if len(steps) else 0.0
+    end_t = t[pending] + horizon_s
+    lag = np.full(len(pending), horizon_s)
+    pos = pending + 1
+    live = np.arange(len(pending))
+    while len(live):
+        p = pos[live]
+        inside = (p < n)
+        inside[inside] &= t[p[inside]] <= end_t[live[inside]]
+        live, p = live[inside], p[inside]
+        if not len(live):
+            break
+        d = np.linalg.norm(ee[p] - target[pending[live]], axis=1)
+        hit = d <= reach_tol
+        lag[live[hit]] = t[p[hit]] - t[pending[live[hit]]]
+        live, p, d = live[~hit], p[~hit], d[~hit]
+        if step_max > 0:
+            jump = np.maximum(1, np.floor((d - reach_tol) / step_max).astype(np.int64))
+        else:
+            break  # nothing moves: never reached
+        pos[live] = p + jump
+    return float(lag.max())
 
 
 def parse_sweep(text, table: ParamTable = None):

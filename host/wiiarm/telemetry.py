@@ -67,14 +67,35 @@ def _crc_table():
 
 
 _CRC = _crc_table()
+_CRC2 = None  # the CRC after two bytes, for every 16-bit register ^ word (built on first use)
+
+
+def _crc2_table():
+    global _CRC2
+    if _CRC2 is None:
+        x = np.arange(1 << 16, dtype=np.uint32)
+        c = x.astype(np.uint16)
+        hi, lo = (x >> 8).astype(np.uint8), (x & 0xFF).astype(np.uint8)
+        c = np.zeros(1 << 16, dtype=np.uint16)
+        for b in (hi, lo):  # register 0 ^ the two bytes: a CRC-16's register is the last 16 bits
+            c = (c << 8) ^ _CRC[(c >> 8) ^ b]
+        _CRC2 = c
+    return _CRC2
 
 
 def crc16_columns(frames: np.ndarray) -> np.ndarray:
     """CRC-16/CCITT-FALSE of every row but its last two bytes (n frames of
-    one size at once: the firmware's crc16Ccitt, vectorised)."""
+    one size at once: the firmware's crc16Ccitt, vectorised, two bytes a step)."""
+    t2 = _crc2_table()
+    n = frames.shape[1] - 2
+    even = n - n % 2
+    words = np.ascontiguousarray(frames[:, :even]).view(">u2").astype(np.uint16)
     c = np.full(len(frames), 0xFFFF, dtype=np.uint16)
-    for col in range(frames.shape[1] - 2):
-        c = (c << 8) ^ _CRC[(c >> 8) ^ frames[:, col]]
+    for j in range(even // 2):
+        np.bitwise_xor(c, words[:, j], out=c)
+        c = t2[c]
+    if n % 2:
+        c = (c << 8) ^ _CRC[(c >> 8) ^ frames[:, n - 1]]
     return c
 
 
@@ -202,66 +223,169 @@ class Codec:
         without the ``T `` prefix and newline)."""
         return self.decode_frame(frame_of(line))
 
+    def encode_frame(self, kind: str, values: dict) -> bytes:
+        """The frame of a record (the inverse of decode_frame, for tools and
+        tests that make records): `values` as decode gives them; the named
+        bits of a packed field may be given instead of the field."""
+        layout = self.layouts[kind]
+        out = bytearray([layout.code])
+        for f in layout.fields:
+            name, t = f["name"], f["type"]
+            if f.get("bits") and name not in values:
+                v = 0
+                for bname, (shift, width) in f["bits"].items():
+                    v |= (int(values.get(bname, 0)) & ((1 << width) - 1)) << shift
+                value = v
+            else:
+                value = values[name]
+            if t == "bytes":
+                items = [value] if f["count"] == 1 else list(value)
+                for item in items:
+                    out += struct.pack("<H", len(item)) + bytes(item)
+                continue
+            items = list(value) if (f["count"] > 1 or "count_from" in f) else [value]
+            if "count_from" not in f and len(items) != f["count"]:
+                raise ValueError(f"{kind}.{name}: {len(items)} values, the layout has {f['count']}")
+            out += struct.pack(f"<{len(items)}{_STRUCT[t]}", *[int(v) if t != "f32" else v for v in items])
+        out += bytes((-(len(out) + 2)) % 3)
+        return bytes(out) + struct.pack("<H", binascii.crc_hqx(bytes(out), 0xFFFF))
+
+    def encode(self, kind: str, values: dict) -> str:
+        """The ``T <base64>`` line of a record (no newline)."""
+        return "T " + base64.b64encode(self.encode_frame(kind, values)).decode("ascii")
+
     def decode_many(self, payloads, lines=None):
         """Bulk decode of base64 payloads (bytes, no ``T ``, no newline):
         :class:`Records`. `lines` (the log line of each, for messages)
         defaults to the index. Raises TelemetryError naming the first bad
         one as ``line N: reason``."""
-        lines = list(range(len(payloads))) if lines is None else list(lines)
-        by_len = {}
-        for i, p in enumerate(payloads):
-            by_len.setdefault(len(p), []).append(i)
-        parts = {}  # kind -> list of (line numbers, structured frames) or decoded dicts
-        snapshots = []
-        for length, idx in by_len.items():
-            group = [payloads[i] for i in idx]
+        lines = np.arange(len(payloads), dtype=np.int64) if lines is None else np.asarray(lines, dtype=np.int64)
+        data = b"\n".join(payloads) + b"\n"
+        lengths = np.fromiter(map(len, payloads), dtype=np.int64, count=len(payloads))
+        starts = np.concatenate([[0], np.cumsum(lengths + 1)[:-1]]).astype(np.int64) if len(payloads) else \
+            np.zeros(0, dtype=np.int64)
+        return self.decode_buffer(np.frombuffer(data, dtype=np.uint8), starts, lengths, lines)
+
+    def decode_buffer(self, buf, starts, lengths, lines, data=None):
+        """Bulk decode of base64 payloads inside `buf` (uint8 array; `data`:
+        the same as bytes, if the caller has it): payload i is
+        buf[starts[i]:starts[i] + lengths[i]], from log line lines[i]. The
+        framing (base64, CRC) is undone by the firmware's code in the
+        extension when there is one, else by numpy; the fields come from
+        this codec's dictionary either way."""
+        parts, snapshots = {}, []
+        if len(starts) == 0:
+            return Records(self, parts, snapshots)
+        native = _native()
+        if native is not None and data is None:
+            data = buf.tobytes()
+        counts = np.bincount(lengths)
+        sizes = np.flatnonzero(counts)
+        group = np.zeros(len(counts), dtype=np.int64)
+        group[sizes] = np.arange(len(sizes))
+        group = group[lengths]
+        for g, length in enumerate(sizes.tolist()):
+            idx = np.nonzero(group == g)[0]
             frames = None
-            if length % 4 == 0 and length:
-                try:
-                    raw = binascii.a2b_base64(b"".join(group), strict_mode=True)
-                    if len(raw) == len(group) * length // 4 * 3:
-                        frames = np.frombuffer(raw, dtype=np.uint8).reshape(len(group), length // 4 * 3)
-                except binascii.Error:
+            if native is not None and length % 4 == 0 and length:
+                frames, bad, bad_crc = native.b64_frames(data, np.ascontiguousarray(starts[idx], dtype=np.int64),
+                                                         length)
+                if bad >= 0:
                     frames = None
-            if frames is None:  # some line of the group is not base64 of a frame: say which
-                for i in idx:
+                elif bad_crc >= 0:
+                    raise TelemetryError(f"line {lines[idx[bad_crc]]}: record CRC mismatch")
+            if frames is None:
+                frames, bad = frames_of_lines(buf, starts[idx], int(length))
+                if len(bad):
+                    i = idx[bad[0]]
+                    payload = buf[starts[i]:starts[i] + lengths[i]].tobytes()
                     try:
-                        self.decode_frame(frame_of(payloads[i]))
+                        self.decode_frame(frame_of(payload))
                     except TelemetryError as err:
                         raise TelemetryError(f"line {lines[i]}: {err}") from None
-                raise TelemetryError(f"line {lines[idx[0]]}: not a telemetry record")
-            size = frames.shape[1]
-            crc = frames[:, -2].astype(np.uint16) | (frames[:, -1].astype(np.uint16) << 8)
-            bad = np.nonzero(crc16_columns(frames) != crc)[0]
-            if len(bad):
-                raise TelemetryError(f"line {lines[idx[bad[0]]]}: record CRC mismatch")
-            codes = frames[:, 0]
-            for code in np.unique(codes):
-                rows = np.nonzero(codes == code)[0]
-                layout = self.by_code.get(int(code))
-                if layout is None:
-                    raise TelemetryError(f"line {lines[idx[rows[0]]]}: unknown record code 0x{int(code):02x}")
-                line_numbers = np.array([lines[idx[r]] for r in rows], dtype=np.int64)
-                if any(f["type"] == "bytes" for f in layout.fields):
-                    for r, ln in zip(rows, line_numbers):
-                        try:
-                            rec = layout.decode(frames[r].tobytes())
-                        except TelemetryError as err:
-                            raise TelemetryError(f"line {ln}: {err}") from None
-                        rec["frame"] = frames[r].tobytes()
-                        rec["line"] = int(ln)
-                        snapshots.append((layout.name, rec))
-                    continue
-                found = layout.dtype(size)
-                if found is None:
-                    raise TelemetryError(f"line {line_numbers[0]}: {layout.name} record of {size} bytes "
-                                         "(no field count gives that size)")
-                dtype, end = found
-                if (frames[rows][:, end:size - 2] != 0).any():
-                    raise TelemetryError(f"line {line_numbers[0]}: {layout.name} record with data in its padding")
-                view = np.ascontiguousarray(frames[rows]).view(dtype).reshape(len(rows))
-                parts.setdefault(layout.name, []).append((line_numbers, view, layout))
+                    raise TelemetryError(f"line {lines[i]}: not a telemetry record (base64 with padding)")
+                self._check_crc(frames, lines[idx])
+            self._frames(frames, lines[idx], parts, snapshots)
         return Records(self, parts, snapshots)
+
+    @staticmethod
+    def _check_crc(frames, line_numbers):
+        crc = frames[:, -2].astype(np.uint16) | (frames[:, -1].astype(np.uint16) << 8)
+        bad = np.nonzero(crc16_columns(frames) != crc)[0]
+        if len(bad):
+            raise TelemetryError(f"line {line_numbers[bad[0]]}: record CRC mismatch")
+
+    def _frames(self, frames, line_numbers, parts, snapshots):
+        size = frames.shape[1]
+        if size < 3 or size % 3:
+            raise TelemetryError(f"line {line_numbers[0]}: a record of {size} bytes (records are multiples of 3)")
+        codes = frames[:, 0]
+        for code in np.unique(codes):
+            rows = np.nonzero(codes == code)[0]
+            layout = self.by_code.get(int(code))
+            ln = line_numbers[rows]
+            if layout is None:
+                raise TelemetryError(f"line {ln[0]}: unknown record code 0x{int(code):02x}")
+            if any(f["type"] == "bytes" for f in layout.fields):
+                for r, number in zip(rows, ln):
+                    try:
+                        rec = layout.decode(frames[r].tobytes())
+                    except TelemetryError as err:
+                        raise TelemetryError(f"line {number}: {err}") from None
+                    rec["frame"] = frames[r].tobytes()
+                    rec["line"] = int(number)
+                    snapshots.append((layout.name, rec))
+                continue
+            found = layout.dtype(size)
+            if found is None:
+                raise TelemetryError(f"line {ln[0]}: {layout.name} record of {size} bytes "
+                                     "(no field count gives that size)")
+            dtype, end = found
+            sub = frames[rows]
+            if end < size - 2 and (sub[:, end:size - 2] != 0).any():
+                raise TelemetryError(f"line {ln[0]}: {layout.name} record with data in its padding")
+            view = np.ascontiguousarray(sub).view(dtype).reshape(len(rows))
+            parts.setdefault(layout.name, []).append((ln, view, layout))
+
+
+_B64 = np.full(256, 255, dtype=np.uint8)
+for _i, _c in enumerate(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/"):
+    _B64[_c] = _i
+
+
+def frames_of_lines(buf: np.ndarray, starts: np.ndarray, length: int):
+    """Frames of n base64 payloads of `length` characters each, starting at
+    `starts` in `buf` (a uint8 array): (frames (n, 3 length / 4), bad) where
+    bad holds the rows that are not base64 without padding."""
+    n = len(starts)
+    if length % 4 or length == 0:
+        return None, np.arange(n)
+    mv = memoryview(buf)
+    joined = b"".join([mv[a:a + length] for a in starts.tolist()])
+    try:
+        raw = binascii.a2b_base64(joined, strict_mode=True)
+    except binascii.Error:
+        raw = None
+    if raw is None or len(raw) != n * (length // 4) * 3:  # some row is bad: which (rare, slow is fine)
+        vals = _B64[np.frombuffer(joined, dtype=np.uint8).reshape(n, length)]
+        bad = np.nonzero((vals == 255).any(axis=1))[0]
+        return None, bad if len(bad) else np.arange(n)
+    return np.frombuffer(raw, dtype=np.uint8).reshape(n, -1), np.zeros(0, dtype=np.int64)
+
+
+_NATIVE = []
+
+
+def _native():
+    """The extension, for the framing of many lines at once (None: numpy)."""
+    if not _NATIVE:
+        try:
+            from wiiarm.native import extension
+            mod = extension()
+            _NATIVE.append(mod if hasattr(mod, "b64_frames") else None)
+        except Exception:  # no extension here (not built, cannot build): numpy does it
+            _NATIVE.append(None)
+    return _NATIVE[0]
 
 
 def frame_of(line) -> bytes:

@@ -13,28 +13,34 @@ import pytest
 
 from wiiarm import telemetry
 from wiiarm.cli import UserError, main
-from wiiarm.commands.record import decimation
 from wiiarm.device import Device, DeviceError, DeviceTimeout
 from wiiarm.logfile import LogError, LogWarning, LogWriter, make_header, read_log, write_csv
 
-VECTOR = ("T AQUEAwIBFc1bBwIFBQGAEASc/wMA/3/NzMw9zcxMPpqZmT7NzEy9zczMvZqZGb4AAIC/AABAvwAAAL8"
-          "AAIC+AAAAAAAAAD/NzEw9owc=")
+# PROTOCOL.md section 7's test vectors (the native test
+# Telemetry.DocumentedExampleLines checks the firmware's encoder against them).
+INPUT_VECTOR = "T EQQDFc0NBwAQBAAAnP8DAP9/CUiW"
+STATE_VECTOR = ("T EwQDAgEVzVsHAgUBBM3MzD3NzEw+mpmZPs3MTL3NzMy9mpkZvgAAAD/NzEw9BQAAgL8AAEC/AAAAvwAAgL4"
+                "AAAAAADzt")
 
 
-def test_decode_documented_vector():
-    r = telemetry.decode(VECTOR + "\n")
-    assert r == {
-        "tick": 0x01020304, "t_ms": 123456789, "mode": 2, "connected": True, "fresh": False,
-        "accel_valid": True, "buttons": 0x0410, "accel": [-100, 3, 32767],
-        "target": [0.1, 0.2, 0.3], "ee": [-0.05, -0.1, -0.15],
-        "q": [-1.0, -0.75, -0.5, -0.25, 0.0], "gripper": 0.5, "lambda": 0.05,
-        "flags": 0x8001, "limit_mask": 0x05,
-    }
-    assert tuple(r) == telemetry.FIELDS
-    assert telemetry.encode(r) == VECTOR
-    assert telemetry.decode(VECTOR.encode()) == r          # bytes
-    assert telemetry.decode(VECTOR[2:]) == r                # payload only
-    assert telemetry.flag_names(r["flags"]) == ["hold"]     # bit 15 is not a known flag
+def test_decode_documented_vectors():
+    kind, r = telemetry.decode(INPUT_VECTOR + "\n")
+    assert kind == "input"
+    assert r == {"tick": 0x0304, "t_ms": 0xCD15, "link": 0x0D, "report_age_ms": 7, "buttons": 0x0410,
+                 "accel": [-100, 3, 32767], "seq": 9, "connected": True, "fresh": False, "accel_valid": True,
+                 "device": 1}
+    kind, s = telemetry.decode(STATE_VECTOR)
+    assert kind == "state"
+    assert s == {"tick": 0x01020304, "t_ms": 123456789, "mode": 2, "limit_mask": 5, "flags": 0x0401,
+                 "target": [0.1, 0.2, 0.3], "ee": [-0.05, -0.1, -0.15], "gripper": 0.5, "lambda": 0.05,
+                 "joints": 5, "q": [-1.0, -0.75, -0.5, -0.25, 0.0]}
+    codec = telemetry.codec()
+    assert codec.encode("state", s) == STATE_VECTOR
+    assert codec.encode("input", r) == INPUT_VECTOR
+    assert telemetry.decode(STATE_VECTOR.encode())[1] == s       # bytes
+    assert telemetry.decode(STATE_VECTOR[2:])[1] == s            # payload only
+    assert telemetry.flag_names(s["flags"]) == ["hold", "recentred"]
+    assert telemetry.flag_names(1 << 15) == []                   # not a known flag
     assert telemetry.button_names(r["buttons"]) == ["a", "home"]
 
 
@@ -42,16 +48,20 @@ def _reframe(frame: bytes) -> str:
     return "T " + base64.b64encode(frame).decode()
 
 
+def _recrc(f: bytes) -> bytes:
+    return f[:-2] + struct.pack("<H", binascii.crc_hqx(f[:-2], 0xFFFF))
+
+
 @pytest.mark.parametrize("mutate, message", [
     (lambda f: f[:-3] + bytes([f[-3] ^ 1]) + f[-2:], "CRC"),
-    (lambda f: f[:-1], "bytes"),
-    (lambda f: bytes([2]) + f[1:], "version 2"),
-    (lambda f: f[:1] + bytes([7]) + f[2:], "joint count"),
-    (lambda f: f[:1] + bytes([4]) + f[2:], "expected 73"),
-    (lambda f: b"\x01", "too short"),
+    (lambda f: f[:-1], "multiples of 3"),
+    (lambda f: _recrc(bytes([0x33]) + f[1:]), "unknown record code 0x33"),
+    (lambda f: _recrc(f[:45] + bytes([6]) + f[46:]), "ends inside"),
+    (lambda f: _recrc(f[:-3] + b"\x01" + f[-2:]), "padding"),
+    (lambda f: b"\x01", "at least 3"),
 ])
 def test_decode_rejects_bad_frames(mutate, message):
-    frame = base64.b64decode(VECTOR[2:])
+    frame = base64.b64decode(STATE_VECTOR[2:])
     with pytest.raises(telemetry.TelemetryError, match=message):
         telemetry.decode(_reframe(mutate(frame)))
 
@@ -60,52 +70,57 @@ def test_decode_rejects_bad_base64():
     with pytest.raises(telemetry.TelemetryError, match="base64"):
         telemetry.decode("T AQUE!!!")
     with pytest.raises(telemetry.TelemetryError, match="base64"):
-        telemetry.decode(VECTOR[:-1])
+        telemetry.decode(STATE_VECTOR[:-1])
 
 
-def test_encode_six_joints_round_trip():
-    rec = telemetry.decode(VECTOR)
-    rec["q"] = [0.5, -0.5, 1.0, 2.0, -3.0, 0.25]
-    frame = telemetry.encode_frame(rec)
-    assert len(frame) == telemetry.frame_size(6) == 81
-    assert binascii.crc_hqx(frame[:-2], 0xFFFF) == struct.unpack("<H", frame[-2:])[0]
-    assert telemetry.decode(telemetry.encode(rec)) == rec
-
-
-def test_decimation_matches_protocol_budget():
-    # PROTOCOL.md section 7: 100 Hz of 5-joint records fit 230400, not 115200 (d = 2).
-    assert decimation(100, 100, 5, 230400) == 1
-    assert decimation(100, 100, 5, 115200) == 2
-    assert decimation(100, 30, 5, 230400) == 4
-    assert decimation(500, 500, 6, 230400) == 5   # 100 Hz x 111 B <= 60 % of 23.04 kB/s
+def test_the_dictionary_in_a_log_decodes_its_records_not_this_hosts():
+    """Logs describe themselves: a dictionary with another field order
+    decodes its own records right, this host's would not."""
+    import copy
+    other = copy.deepcopy(telemetry.protocol.DICTIONARY)
+    fields = other["records"]["input"]["fields"]
+    fields[3], fields[4] = fields[4], fields[3]  # buttons before report_age_ms
+    theirs = telemetry.Codec(other)
+    line = theirs.encode("input", {"tick": 1, "t_ms": 2, "link": 1, "report_age_ms": 5, "buttons": 0x10,
+                                   "accel": [0, 0, 100], "seq": 0})
+    assert theirs.decode(line)[1]["buttons"] == 0x10
+    assert telemetry.decode(line)[1]["buttons"] != 0x10
 
 
 # --- logs -------------------------------------------------------------------
 
-IDENT = {"firmware": "0.1.0", "protocol": 1, "arm": "lynx6", "joints": 5, "dh_hash": "0055e36e"}
+IDENT = {"firmware": "0.1.0", "protocol": 2, "arm": "lynx6", "joints": 5, "dh_hash": "0055e36e"}
 
 
 def _write_log(path, n=5):
-    rec = telemetry.decode(VECTOR)
-    with LogWriter(path, make_header(IDENT, {"ik.lambda": 0.05, "ctl.hz": 100})) as w:
-        for i in range(n):
-            w.tick(dict(rec, tick=i, t_ms=10 * i))
-            if i == 2:
-                w.event({"t": 25, "event": "param", "param": "ik.lambda", "value": 0.2})
-    return rec
+    """A log of n ticks: a snapshot, then an input and a state record per tick."""
+    from wiiarm import protocol
+    from wiiarm.native import extension
+    app = extension().App("lynx6", console_baud=0)
+    out = app.console(["telemetry on"])
+    lines = [text for _, text in out["telemetry"]]
+    for i in range(n):
+        lines += [text for _, text in app.tick(10 * i, True)["telemetry"]]
+        if i == 2:
+            lines.append({"t": 25, "tick": 3, "event": "param", "param": "ik.lambda", "value": 0.2})
+    with LogWriter(path, make_header(IDENT, {"ik.lambda": 0.05, "ctl.hz": 100}, dictionary=protocol.DICTIONARY)) as w:
+        for line in lines:
+            w.event(line) if isinstance(line, dict) else w.telemetry(line)
+    return lines
 
 
 def test_log_round_trip_and_csv(tmp_path):
     path = tmp_path / "a.ndjson"
-    rec = _write_log(path)
-    header, ticks, events = read_log(path)
-    assert header["format"] == "wiiarm-log" and header["version"] == 1
+    _write_log(path)
+    header, ticks, events = log = read_log(path)
+    assert header["format"] == "wiiarm-log" and header["version"] == 2
     assert header["arm"] == "lynx6" and header["joints"] == 5 and header["id"] == IDENT
     assert header["params"] == {"ik.lambda": 0.05, "ctl.hz": 100}
     assert "T" in header["recorded_at"]
     assert [t["tick"] for t in ticks] == list(range(5))
-    assert ticks[0]["q"] == rec["q"] and "type" not in ticks[0]
-    assert events == [{"t_ms": 25, "event": "param", "param": "ik.lambda", "value": 0.2}]
+    assert tuple(ticks[0]) == telemetry.FIELDS and ticks[0]["connected"] is True
+    assert len(log.records.snapshots) == 1 and len(log.records.inputs["tick"]) == 5
+    assert events == [{"t_ms": 25, "tick": 3, "event": "param", "param": "ik.lambda", "value": 0.2}]
 
     out = io.StringIO()
     assert write_csv(read_log(path), out, params=["ik.lambda"]) == 5
@@ -123,8 +138,8 @@ def test_read_log_truncated_last_line_warns_and_keeps_the_rest(tmp_path):
     path = tmp_path / "cut.ndjson"
     _write_log(path)
     data = path.read_bytes()
-    path.write_bytes(data[:-20])
-    with pytest.warns(LogWarning, match="truncated"):
+    path.write_bytes(data[:-20])  # the last state record, cut
+    with pytest.warns(LogWarning, match="cut off"):
         header, ticks, events = read_log(path)
     assert header["arm"] == "lynx6"
     assert len(ticks) == 4 and len(events) == 1
@@ -138,8 +153,13 @@ def test_read_log_errors(tmp_path):
         (b'{"type":"tick","tick":1}\n', "no wiiarm-log header"),
         (b'{"type":"header","format":"other","version":1}\n', "no wiiarm-log header"),
         (b'{"type":"header","format":"wiiarm-log","version":9}\n', "version 9"),
-        (json.dumps(make_header(IDENT, {})).encode() + b'\n{"type":"tick"\n{"type":"tick"}\n',
-         "x.ndjson:2: corrupt"),
+        (json.dumps(make_header(IDENT, {})).encode() + b'\n', "x.ndjson:1: header: no dictionary"),
+        (json.dumps(make_header(IDENT, {}, dictionary={"telemetry_version": 2})).encode() + b'\n',
+         "x.ndjson:1: header: the dictionary cannot decode records"),
+        (json.dumps(make_header(IDENT, {}, dictionary=telemetry.protocol.DICTIONARY)).encode()
+         + b'\n{"type":"event"\n{"type":"tick"}\n', "x.ndjson:2: corrupt"),
+        (json.dumps(make_header(IDENT, {}, dictionary=telemetry.protocol.DICTIONARY)).encode()
+         + b'\nT EQQDFc0NBwAQBAAAnP8DAP9/CUiX\n', "x.ndjson:2: record CRC mismatch"),
     ]:
         bad.write_bytes(content)
         with pytest.raises(LogError, match=message):

@@ -241,54 +241,72 @@ def test_the_probe_refuses_what_the_firmware_refuses(firmware_archive, tmp_path,
     assert armfile  # imported for dataclasses of its types
 
 
-def test_bounds_module_is_generated_from_the_firmware():
-    text = gen_bounds.render(paths.REPO)
-    assert Path(param_bounds.__file__).read_text() == text, "run `wiiarm gen`"
-    facts = gen_bounds.parse(paths.REPO)
-    assert facts["constants"]["REVOLUTE_BOUND"] == pytest.approx(2 * math.pi, rel=1e-7)
-    assert facts["params"]["ik.lambda"][4:] == (0.0, 10.0, True)
+def test_protocol_facts_are_the_firmwares():
+    """One source: the bounds (and every other protocol fact) the host uses
+    are the dictionary the firmware in the extension states, and the
+    packaged protocol.json is that dictionary. Change either side alone
+    (the C++ table, or the JSON by hand) and this fails."""
+    from wiiarm import protocol
+    assert (paths.DATA_DIR / "protocol.json").read_text() == gen_bounds.render(), "run `wiiarm gen`"
+    fresh = protocol.from_extension()
+    assert fresh == protocol.DICTIONARY
+    b = param_bounds.of(fresh)
+    assert b.REVOLUTE_BOUND == pytest.approx(2 * math.pi, rel=1e-7)
+    assert b.PARAMS["ik.lambda"][4:] == (0.0, 10.0, True)
+    assert param_bounds.PARAMS == b.PARAMS and param_bounds.RAW_MAX == b.RAW_MAX
 
 
-def _firmware_copy(tmp_path):
-    root = tmp_path / "checkout"
-    for rel in gen_bounds.SOURCES:
-        (root / rel).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(paths.REPO / rel, root / rel)
-    return root
+def test_the_python_side_copies_no_protocol_fact():
+    """Nothing of the firmware's protocol is written out in the host package
+    but in the generated protocol.json: names, baud, link share, line limit."""
+    import re
+    from wiiarm import protocol
+    # A list of the names, the baud, the link share, the line limit, as code.
+    facts = [r'"hold",\s*"homing"', r'"up",\s*"down",\s*"left"', r'"cartesian",\s*"spherical"',
+             r'"wii_remote"', r'"recentred"', str(protocol.CONSOLE_BAUD) + r"(?!\d)",
+             r"(?i)share\w*\s*=\s*0\.6", r"(?i)line\w*\s*=\s*95\b"]
+    for path in paths.PACKAGE_DIR.rglob("*.py"):
+        text = path.read_text()
+        for number, line in enumerate(text.splitlines(), start=1):
+            code = line.split("#", 1)[0]
+            for fact in facts:
+                if re.search(fact, code):
+                    pytest.fail(f"{path.relative_to(paths.PACKAGE_DIR)}:{number}: a protocol fact copied "
+                                f"from the firmware ({fact}): {line.strip()}")
 
 
 def test_a_changed_firmware_bound_changes_what_the_loader_accepts(tmp_path, arms_dir):
-    """One source: lower kRevoluteSpeedMax in (a copy of) the C++ and the
-    loader, fed the re-read bounds, refuses an arm it accepted before."""
-    root = _firmware_copy(tmp_path)
-    header = root / gen_bounds.SOURCES[0]
-    text = header.read_text()
-    assert "kRevoluteSpeedMax = 17.453293f" in text
-    header.write_text(text.replace("kRevoluteSpeedMax = 17.453293f", "kRevoluteSpeedMax = 1.0f"))
+    """One source: lower REVOLUTE_SPEED_MAX in (a copy of) the firmware's
+    dictionary and the loader, fed those bounds, refuses an arm it accepted
+    before."""
+    import copy
+    from wiiarm import protocol
     from wiiarm.commands.gen import _bounds
-    fresh = _bounds(gen_bounds.render(root), tmp_path / "param_bounds.py")
+    fresh = copy.deepcopy(protocol.from_extension())
+    fresh["params"]["constants"]["REVOLUTE_SPEED_MAX"] = 1.0
     load_arm(arms_dir / "lynx6.toml")  # with the committed bounds
     with pytest.raises(ArmFileError, match=r"max_speed: .* is outside \(0, 57.2958\] deg/s"):
-        load_arm(arms_dir / "lynx6.toml", fresh)
+        load_arm(arms_dir / "lynx6.toml", _bounds(protocol.render(fresh)))
 
 
-def test_gen_check_sees_a_stale_bounds_module(tmp_path, arms_dir, wiiarm):
-    out, bounds = tmp_path / "out", tmp_path / "param_bounds.py"
+def test_gen_check_sees_a_stale_protocol_file(tmp_path, arms_dir, wiiarm):
+    out, bounds = tmp_path / "out", tmp_path / "protocol.json"
     args = ["gen", "--arms-dir", arms_dir, "--out-dir", out, "--bounds-out", bounds]
     assert wiiarm(*args).code == 0
-    assert bounds.read_text() == gen_bounds.render(paths.REPO)
+    assert bounds.read_text() == gen_bounds.render()
     assert wiiarm(*args, "--check").code == 0
-    bounds.write_text(bounds.read_text().replace("RAW_MAX = 254.0", "RAW_MAX = 255.0"))
+    bounds.write_text(bounds.read_text().replace('"RAW_MAX": 254', '"RAW_MAX": 255'))
     r = wiiarm(*args, "--check")
     assert r.code == 1 and f"stale: {bounds}" in r.err
 
 
-def test_unreadable_firmware_table_is_a_clear_error(tmp_path):
-    root = _firmware_copy(tmp_path)
-    table = root / gen_bounds.SOURCES[1]
-    table.write_text(table.read_text().replace('{"ik.sigma", S::kGlobal', '{"ik.sigma",S::kGlobal /*x*/'))
-    with pytest.raises(gen_bounds.BoundsSourceError, match="the table's layout changed"):
-        gen_bounds.parse(root)
-    (root / gen_bounds.SOURCES[0]).write_text("// nothing here\n")
-    with pytest.raises(gen_bounds.BoundsSourceError, match="kRevoluteBound"):
-        gen_bounds.parse(root)
+def test_no_firmware_dictionary_is_a_clear_error(tmp_path, arms_dir, wiiarm, monkeypatch):
+    from wiiarm import protocol
+    from wiiarm.native import NativeBuildError
+
+    def missing():
+        raise NativeBuildError("the native core does not build here")
+    monkeypatch.setattr(protocol, "from_extension", missing)
+    r = wiiarm("gen", "--arms-dir", arms_dir, "--out-dir", tmp_path / "out", "--bounds-out", tmp_path / "p.json")
+    assert r.code == 2 and "reading the firmware's protocol facts" in r.err and "does not build" in r.err
+    assert not (tmp_path / "out").exists() and not (tmp_path / "p.json").exists()

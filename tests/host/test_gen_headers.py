@@ -29,8 +29,8 @@ def include_dir(tmp_path):
 
 
 def gen(arms_dir, out_dir, *flags) -> int:
-    """`wiiarm gen` into out_dir; the bounds module next to it, never into the tree."""
-    bounds = Path(out_dir).parent / f"{Path(out_dir).name}_param_bounds.py"
+    """`wiiarm gen` into out_dir; the protocol facts next to it, never into the tree."""
+    bounds = Path(out_dir).parent / f"{Path(out_dir).name}_protocol.json"
     return cli.main(["gen", "--arms-dir", str(arms_dir), "--out-dir", str(out_dir),
                      "--bounds-out", str(bounds), *flags])
 
@@ -49,8 +49,7 @@ def compile_and_run(source: str, include_dir, tmp_path) -> str:
 def test_committed_headers_are_up_to_date():
     drift = gen_headers.compare(gen_headers.render(all_arms()), paths.GENERATED_DIR)
     assert not drift, f"run `wiiarm gen`: {drift}"
-    from wiiarm import param_bounds
-    assert Path(param_bounds.__file__).read_text() == gen_bounds.render(paths.REPO), "run `wiiarm gen`"
+    assert (paths.DATA_DIR / "protocol.json").read_text() == gen_bounds.render(), "run `wiiarm gen`"
 
 
 def test_arm_header_starts_with_provenance(arms_dir, tmp_path):
@@ -123,7 +122,7 @@ def test_check_on_an_empty_directory_lists_every_header_missing(arms_dir, tmp_pa
     assert gen(arms_dir, out, "--check") == 1
     missing = [line for line in capsys.readouterr().err.splitlines() if line.startswith("missing: ")]
     assert len([m for m in missing if m.endswith(".h")]) == 4
-    assert [m for m in missing if not m.endswith(".h")] == [f"missing: {tmp_path / 'out_param_bounds.py'}"]
+    assert [m for m in missing if not m.endswith(".h")] == [f"missing: {tmp_path / 'out_protocol.json'}"]
     assert not out.exists()
 
 
@@ -400,7 +399,7 @@ except OSError:
     pass
 try:
     code = cli.main(['gen', '--arms-dir', {str(arms_dir)!r}, '--out-dir', out,
-                     '--bounds-out', {str(tmp_path / 'seed_param_bounds.py')!r}])
+                     '--bounds-out', {str(tmp_path / 'seed_protocol.json')!r}])
 except BaseException as err:
     code = repr(err)
 after = {{n: open(os.path.join(out, n), 'rb').read().hex() for n in os.listdir(out)}}

@@ -1,9 +1,9 @@
 """The application loop in-process (wiiarm._native.App) against the twin
 program: the same scripted session must give the same telemetry, events,
 replies, servo bytes (serial and PWM), remote actions and saved settings, and
-the tick-by-tick API fed with recorded inputs must give what the twin's
-replay gives. Checked against PlatformIO's twin (the firmware's own build)
-and against the twin the package ships."""
+a recording the twin program made must replay exactly in-process. Checked
+against PlatformIO's twin (the firmware's own build) and against the twin
+the package ships."""
 
 import json
 import subprocess
@@ -56,7 +56,7 @@ BUSY_SCRIPT = """\
 11.5 end
 """
 
-FIELDS = ("ticks", "events", "replies", "ssc", "ssc_index", "remote_log", "pwm")
+FIELDS = ("telemetry", "events", "replies", "ssc", "ssc_index", "remote_log", "pwm")
 
 
 def program(source):
@@ -113,52 +113,39 @@ def test_pairing_and_refusal_equal_the_twin_program(tmp_path):
 
 
 def replay_inputs(run):
-    """Per-tick remote input as the device recorded it (telemetry)."""
-    t = np.array([r["t_ms"] for r in run.ticks], dtype=np.uint32)
-    return dict(t_ms=t,
-                connected=np.array([r["connected"] for r in run.ticks]),
-                fresh=np.array([r["fresh"] for r in run.ticks]),
-                accel_valid=np.array([r["accel_valid"] for r in run.ticks]),
-                buttons=np.array([r["buttons"] for r in run.ticks], dtype=np.uint16),
-                accel=np.array([r["accel"] for r in run.ticks], dtype=np.int16))
+    """Per-tick remote input as the device recorded it (input records)."""
+    inp = run.records.inputs
+    return dict(t_ms=inp["t_ms"].astype(np.uint32), connected=inp["connected"].copy(),
+                fresh=inp["fresh"].copy(), accel_valid=inp["accel_valid"].copy(),
+                buttons=inp["buttons"].astype(np.uint32), accel=inp["accel"].astype(np.int16))
 
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     work = tmp_path_factory.mktemp("rec")
     script = work / "busy.wiis"
-    script.write_text(BUSY_SCRIPT)
+    script.write_text(BUSY_SCRIPT.replace("0.0  console telemetry on\n", "0.0  console id\n0.0  console params\n"
+                                          "0.0  console telemetry on\n"))
     return twin.run_script("lynx6", script)
 
 
-def test_fed_ticks_equal_the_twin_programs_replay(recorded, twin_program, tmp_path):
-    inp = replay_inputs(recorded)
-    console = ["set out.kind mini_ssc", "set ik.lambda 0.12", "telemetry on"]
-    lines = ["# wiiarm replay input v1"] + [f"console {c}" for c in console]
-    for i in range(len(inp["t_ms"])):
-        lines.append("tick {} {} {} {} {} {} {} {}".format(
-            inp["t_ms"][i], int(inp["connected"][i]), int(inp["fresh"][i]), int(inp["accel_valid"][i]),
-            inp["buttons"][i], *inp["accel"][i]))
-    lines.append("console status")
-    (tmp_path / "replay.txt").write_text("\n".join(lines) + "\n")
-    subprocess.run([str(twin_program), "--arm", "lynx6", "--replay", str(tmp_path / "replay.txt"),
-                    "--console-out", str(tmp_path / "console.txt"), "--ssc-out", str(tmp_path / "ssc.bin")],
-                   check=True, capture_output=True)
-    theirs = twin.parse_console((tmp_path / "console.txt").read_text())
-
-    app = native.App("lynx6", console_baud=0, pwm=False, start_ms=int(inp["t_ms"][0]))
-    out = app.run_ticks(**inp, console=[(0, c) for c in console] + [(len(inp["t_ms"]), "status")])
-    ours = twin.run_from_output(out)
-    assert ours.ticks == theirs.ticks
-    assert ours.replies == theirs.replies
-    assert ours.events == theirs.events
-    assert ours.ssc == (tmp_path / "ssc.bin").read_bytes()
-    assert len(ours.ticks) == len(inp["t_ms"])
-    # the per-tick arrays are the loop's output of the same ticks
-    ticks = out["ticks"]
-    np.testing.assert_array_equal(ticks["t_ms"], inp["t_ms"])
-    np.testing.assert_array_equal(ticks["q"][:, :5], np.array([r["q"] for r in ours.ticks], dtype=np.float32))
-    np.testing.assert_array_equal(ticks["flags"], [r["flags"] for r in ours.ticks])
+def test_the_twin_programs_recording_replays_exactly_in_process(twin_program, tmp_path):
+    """A busy session (saves, holds, every mode, a stranger, silence, a
+    button-only remote, PWM, tlm.hz changed) recorded by the twin program
+    replays exactly on the extension, from its first record."""
+    from wiiarm import replay
+    from wiiarm.logfile import read_log
+    script = tmp_path / "busy.wiis"
+    script.write_text(BUSY_SCRIPT.replace("0.0  console telemetry on\n", "0.0  console id\n0.0  console params\n"
+                                          "0.0  console telemetry on\n"))
+    run = twin.run_script_program("lynx6", script, tmp_path / "prog", program=twin_program)
+    twin.write_log(run, tmp_path / "busy.ndjson")
+    log = read_log(tmp_path / "busy.ndjson")
+    result = replay.replay_log(log)
+    assert result.errors == []
+    diff = replay.compare(result.recorded, result.ticks)
+    assert diff["exact"] and diff["ticks"] == len(log.ticks) > 900, diff
+    assert len(result.ticks) == 1150, "every tick of 11.5 s"
 
 
 def test_tick_by_tick_equals_the_batch(recorded):
@@ -167,32 +154,19 @@ def test_tick_by_tick_equals_the_batch(recorded):
     batch = native.App("lynx6", start_ms=int(inp["t_ms"][0]))
     b = batch.run_ticks(**{k: v[:n] for k, v in inp.items()}, console=[(0, "telemetry on"), (250, "status")])
     single = native.App("lynx6", start_ms=int(inp["t_ms"][0]))
-    records, replies, serial = [], [], b""
+    lines, replies, serial = [], [], b""
     for i in range(n):
         o = single.tick(int(inp["t_ms"][i]), bool(inp["connected"][i]), bool(inp["fresh"][i]),
                         bool(inp["accel_valid"][i]), int(inp["buttons"][i]), inp["accel"][i],
                         console=["telemetry on"] if i == 0 else ["status"] if i == 250 else [])
         assert o["t_ms"] == inp["t_ms"][i]
-        records += twin.telemetry_records(o["telemetry"])
+        lines += [text for _, text in o["telemetry"]]
         replies += [text for _, text in o["replies"]]
         serial += o["serial"]
-        assert len(o["telemetry"]["t_ms"]) == 1, "telemetry is on: one record per tick"
-    assert records == twin.telemetry_records(b["telemetry"])
+        assert len(o["telemetry"]) >= 1, "telemetry is on: an input record every tick"
+    assert lines == [text for _, text in b["telemetry"]]
     assert replies == [text for _, text in b["replies"]]
     assert serial == b["serial"]
-
-
-def test_holds_put_the_arm_in_the_recorded_pose(recorded):
-    inp = replay_inputs(recorded)
-    early = recorded.ticks[60]  # an earlier pose, far from where the arm is at tick 305
-    q_hold = np.array(early["q"])
-    app = native.App("lynx6", start_ms=int(inp["t_ms"][0]))
-    out = app.run_ticks(**{k: v[:310] for k, v in inp.items()},
-                        holds=[(305, q_hold, early["mode"], early["gripper"], True)])
-    q = out["ticks"]["q"][:, :5]
-    assert np.abs(q[304] - q_hold).max() > 0.1, "the test needs a pose the arm is not in"
-    assert np.abs(q[305] - q_hold).max() < 0.05  # one control step from the held pose
-    assert out["ticks"]["mode"][305] == early["mode"]
 
 
 def test_settings_round_trip_and_bad_records():
@@ -236,10 +210,10 @@ def test_bad_calls_are_clear_errors(tmp_path):
         app.run_script()
     with pytest.raises(ValueError, match="goes backwards at row 1"):
         app.run_ticks(np.array([200, 150], np.uint32), *([np.ones(2, bool)] * 3),
-                      np.zeros(2, np.uint16), np.zeros((2, 3), np.int16))
+                      np.zeros(2, np.uint32), np.zeros((2, 3), np.int16))
     with pytest.raises(ValueError, match="one row per tick"):
         app.run_ticks(np.array([200, 210], np.uint32), *([np.ones(2, bool)] * 3),
-                      np.zeros(3, np.uint16), np.zeros((2, 3), np.int16))
+                      np.zeros(3, np.uint32), np.zeros((2, 3), np.int16))
     with pytest.raises(ValueError, match="accel"):
         app.tick(300, True, accel=(0, 0, 40000))
     scripted = native.App("lynx6", script=str(DATA_DIR / "demo_lynx6.wiis"))
@@ -256,7 +230,7 @@ def test_wild_inputs_never_reach_a_servo_as_garbage():
     app = native.App("lynx6")
     app.console(["set out.kind mini_ssc", "telemetry on"])
     out = app.run_ticks(np.arange(n, dtype=np.uint32) * 10, np.ones(n, bool), rng.random(n) < 0.7,
-                        np.ones(n, bool), rng.integers(0, 1 << 11, n).astype(np.uint16),
+                        np.ones(n, bool), rng.integers(0, 1 << 11, n).astype(np.uint32),
                         rng.choice([-32768, -512, 0, 511, 32767], (n, 3)).astype(np.int16))
     q = out["ticks"]["q"][:, :5]
     assert np.isfinite(q).all()
@@ -291,7 +265,7 @@ def test_console_floods_and_garbage_are_answered_not_fatal():
     with pytest.raises(ValueError, match="line breaks"):
         app.console(["status\nsave"])
     with pytest.raises(ValueError, match="line breaks"):
-        app.run_ticks(np.array([10], np.uint32), *([np.ones(1, bool)] * 3), np.zeros(1, np.uint16),
+        app.run_ticks(np.array([10], np.uint32), *([np.ones(1, bool)] * 3), np.zeros(1, np.uint32),
                       np.zeros((1, 3), np.int16), console=[(0, "set ik.lambda 0.1\r")])
     assert app.settings is None, "nothing refused may change anything"
     out = app.console(["x" * 5000, "\u00e9\u00e9\u00e9", "set ik.lambda nan", "set ik.lambda 1e9"] + ["status"] * 3000)
@@ -306,9 +280,16 @@ def test_nan_pose_holds_and_huge_settings_never_reach_a_servo():
     assert json.loads(app.take()["events"][0][1])["settings"] != "ok"
     app.console(["set out.kind mini_ssc"])
     nan_q = [float("nan"), 1.0, float("inf"), -1.0, 0.5]
-    out = app.run_ticks(np.arange(200, dtype=np.uint32) * 10, np.ones(200, bool), np.ones(200, bool),
-                        np.ones(200, bool), np.zeros(200, np.uint16), np.tile([0, 0, 104], (200, 1)).astype(np.int16),
-                        holds=[(50, nan_q, 0, float("nan"), True), (120, nan_q, 2, 0.5, False)])
-    assert np.isfinite(out["ticks"]["q"]).all() and np.isfinite(out["ticks"]["gripper"]).all()
-    commands, errors = ssc_decoder.decode(out["serial"])
+    def ticks(a, b):
+        n = b - a
+        return app.run_ticks(np.arange(a, b, dtype=np.uint32) * 10, np.ones(n, bool), np.ones(n, bool),
+                             np.ones(n, bool), np.zeros(n, np.uint32), np.tile([0, 0, 104], (n, 1)).astype(np.int16))
+    parts = [ticks(0, 50)]
+    app.restore_pose(nan_q, 0, float("nan"), True)
+    parts.append(ticks(50, 120))
+    app.restore_pose(nan_q, 2, 0.5, False)
+    parts.append(ticks(120, 200))
+    for out in parts:
+        assert np.isfinite(out["ticks"]["q"]).all() and np.isfinite(out["ticks"]["gripper"]).all()
+    commands, errors = ssc_decoder.decode(b"".join(out["serial"] for out in parts))
     assert commands and errors == 0

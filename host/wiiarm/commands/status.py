@@ -4,9 +4,8 @@
 import json
 
 from wiiarm.device import port_options, open_device
+from wiiarm.protocol import MODE_NAMES as MODES
 from wiiarm.telemetry import flag_names
-
-MODES = ("cartesian", "spherical", "joint")
 
 
 def _fmt(values, digits=4):

@@ -128,7 +128,8 @@ class TuneShell(cmd.Cmd):
         return [c + " " for c in choices if c.startswith(text)]
 
     def complete_mode(self, text, *a):
-        return self._choices(text, ["cartesian", "spherical", "joint"])
+        from wiiarm.protocol import MODE_NAMES
+        return self._choices(text, list(MODE_NAMES))
 
     def complete_hold(self, text, *a):
         return self._choices(text, ["on", "off"])

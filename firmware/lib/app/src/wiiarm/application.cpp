@@ -243,7 +243,10 @@ void Application::updatePairing(const RemoteSample& s, uint32_t now) {
 }
 
 void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
-  if (!console_.telemetryWriter().enabled()) return;
+  if (!console_.telemetryWriter().enabled()) {
+    console_.flush();  // events raised this tick (connect, ...) go out now
+    return;
+  }
   const InputRecord in = inputRecordOf(s, stats_.ticks, now, console_.changes());
   StateRecord r;
   r.tick = stats_.ticks;
