@@ -29,7 +29,7 @@ COMMANDS = {
     "set": ("params", "change parameters (not saved)"),
     "ports": ("ports", "list serial ports"),
     "record": ("record", "record telemetry and events to a log"),
-    "replay": ("replay", "replay a telemetry log through the native firmware code"),
+    "replay": ("replay", "replay a telemetry log through the firmware code, exactly"),
     "tune-offline": ("replay", "replay a log over a range of a parameter"),
     "save": ("save", "save the running settings on the device"),
     "load": ("save", "re-read the saved settings"),

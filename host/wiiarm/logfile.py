@@ -269,7 +269,12 @@ class _Reader:
     def read(self) -> Log:
         try:
             with open(self.path, "rb") as f:
-                data = f.read(MAX_FILE + 1)
+                # The first line alone first: a file that is no log (a device,
+                # a binary) is refused without reading it all.
+                first = f.readline(MAX_LINE + 1)
+                if len(first) > MAX_LINE:
+                    self.fail(1, f"line longer than {MAX_LINE} bytes: not a wiiarm log record")
+                data = first + f.read(MAX_FILE + 1 - len(first))
         except OSError as err:
             raise LogError(f"cannot read {self.path}: {err.strerror or err}") from err
         except MemoryError:

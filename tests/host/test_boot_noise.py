@@ -66,8 +66,9 @@ def test_cli_commands_with_noise(twin_factory, tmp_path, capsys):
     assert main(["record", str(log), *port, "--seconds", "1"]) == 0
     lines = log.read_text().splitlines()
     assert len(lines) > 10
-    for line in lines:
-        json.loads(line)  # nothing of the noise made it into the log
+    from wiiarm import telemetry
+    for line in lines:  # nothing of the noise made it into the log
+        telemetry.decode(line) if line.startswith("T ") else json.loads(line)
     assert main(["defaults", *port]) == 0
     out = capsys.readouterr().out
     assert "ik.lambda" in out

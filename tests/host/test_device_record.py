@@ -1,6 +1,8 @@
 """`wiiarm record` against the twin running a scripted session (connect,
-tilt forward, press A, a console `set` from the script): the log's header,
-every tick at 100 Hz with no gaps, sane fields, param events for changes made
+tilt forward, press A, a console `set` from the script): the log's header
+(with the device's dictionary), an input record of every tick at 100 Hz
+with no gaps, state records, a snapshot first, sane fields, param and cmd
+events for changes made
 during the recording (from the script and from another thread through the
 same Device), Ctrl-C leaving a valid file, and export to CSV.
 
@@ -16,6 +18,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 from twin_fixtures import twin_factory, write_script  # noqa: F401  (fixture)
 
@@ -69,18 +72,24 @@ def test_header(recorded):
     assert header["arm"] == "lynx6" and header["joints"] == 5 and header["dh_hash"] == "0055e36e"
     assert header["id"]["param_count"] == len(header["params"]) == 72
     assert header["params"]["ik.lambda"] == 0.05
-    assert header["telemetry_hz"] == 100 and header["tick_step"] == 1
+    assert header["telemetry_hz"] == 100 and header["ctl_hz"] == 100 and header["version"] == 2
     assert header["recorded_at"].endswith("+00:00")
+    from wiiarm import protocol
+    assert header["dictionary"] == protocol.DICTIONARY, "the device's own dictionary"
 
 
 def test_ticks_are_consecutive_and_sane(recorded):
     log, rec, status = recorded
-    header, ticks, events = read_log(log)
-    assert len(ticks) == 301, len(ticks)        # ticks at 0, 10, .., 3000 ms of twin time
-    assert rec.ticks == len(ticks) and rec.dropped == 0 and rec.bad == 0
+    header, ticks, events = full = read_log(log)
+    inputs = full.records.inputs
+    assert len(inputs["tick"]) == 301, len(inputs["tick"])  # ticks at 0, 10, .., 3000 ms of twin time
+    assert rec.ticks == 301 and rec.dropped == 0 and rec.bad == 0 and rec.snapshots >= 1
+    assert list(inputs["tick"]) == list(range(inputs["tick"][0], inputs["tick"][0] + 301)), "a gap"
+    assert set(np.diff(inputs["t_ms"]).tolist()) == {10}
+    assert full.records.snapshots[0]["tick"] == inputs["tick"][0], "the snapshot comes first"
+    assert len(ticks) >= 280 and rec.states == len(ticks)  # state records: what the link leaves
     n = [t["tick"] for t in ticks]
-    assert n == list(range(n[0], n[0] + len(n))), "a gap in the 100 Hz stream"
-    assert {b["t_ms"] - a["t_ms"] for a, b in zip(ticks, ticks[1:])} == {10}
+    assert n == sorted(n) and set(n) <= set(inputs["tick"].tolist())
     for t in ticks:
         assert tuple(t) == FIELDS
         assert len(t["q"]) == 5 and len(t["target"]) == len(t["ee"]) == len(t["accel"]) == 3
@@ -121,12 +130,23 @@ def test_param_events_recorded(recorded):
     remote = [e for e in events if e["event"] == "remote"]
     assert remote and remote[0]["connected"] is True and 150 <= remote[0]["t_ms"] <= 300
     assert all(isinstance(e["t_ms"], int) for e in events if not e.get("host"))
+    cmds = [e for e in events if e["event"] == "cmd"]
+    assert [c["line"] for c in cmds] == ["set ik.max_dist 0.04", "defaults", "set ik.lambda 0.08"]
+    assert [c["seq"] for c in cmds] == list(range(cmds[0]["seq"], cmds[0]["seq"] + 3))
     end = events[-1]
     assert end["event"] == "record_end" and end["host"] is True
-    assert end["ticks"] == len(ticks) and end["dropped"] == 0 and end["device_dropped"] == 0
+    assert end["ticks"] == 301 and end["dropped"] == 0 and end["device_dropped"] == 0
     with open(log) as f:
         lines = f.read().split("\n")
-    assert lines[-1] == "" and all(json.loads(line) for line in lines[:-1])
+    assert lines[-1] == "" and all(line.startswith("T ") or json.loads(line) for line in lines[:-1])
+
+
+def test_the_recording_replays_exactly(recorded):
+    from wiiarm import replay
+    log, rec, _ = recorded
+    result = replay.replay_log(read_log(log))
+    diff = replay.compare(result.recorded, result.ticks)
+    assert result.errors == [] and diff["exact"] and diff["ticks"] == rec.states, diff
 
 
 def test_truncated_log_and_export(recorded, tmp_path, capsys):
@@ -134,12 +154,14 @@ def test_truncated_log_and_export(recorded, tmp_path, capsys):
     header, ticks, events = read_log(log)
     cut = tmp_path / "cut.ndjson"
     data = log.read_bytes()
-    # cut in the middle of the last tick line
-    last_tick = data.rfind(b'{"type":"tick"')
-    cut.write_bytes(data[:last_tick + 40])
+    # cut in the middle of the last state record (the recorder killed)
+    from wiiarm import telemetry
+    lines = data.split(b"\n")
+    last = max(i for i, l in enumerate(lines) if l.startswith(b"T ") and telemetry.decode(l)[0] == "state")
+    cut.write_bytes(b"\n".join(lines[:last]) + b"\n" + lines[last][:40])
     with pytest.warns(LogWarning):
         h2, t2, e2 = read_log(cut)
-    assert h2 == header and t2 == ticks[:-1]
+    assert h2 == header and list(t2) == list(ticks)[:-1]
 
     out = tmp_path / "run.csv"
     assert main(["export", str(log), "--csv", str(out), "--param", "ik.lambda"]) == 0
@@ -160,9 +182,9 @@ def test_record_cli_with_seconds_and_sigint(twin_factory, tmp_path):
     p = subprocess.run([sys.executable, "-m", "wiiarm", "record", str(log), "--seconds", "1"],
                        env=env, capture_output=True, text=True, timeout=30)
     assert p.returncode == 0, p.stderr
-    assert "recorded" in p.stderr and "dropped 0" in p.stderr
-    _, ticks, _ = read_log(log)
-    assert 80 <= len(ticks) <= 120
+    assert "recorded" in p.stderr and "lost 0" in p.stderr
+    full = read_log(log)
+    assert 80 <= len(full.records.inputs["tick"]) <= 120 and len(full.ticks) >= 60
 
     log2 = tmp_path / "sigint.ndjson"
     proc = subprocess.Popen([sys.executable, "-m", "wiiarm", "record", str(log2)], env=env,
@@ -174,8 +196,8 @@ def test_record_cli_with_seconds_and_sigint(twin_factory, tmp_path):
     _, err = proc.communicate(timeout=20)
     assert proc.returncode == 0, err
     assert log2.read_bytes().endswith(b"\n")
-    header, ticks, events = read_log(log2)
-    assert len(ticks) >= 30 and events[-1]["event"] == "record_end"
+    header, ticks, events = full = read_log(log2)
+    assert len(full.records.inputs["tick"]) >= 20 and events[-1]["event"] == "record_end"
     with Device(t.port) as dev:
         assert dev.status()["telemetry"] is False
 

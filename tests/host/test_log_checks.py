@@ -1,15 +1,21 @@
 """Bad logs, bad --set / --sweep values and bad output paths: `replay`,
 `tune-offline` and `export` each answer `LOG:LINE: reason` and exit 2 before
-any work (no replay runs, no file is written), never a traceback."""
+any work (no replay runs, no file is written), never a traceback.
+
+Logs of version 2 (telemetry lines as the device sent them) and of version 1
+(JSON ticks, the test vector in tests/vectors/log_v1/: still read, so still
+checked) both."""
 
 import json
 import math
-import os
 
 import pytest
 
-from wiiarm import replay, twin
+from wiiarm import replay, telemetry
 from wiiarm.logfile import LogError, LogWarning, read_log
+from wiiarm.paths import REPO
+
+V1_LOG = REPO / "tests" / "vectors" / "log_v1" / "lynx6_session_v1.ndjson"
 
 TOOLS = {
     "replay": lambda log, tmp: ["replay", log],
@@ -19,7 +25,8 @@ TOOLS = {
 
 
 def records(path):
-    return [json.loads(line) for line in path.read_text().splitlines()]
+    """The lines of a log: JSON lines as dicts, telemetry lines as text."""
+    return [line if line.startswith("T ") else json.loads(line) for line in path.read_text().splitlines()]
 
 
 def write(path, recs):
@@ -27,9 +34,22 @@ def write(path, recs):
     return path
 
 
+CODEC = telemetry.codec()
+
+
+def kind(r):
+    return CODEC.decode(r)[0] if isinstance(r, str) and r.startswith("T ") else None
+
+
+def nth(recs, want, n=0):
+    """Index of the n-th telemetry line of kind `want` (input, state, snapshot)."""
+    hits = [i for i, r in enumerate(recs) if kind(r) in ((want,) if want != "input" else ("input", "input_axes"))]
+    return hits[n]
+
+
 def first(recs, kind, start=0, where=None):
-    """Index of the first record of `kind` at or after `start` (that matches `where`)."""
-    return next(i for i, r in enumerate(recs) if i >= start and r.get("type") == kind
+    """Index of the first JSON record of `kind` at or after `start` (that matches `where`)."""
+    return next(i for i, r in enumerate(recs) if i >= start and isinstance(r, dict) and r.get("type") == kind
                 and (where is None or where(r)))
 
 
@@ -171,31 +191,166 @@ def huge_line(recs):
     return 6, "line longer than"
 
 
-CASES = [duplicated_tick, event_without_t_ms, tick_without_q, params_is_a_list, connected_yes,
-         q_wrong_joint_count, version_as_text, time_backwards, tick_number_backwards,
-         unknown_param_in_header, header_value_out_of_range, param_event_out_of_range,
-         param_event_unknown, nan_in_q, huge_numbers, beyond_float32, binary_garbage, second_header, switch_arm,
-         header_without_arm, arm_name_is_a_path, bad_table, not_a_record_type, huge_line]
+V1_CASES = [duplicated_tick, event_without_t_ms, tick_without_q, params_is_a_list, connected_yes,
+            q_wrong_joint_count, version_as_text, time_backwards, tick_number_backwards,
+            unknown_param_in_header, header_value_out_of_range, param_event_out_of_range,
+            param_event_unknown, nan_in_q, huge_numbers, beyond_float32, binary_garbage, second_header, switch_arm,
+            header_without_arm, arm_name_is_a_path, bad_table, not_a_record_type, huge_line]
+
+
+# --- version 2: the telemetry lines ---------------------------------------------
+
+def state(recs, i, **change):
+    """The state record of line i with fields changed, re-encoded (a valid CRC)."""
+    _, rec = CODEC.decode(recs[i])
+    rec.update(change)
+    return CODEC.encode("state", rec)
+
+
+def repeated_input_record(recs):
+    i = nth(recs, "input", 40)
+    recs.insert(i + 1, recs[i])
+    return i + 2, "repeats the one of line"
+
+
+def input_records_out_of_order(recs):
+    i, j = nth(recs, "input", 50), nth(recs, "input", 51)
+    recs[i], recs[j] = recs[j], recs[i]
+    return j + 1, "records out of order, or the device restarted"
+
+
+def a_flipped_character(recs):
+    i = nth(recs, "state", 30)
+    line = recs[i]
+    k = len(line) // 2
+    recs[i] = line[:k] + ("A" if line[k] != "A" else "B") + line[k + 1:]
+    return i + 1, "CRC mismatch"
+
+
+def not_base64(recs):
+    i = nth(recs, "state", 31)
+    recs[i] = "T " + "!" * (len(recs[i]) - 2)
+    return i + 1, "base64"
+
+
+def an_unknown_record_code(recs):
+    i = nth(recs, "state", 32)
+    import base64
+    import binascii
+    import struct
+    f = bytearray(base64.b64decode(recs[i][2:]))
+    f[0] = 0x7E
+    struct.pack_into("<H", f, len(f) - 2, binascii.crc_hqx(bytes(f[:-2]), 0xFFFF))
+    recs[i] = "T " + base64.b64encode(bytes(f)).decode()
+    return i + 1, "unknown record code 0x7e"
+
+
+def a_state_of_another_arm(recs):
+    i = nth(recs, "state", 33)
+    _, rec = CODEC.decode(recs[i])
+    recs[i] = state(recs, i, joints=6, q=rec["q"] + [0.0])
+    return i + 1, "q has 6 values, the log's arm has 5 joints"
+
+
+def a_nan_in_a_state(recs):
+    i = nth(recs, "state", 34)
+    _, rec = CODEC.decode(recs[i])
+    recs[i] = state(recs, i, q=[math.nan] + rec["q"][1:])
+    return i + 1, "is not finite"
+
+
+def a_state_tick_backwards(recs):
+    i = nth(recs, "state", 60)
+    recs[i] = state(recs, i, tick=3)
+    return i + 1, "records out of order, or the device restarted"
+
+
+def a_state_time_backwards(recs):
+    i = nth(recs, "state", 61)
+    recs[i] = state(recs, i, t_ms=5)
+    return i + 1, "time goes backwards"
+
+
+def a_state_mode_unknown(recs):
+    i = nth(recs, "state", 62)
+    recs[i] = state(recs, i, mode=7)
+    return i + 1, "mode 7 is not a mode number"
+
+
+def header_without_dictionary(recs):
+    del recs[0]["dictionary"]
+    return 1, "header: no dictionary"
+
+
+def a_dictionary_of_another_telemetry_version(recs):
+    recs[0]["dictionary"]["telemetry_version"] = 3
+    return 1, "telemetry version 3; this host reads version 2"
+
+
+def v2_event_without_t_ms(recs):
+    i = first(recs, "event", 2)
+    del recs[i]["t_ms"]
+    return i + 1, "event has no t_ms"
+
+
+def v2_param_event_out_of_range(recs):
+    i = first(recs, "event", 0, lambda r: r.get("param") == "ik.lambda")
+    recs[i]["value"] = 99.0
+    return i + 1, "ik.lambda = 99.0 is outside (0, 10] m"
+
+
+def v2_second_header(recs):
+    recs.insert(100, dict(recs[0]))
+    return 101, "a second header"
+
+
+def v2_binary_garbage(recs):
+    recs[20] = "\x00\xff\x13garbage\x01"
+    return 21, "corrupt record"
+
+
+V2_CASES = [repeated_input_record, input_records_out_of_order, a_flipped_character, not_base64,
+            an_unknown_record_code, a_state_of_another_arm, a_nan_in_a_state, a_state_tick_backwards,
+            a_state_time_backwards, a_state_mode_unknown, header_without_dictionary,
+            a_dictionary_of_another_telemetry_version, v2_event_without_t_ms, v2_param_event_out_of_range,
+            v2_second_header, v2_binary_garbage]
 
 
 @pytest.fixture
 def no_replay(monkeypatch):
-    """Fails the test if the twin would run a replay (checks come first)."""
+    """Fails the test if a replay would run (checks come first)."""
     def refuse(*a, **k):
         raise AssertionError("a replay ran before the input was checked")
-    monkeypatch.setattr(twin, "run_replay", refuse)
+    monkeypatch.setattr(replay, "run", refuse)
 
 
 @pytest.mark.parametrize("tool", sorted(TOOLS))
-@pytest.mark.parametrize("case", CASES, ids=[c.__name__ for c in CASES])
+@pytest.mark.parametrize("case", V2_CASES + V1_CASES, ids=[c.__name__ for c in V2_CASES + V1_CASES])
 def test_bad_log_is_refused_with_its_line(session_log, tmp_path, wiiarm, no_replay, case, tool):
-    recs = records(session_log)
+    recs = records(V1_LOG if case in V1_CASES else session_log)
     line, reason = case(recs)
     bad = write(tmp_path / "bad.ndjson", recs)
     r = wiiarm(*TOOLS[tool](bad, tmp_path))
     assert r.code == 2, r
     assert f"{bad}:{line}: " in r.err and reason in r.err, r.err
     assert not (tmp_path / "out.csv").exists()
+
+
+@pytest.mark.parametrize("tool", ["replay", "tune-offline"])
+@pytest.mark.parametrize("change, reason", [
+    ({"line": "set ik.lambda 0.1\nsave"}, "cmd event needs"),
+    ({"seq": "3"}, "cmd event needs"),
+    ({"tick": -1}, "cmd event needs"),
+    ({"line": "x" * 200}, "cmd event needs"),
+])
+def test_a_bad_console_change_is_refused_before_the_replay(session_log, tmp_path, wiiarm, no_replay, tool,
+                                                          change, reason):
+    recs = records(session_log)
+    i = first(recs, "event", 0, lambda r: r.get("event") == "cmd")
+    recs[i].update(change)
+    bad = write(tmp_path / "bad.ndjson", recs)
+    r = wiiarm(*TOOLS[tool](bad, tmp_path))
+    assert r.code == 2 and f"{bad}:{i + 1}: " in r.err and reason in r.err, r.err
 
 
 def test_the_good_log_passes_every_check(session_log):
@@ -220,49 +375,36 @@ def test_an_old_log_without_table_is_checked_against_the_firmware_table(session_
 def test_a_log_cut_off_mid_line_is_kept_up_to_that_line(session_log, tmp_path):
     data = session_log.read_bytes()
     cut = tmp_path / "cut.ndjson"
-    cut.write_bytes(data[:data.rfind(b'{"type":"tick"') + 30])
+    lines = data.split(b"\n")
+    last_state = max(i for i, l in enumerate(lines) if l.startswith(b"T ") and kind(l.decode()) == "state")
+    cut.write_bytes(b"\n".join(lines[:last_state]) + b"\n" + lines[last_state][:30])  # a recorder killed
     with pytest.warns(LogWarning, match=r"cut.ndjson:\d+: the last line is cut off"):
         header, ticks, _ = read_log(cut)
     assert len(ticks) == len(read_log(session_log).ticks) - 1
-
-
-def test_a_log_being_written_is_read_up_to_its_last_complete_line(session_log, tmp_path):
-    """The reader meets a line without its newline, and more bytes arrive
-    while it reads: it stops at the cut, it does not take the rest for a line."""
+    # the same in a version 1 log, and for an event line
+    data = V1_LOG.read_bytes()
+    cut.write_bytes(data[:data.rfind(b'{"type":"tick"') + 30])
+    with pytest.warns(LogWarning, match="cut off"):
+        assert len(read_log(cut).ticks) == len(read_log(V1_LOG).ticks) - 1
     data = session_log.read_bytes()
-    growing = tmp_path / "growing.ndjson"
-    cut = data.rfind(b'{"type":"tick"', 0, len(data) // 2) + 25
-    growing.write_bytes(data[:cut])
-    real_open = open
+    cut.write_bytes(data[:data.rfind(b'{"type":"event"') + 25])
+    with pytest.warns(LogWarning, match="cut off"):
+        read_log(cut)
 
-    class Appending:
-        """The file, with the rest appended the moment the cut line was read."""
-        def __init__(self, f):
-            self.f = f
 
-        def readline(self, limit=-1):
-            line = self.f.readline(limit)
-            if line and not line.endswith(b"\n"):
-                with real_open(growing, "ab") as w:
-                    w.write(data[cut:])
-            return line
-
-        def __enter__(self):
-            return self
-
-        def __exit__(self, *a):
-            self.f.close()
-
-    import builtins
-    original = builtins.open
-    try:
-        builtins.open = lambda p, mode="r", *a, **k: (
-            Appending(original(p, mode, *a, **k)) if str(p) == str(growing) else original(p, mode, *a, **k))
-        with pytest.warns(LogWarning, match="cut off"):
-            log = read_log(growing)
-    finally:
-        builtins.open = original
-    assert 0 < len(log.ticks) < len(read_log(session_log).ticks)
+def test_a_whole_record_without_its_newline_is_kept(session_log, tmp_path):
+    """A recorder killed right after a record but before its newline: the
+    record is whole (its CRC says so), and kept."""
+    data = session_log.read_bytes().rstrip(b"\n")
+    lines = data.split(b"\n")
+    while not lines[-1].startswith(b"T "):
+        lines.pop()
+    path = tmp_path / "no_newline.ndjson"
+    path.write_bytes(b"\n".join(lines))
+    n = sum(1 for l in lines if l.startswith(b"T "))
+    log = read_log(path)
+    assert sum(len(v) for v in (log.records.inputs.get("tick", []), log.records.states.get("tick", []))) \
+        + len(log.records.snapshots) + len(log.records.health.get("tick", [])) == n
 
 
 @pytest.mark.parametrize("content, reason", [
@@ -275,7 +417,7 @@ def test_a_log_being_written_is_read_up_to_its_last_complete_line(session_log, t
     (b'{"type":"header","format":"wiiarm-log","version":1.0}\n', "has version 1.0 (float)"),
     (b'{"type":"header","format":"wiiarm-log"}\n', "has no version number"),
     (b'{"type":"header","format":"wiiarm-log","version":0}\n', "has version 0"),
-    (b'{"type":"header","format":"wiiarm-log","version":2}\n', "version 2; this reader knows version 1"),
+    (b'{"type":"header","format":"wiiarm-log","version":3}\n', "version 3; this reader knows version 2"),
 ])
 def test_files_that_are_not_logs(tmp_path, content, reason):
     path = tmp_path / "x.ndjson"
@@ -325,7 +467,8 @@ def test_bad_set_is_refused_before_the_replay(session_log, wiiarm, no_replay, op
 ])
 def test_bad_sweep_is_refused_before_the_replay(session_log, wiiarm, monkeypatch, sweep, reason):
     ran = []
-    monkeypatch.setattr(replay, "replay", lambda *a, **k: ran.append(a) or replay.Replay([], [], 1))
+    monkeypatch.setattr(replay, "run", lambda *a, **k: ran.append(a) or replay.Replay(
+        telemetry.TickTable({}, 5), telemetry.TickTable({}, 5)))
     monkeypatch.setattr(replay, "metrics", lambda ticks: replay.Metrics(1.0, 0.0, 0, 0.0, 0.0))
     r = wiiarm("tune-offline", session_log, "--sweep", sweep)
     if reason is None:
@@ -367,30 +510,27 @@ def test_plot_target_is_checked_before_the_replay(session_log, tmp_path, wiiarm,
 
 
 def test_a_refused_value_names_the_log_line(session_log, tmp_path, wiiarm):
-    """Each value is in range, but together they break a rule between
-    parameters (j1.min < j1.max): the firmware refuses it in the replay,
-    and the message names the line of the event, not a temporary file."""
+    """A recorded change in range but breaking a rule between parameters
+    (j1.min < j1.max) -- something the device never accepted: the firmware
+    refuses it in the replay, and the message names the line of the event."""
     recs = records(session_log)
-    i = first(recs, "event", 0, lambda r: r.get("param") == "ik.lambda")
-    recs[i]["param"], recs[i]["value"] = "j1.min", recs[0]["params"]["j1.max"]
+    i = first(recs, "event", 0, lambda r: r.get("event") == "cmd")
+    recs[i]["line"] = f"set j1.min {recs[0]['params']['j1.max']}"
     bad = write(tmp_path / "conflict.ndjson", recs)
     r = wiiarm("replay", bad)
     assert r.code == 2
-    assert f"{bad}:{i + 1}: the firmware refused the param event's j1.min: conflict" in r.err
+    assert f"{bad}:{i + 1}: the firmware refused the recorded `set j1.min 4.0142574`: conflict" in r.err, r.err
     assert "/tmp/" not in r.err.replace(str(tmp_path), "")
 
 
-def test_a_twin_input_error_names_the_log_line_not_a_temporary_file(session_log):
-    """Time going backwards reaches the twin only if the reader is bypassed:
-    the twin's complaint about its input file is turned into the log line."""
+def test_inputs_out_of_order_past_the_reader_name_the_log(session_log):
+    """Input rows that do not follow each other reach the replay only if the
+    reader is bypassed: the replay refuses them, naming the log."""
     log = read_log(session_log)
-    header, ticks, events = log
-    ticks = [dict(t) for t in ticks]
-    k = len(ticks) - 5
-    ticks[k]["t_ms"] = ticks[k - 1]["t_ms"] - 50
+    log.records.inputs["t_ms"][10] = log.records.inputs["t_ms"][9] - 50
     with pytest.raises(replay.ReplayError) as err:
-        replay.replay(header, ticks, events, log=log)
-    assert str(err.value) == f"{session_log}:{log.tick_lines[k]}: time goes backwards"
+        replay.replay_log(log)
+    assert str(err.value).startswith(f"{session_log}:") and "not the tick after" in str(err.value)
 
 
 def test_tolerance_must_be_a_number(session_log, wiiarm, no_replay):

@@ -35,8 +35,9 @@ def test_slow_reader_gets_every_reply_whole(twin_factory):
     """Telemetry streams while the host reads nothing for 3 s (the pty fills
     up), then 500 commands are sent at once and read back 64 bytes every
     10 ms (slower than the telemetry alone): exactly one reply per command,
-    every line whole; telemetry records are dropped, never cut. Real time:
-    the pty's buffers are the point."""
+    every line whole; telemetry records that find no room are lost (counted,
+    and a snapshot follows), never cut, and commands are still served. Real
+    time: the pty's buffers are the point."""
     t = twin_factory(["0.0 paired operator", "0.1 connect", "0.3 tilt 20 0 over 0.3", "600 end"])
     fd = os.open(t.port, os.O_RDWR | os.O_NOCTTY)
     try:
@@ -62,7 +63,7 @@ def test_slow_reader_gets_every_reply_whole(twin_factory):
         os.close(fd)
     lines = data.split(b"\n")[:-1]
     replies = [x for x in lines if not x.startswith((b"E ", b"T "))]
-    assert replies[0] == b"ok telemetry on 100"
+    assert replies[0] == b"ok telemetry on 100 input 100"
     assert replies[1:] == [b"ok ik.lambda 0.05"] * 500, set(replies[1:])
     records = [x for x in lines if x.startswith(b"T ")]
     for x in records:
@@ -99,11 +100,11 @@ def test_script_accel_edges_and_events_at_the_end_run(tmp_path):
     assert (0, "connected operator buttons") in r.remote_log
 
 
-def test_directory_as_script_or_replay(tmp_path):
+def test_directory_as_script(tmp_path):
     p = run_twin("--arm", "lynx6", "--script", tmp_path)
     assert p.returncode == 2 and f"{tmp_path}: is a directory" in p.stderr
     p = run_twin("--arm", "lynx6", "--replay", tmp_path, "--console-out", tmp_path / "c.txt")
-    assert p.returncode == 2 and "is a directory" in p.stderr
+    assert p.returncode == 2 and "unknown option --replay" in p.stderr  # replay runs in-process now
 
 
 # --- item 19: the settings path ----------------------------------------------

@@ -89,7 +89,7 @@ def long_session_script(minutes=10):
     return "\n".join(lines) + "\n"
 
 
-def measure_telemetry(bauds=(115200, 230400)):
+def measure_telemetry(bauds=(115200, None)):
     """Records/s reaching the host and records dropped, in the twin with its
     console limited to a UART's bandwidth (10 s of tilting)."""
     import subprocess
@@ -98,7 +98,9 @@ def measure_telemetry(bauds=(115200, 230400)):
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "tlm.wiis"
         script.write_text(TELEMETRY_SCRIPT)
+        from wiiarm import protocol
         for baud in bauds:
+            baud = baud or protocol.CONSOLE_BAUD
             con = Path(tmp) / f"con{baud}.txt"
             subprocess.run([str(twin_binary()), "--arm", "lynx6", "--script", str(script),
                             "--console-out", str(con), "--console-baud", str(baud)], check=True)

@@ -52,7 +52,13 @@ def run(args) -> int:
     try:
         bounds_text = gen_bounds.render()
     except gen_bounds.BoundsSourceError as err:
-        raise UserError(f"reading the firmware's protocol facts: {err}") from err
+        if not installed:
+            raise UserError(f"reading the firmware's protocol facts: {err}") from err
+        # An installed wiiarm without its native core: the facts it was built with.
+        from wiiarm import protocol
+        bounds_text = protocol.render(protocol.DICTIONARY)
+        print(f"wiiarm gen: note: no native core here, so the protocol facts are the ones this wiiarm "
+              f"was built with ({err})", file=sys.stderr)
     # Every arm file is loaded and rendered before anything is written, so a
     # bad file leaves the previous outputs in place.
     files = gen_headers.render(all_arms(args.arms_dir, _bounds(bounds_text)))

@@ -103,20 +103,20 @@ TEST(Console, SuccessfulSetEmitsAnEvent) {
   Rig r;
   r.send("set ik.lambda 0.2\n");
   const auto ev = r.port.events();
-  ASSERT_EQ(ev.size(), 2u);  // the change as a command (for a replay), then the parameter
-  EXPECT_EQ(ev[0], "E {\"t\":1001,\"tick\":0,\"event\":\"cmd\",\"line\":\"set ik.lambda 0.2\",\"seq\":1}");
-  EXPECT_TRUE(starts(ev[1], "E {\"t\":"));
-  EXPECT_NE(ev[1].find("\"event\":\"param\",\"param\":\"ik.lambda\",\"value\":0.2}"), std::string::npos) << ev[1];
-  EXPECT_TRUE(Json::valid(ev[1].substr(2)));
+  ASSERT_EQ(ev.size(), 2u);  // the parameter, then the change as a command (for a replay)
+  EXPECT_EQ(ev[1], "E {\"t\":1001,\"tick\":0,\"event\":\"cmd\",\"line\":\"set ik.lambda 0.2\",\"seq\":1}");
+  EXPECT_TRUE(starts(ev[0], "E {\"t\":"));
+  EXPECT_NE(ev[0].find("\"event\":\"param\",\"param\":\"ik.lambda\",\"value\":0.2}"), std::string::npos) << ev[0];
+  EXPECT_TRUE(Json::valid(ev[0].substr(2)));
   // The reply comes first, so a host waiting for it has it before the event.
   EXPECT_TRUE(starts(r.port.lines()[0], "ok "));
   r.send("set out.kind pwm\n");
   ASSERT_EQ(r.port.events().size(), 2u);
-  EXPECT_NE(r.port.events()[1].find("\"value\":\"pwm\""), std::string::npos);
+  EXPECT_NE(r.port.events()[0].find("\"value\":\"pwm\""), std::string::npos);
   // The value as stored: what a replay types again.
   r.send("set ik.lambda 0.20000000\n");
-  EXPECT_NE(r.port.events()[0].find("\"line\":\"set ik.lambda 0.2\",\"seq\":3"), std::string::npos)
-      << r.port.events()[0];
+  EXPECT_NE(r.port.events()[1].find("\"line\":\"set ik.lambda 0.2\",\"seq\":3"), std::string::npos)
+      << r.port.events()[1];
   EXPECT_EQ(r.console.changes(), 3u);
   r.send("set ik.lambda -1\n");  // refused: nothing changed, nothing counted
   EXPECT_EQ(r.console.changes(), 3u);

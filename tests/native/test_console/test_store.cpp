@@ -361,15 +361,32 @@ TEST(Params, StatusAndTelemetryReportTheRateTheLoopRuns) {
   Rig r;
   r.one("set ctl.hz 300");
   EXPECT_NE(r.one("status").find("\"ctl_hz\":300.03"), std::string::npos);
-  // Input records of the largest kind at 300 Hz do not fit 60 % of 230400:
-  // refused (a stream a replay cannot follow tick by tick is no recording).
-  EXPECT_EQ(r.one("telemetry on"),
-            "err link_budget input records at 300 Hz need 14100 B/s, the link carries 13824 (60 % of 230400 baud): "
-            "lower ctl.hz to 294 or less");
-  EXPECT_FALSE(r.console.telemetryWriter().enabled());
+  // A Wii Remote's input records at 300 Hz fit 75 % of 230400; the state
+  // records get what they leave of the 60 % budget.
+  EXPECT_EQ(r.one("telemetry on"), "ok telemetry on 47.625813 input 300.03");
+  EXPECT_EQ(r.one("telemetry off").rfind("ok telemetry off ", 0), 0u);
   r.one("set ctl.hz 250");
   EXPECT_EQ(r.one("telemetry on"), "ok telemetry on 63.936844 input 250") << "state: what the inputs leave";
-  EXPECT_EQ(r.one("set ctl.hz 300").rfind("err conflict telemetry is on and input records at 300 Hz", 0), 0u);
+  // On a 115200 link 300 Hz does not fit even a Wii Remote's inputs: refused, nothing changes.
+  test::FakePort port;
+  test::FakeDelegate del;
+  ConsoleConfig slow = test::registryConfig();
+  slow.baud = 115200;
+  Console c(port, r.store, del, slow, test::lynx());
+  c.begin(0);
+  port.in = "set ctl.hz 300\ntelemetry on\n";
+  for (int k = 0; k < 10; ++k) c.poll(2 + k);
+  const auto replies = port.replies();
+  ASSERT_EQ(replies.size(), 2u);
+  EXPECT_EQ(replies[1], "err link_budget input records of a Wii Remote at 300 Hz need 9300 B/s, the link carries "
+                        "8640 (75 % of 115200 baud): lower ctl.hz to 278 or less");
+  EXPECT_FALSE(c.telemetryWriter().enabled());
+  port.in += "set ctl.hz 250\ntelemetry on\nset ctl.hz 300\n";
+  for (int k = 0; k < 10; ++k) c.poll(21 + k);
+  EXPECT_EQ(port.replies().back().rfind("err conflict telemetry is on and input records of a Wii Remote at 300 Hz", 0),
+            0u)
+      << port.replies().back();
+  r.one("set ctl.hz 250");
   EXPECT_NE(r.one("status").find("\"ctl_hz\":250,"), std::string::npos) << "the refused set changed nothing";
   r.one("set ctl.hz 100");
   EXPECT_NE(r.one("status").find("\"ctl_hz\":100,"), std::string::npos);

@@ -223,10 +223,10 @@ TEST(Telemetry, SnapshotRoundTrip) {
 // --- the link budget -----------------------------------------------------------
 
 TEST(TelemetryBudget, InputsFitAt115200WithRoomForTheLargestDeviceAndSixJoints) {
-  const float budget = telemetryBudget(115200);  // 60 % of 11.52 kB/s
-  EXPECT_FLOAT_EQ(budget, 6912.f);
-  EXPECT_TRUE(inputRecordsFit(100, 115200));
-  // The largest input record (a device with axes) at 100 Hz: 4.7 kB/s, 41 %
+  EXPECT_FLOAT_EQ(telemetryBudget(115200), 6912.f);  // 60 % of 11.52 kB/s: all records
+  EXPECT_FLOAT_EQ(inputBudget(115200), 8640.f);      // 75 %: what input records alone may take
+  EXPECT_TRUE(inputRecordsFit(100, 115200, true));
+  // The largest input record (a device with sticks) at 100 Hz: 4.7 kB/s, 41 %
   // of the line: room to spare for replies and for the state records.
   EXPECT_LE(100 * inputLineSize(true), 0.42f * 11520.f);
   EXPECT_GT(stateRate(100, 100, 6, 115200), 20.f) << "state records still get a fair share";
@@ -236,13 +236,43 @@ TEST(TelemetryBudget, InputsFitAt115200WithRoomForTheLargestDeviceAndSixJoints) 
 }
 
 TEST(TelemetryBudget, RefusedWhereTheInputsCannotBeCarried) {
-  EXPECT_EQ(maxRecordedControlHz(115200), 147);
-  EXPECT_TRUE(inputRecordsFit(147, 115200));
-  EXPECT_FALSE(inputRecordsFit(148, 115200));
-  EXPECT_EQ(maxRecordedControlHz(kConsoleBaud), 294);
-  EXPECT_FALSE(inputRecordsFit(500, kConsoleBaud));
-  EXPECT_TRUE(inputRecordsFit(500, 0)) << "USB CDC / pty: no budget";
-  EXPECT_FALSE(inputRecordsFit(100, 9600));
+  EXPECT_EQ(maxRecordedControlHz(115200, false), 278);
+  EXPECT_EQ(maxRecordedControlHz(115200, true), 183);
+  EXPECT_TRUE(inputRecordsFit(183, 115200, true));
+  EXPECT_FALSE(inputRecordsFit(184, 115200, true));
+  EXPECT_TRUE(inputRecordsFit(500, kConsoleBaud, false)) << "a Wii Remote at the fastest control rate";
+  EXPECT_EQ(maxRecordedControlHz(kConsoleBaud, true), 367);
+  EXPECT_FALSE(inputRecordsFit(500, kConsoleBaud, true));
+  EXPECT_TRUE(inputRecordsFit(500, 0, true)) << "USB CDC / pty: no budget";
+  EXPECT_FALSE(inputRecordsFit(100, 9600, false));
+  EXPECT_TRUE(deviceHasAxes(InputDevice::kGamepad) && deviceHasAxes(InputDevice::kWiiNunchuk));
+  EXPECT_FALSE(deviceHasAxes(InputDevice::kWiiRemote) || deviceHasAxes(InputDevice::kNone));
+}
+
+TEST(TelemetryBudget, ADeviceWithSticksConnectingStopsAStreamThatNoLongerFits) {
+  // 400 Hz fits a Wii Remote's records at 230400, not a gamepad's: the
+  // stream stops by itself, and says so, rather than lose input records.
+  test::Rig r;
+  ASSERT_EQ(r.one("set ctl.hz 400"), "ok ctl.hz 400");
+  ASSERT_EQ(r.one("telemetry on").rfind("ok telemetry on ", 0), 0u);
+  InputRecord in;
+  StateRecord st;
+  st.joints = 5;
+  HealthRecord h;
+  in.link = kLinkConnected | (uint8_t(InputDevice::kWiiRemote) << kLinkDeviceShift);
+  r.console.telemetry(in, st, h);
+  EXPECT_TRUE(r.console.telemetryWriter().enabled());
+  r.port.clear();
+  in.link = kLinkConnected | (uint8_t(InputDevice::kGamepad) << kLinkDeviceShift);
+  r.console.telemetry(in, st, h);
+  EXPECT_FALSE(r.console.telemetryWriter().enabled());
+  ASSERT_EQ(r.port.events().size(), 1u);
+  EXPECT_NE(r.port.events()[0].find("\"event\":\"telemetry\",\"on\":false,\"error\":\"input records of a "
+                                    "device with sticks at 400 Hz need 18800 B/s"),
+            std::string::npos)
+      << r.port.events()[0];
+  // and it is refused while that device is in use
+  EXPECT_EQ(r.one("telemetry on").rfind("err link_budget input records of a device with sticks at 400 Hz", 0), 0u);
 }
 
 // A UART: bytes drain at baud/10 per second through a 128-byte FIFO.

@@ -41,7 +41,7 @@ LoadResult Console::begin(uint32_t now_ms) {
   setWarning(r, detail);
   readPairing(detail);
   configureTelemetry();
-  char tlm_why[160] = "";
+  char tlm_why[200] = "";
   if (settings_.telemetry_at_boot) {
     TextOut w(tlm_why, sizeof tlm_why);
     if (telemetryFits(settings_.teleop.control_hz, &w)) {
@@ -146,34 +146,40 @@ void Console::configureTelemetry() {
 // Exactness at every rate: the input records must fit the link at the
 // control rate, or nothing is recorded at all (PROTOCOL.md section 7).
 bool Console::telemetryFits(uint16_t control_hz, TextOut* why) const {
-  if (inputRecordsFit(control_hz, config_.baud)) return true;
+  const bool axes = deviceHasAxes(device_);
+  if (inputRecordsFit(control_hz, config_.baud, axes)) return true;
   if (why) {
-    why->raw("input records at ");
+    why->raw("input records ");
+    why->raw(axes ? "of a device with sticks" : "of a Wii Remote");
+    why->raw(" at ");
     why->integer(control_hz);
     why->raw(" Hz need ");
-    why->integer(static_cast<int64_t>(control_hz) * static_cast<int64_t>(inputLineSize(true)));
+    why->integer(static_cast<int64_t>(control_hz) * static_cast<int64_t>(inputLineSize(axes)));
     why->raw(" B/s, the link carries ");
-    why->integer(static_cast<int64_t>(telemetryBudget(config_.baud)));
-    why->raw(" (60 % of ");
+    why->integer(static_cast<int64_t>(inputBudget(config_.baud)));
+    why->raw(" (75 % of ");
     why->integer(config_.baud);
     why->raw(" baud): lower ctl.hz to ");
-    why->integer(maxRecordedControlHz(config_.baud));
+    why->integer(maxRecordedControlHz(config_.baud, axes));
     why->raw(" or less");
   }
   return false;
 }
 
-void Console::checkTelemetryBudget() {
-  if (!tlm_.enabled()) return;
-  char why[160];
-  TextOut w(why, sizeof why);
-  if (telemetryFits(settings_.teleop.control_hz, &w)) return;
+void Console::stopTelemetry(const char* why) {
   tlm_.setEnabled(false);  // a stream that cannot be replayed is no recording
-  char fields[224];
+  char fields[256];
   TextOut f(fields, sizeof fields);
   f.raw("\"on\":false,\"error\":");
   f.str(why);
-  emitEvent(now_, "telemetry", fields);
+  emitEvent(now_, "telemetry", f.overflow() ? "\"on\":false" : fields);
+}
+
+void Console::checkTelemetryBudget() {
+  if (!tlm_.enabled()) return;
+  char why[200];
+  TextOut w(why, sizeof why);
+  if (!telemetryFits(settings_.teleop.control_hz, &w)) stopTelemetry(why);
 }
 
 void Console::countChange(const char* line) {
@@ -469,9 +475,9 @@ void Console::replyOk(const char* text) {
   commitLine(t);
 }
 
-bool Console::busy() const {
-  return out_len_ > out_head_ || stream_next_ >= 0 || evq_len_ > 0 || !tlm_.queue().empty();
-}
+bool Console::outputPending() const { return out_len_ > out_head_ || stream_next_ >= 0 || evq_len_ > 0; }
+
+bool Console::busy() const { return outputPending() || !tlm_.queue().empty(); }
 
 void Console::startStream(uint8_t kind) {
   stream_kind_ = kind;
@@ -613,6 +619,15 @@ void Console::emitEvent(uint32_t now_ms, const char* kind, const char* fields) {
 }
 
 void Console::telemetry(const InputRecord& in, const StateRecord& state, const HealthRecord& health) {
+  const InputDevice device = static_cast<InputDevice>((in.link >> kLinkDeviceShift) & 3u);
+  if (device != device_) {
+    device_ = device;
+    checkTelemetryBudget();  // a device with sticks sends longer records: do they still fit?
+    if (!tlm_.enabled()) {
+      flush();
+      return;
+    }
+  }
   tlm_.tick(in, state, health);
   next_tick_ = state.tick + 1;  // a snapshot taken now is the state before the next tick
   serviceSnapshot();

@@ -108,7 +108,14 @@ class Console {
   // Output (reply, stream or events) still waiting for the port.
   bool busy() const;
   // No input is read now: output waits, or a `save` waits for the store.
-  bool waiting() const { return busy() || save_waiting_; }
+  // Queued telemetry holds input back too -- records before new replies --
+  // unless the link has already lost input records (it cannot carry the
+  // stream: then commands are served between the losses, not starved).
+  bool waiting() const {
+    return outputPending() || save_waiting_ || (!tlm_.queue().empty() && !tlm_.resyncWanted());
+  }
+  // The console's own output (a reply, a stream, events) waits for the port.
+  bool outputPending() const;
 
   // An asynchronous event line: E {"t":now,"event":kind[,fields]}.
   // `fields` is JSON object content without braces, e.g. "\"mode\":\"joint\"".
@@ -179,7 +186,8 @@ class Console {
   void serviceSnapshot();
   void fillSnapshot(SnapshotRecord& s);
   void countChange(const char* line);  // a state-changing command succeeded: `cmd` event
-  bool telemetryFits(uint16_t control_hz, TextOut* why) const;
+  bool telemetryFits(uint16_t control_hz, TextOut* why) const;  // for the device in use
+  void stopTelemetry(const char* why);
   void checkTelemetryBudget();  // after settings were replaced
 
   TextPort& port_;
@@ -220,6 +228,7 @@ class Console {
   bool snapshot_wanted_ = false;
   uint32_t changes_ = 0;
   uint32_t next_tick_ = 0;
+  InputDevice device_ = InputDevice::kNone;  // of the latest input record (the budget depends on it)
   uint8_t snap_settings_[kSettingsMaxRecord];  // the running settings' record, for a snapshot
   uint8_t snap_stored_[kSettingsMaxRecord];    // the stored record, for a snapshot
 

@@ -99,19 +99,18 @@ void ConsoleCommands::set(Console& c, int, char** argv) {
   t.ch(' ');
   c.table_.writeText(c.settings_, i, t);
   c.commitLine(t);
-  {
-    char line[kConsoleLineSize + 32];
-    TextOut l(line, sizeof line);
-    l.raw("set ");
-    l.raw(argv[1]);
-    l.ch(' ');
-    c.table_.writeText(c.settings_, i, l);
-    c.countChange(line);
-  }
+  // The change as a replay types it again: the value as stored.
+  char line[kConsoleLineSize + 32];
+  TextOut l(line, sizeof line);
+  l.raw("set ");
+  l.raw(argv[1]);
+  l.ch(' ');
+  c.table_.writeText(c.settings_, i, l);
   ParamInfo info{};
   c.table_.info(i, info);
   if (info.device_state) {  // bt.paired: stored now, under its own key
     c.setPaired(c.settings_.paired, c.now_);
+    c.countChange(line);
     return;
   }
   c.configureTelemetry();
@@ -123,6 +122,7 @@ void ConsoleCommands::set(Console& c, int, char** argv) {
   f.raw(",\"value\":");
   c.table_.writeJson(c.settings_, i, f);
   c.emitEvent(c.now_, "param", fields);
+  c.countChange(line);
 }
 
 void ConsoleCommands::save(Console& c, int, char**) {

@@ -139,14 +139,18 @@ size_t parseTelemetryLine(const char* line, size_t len, uint8_t* frame, size_t c
 
 float telemetryBudget(uint32_t baud) { return kTelemetryLinkShare * static_cast<float>(baud) / 10.f; }
 
-bool inputRecordsFit(uint16_t control_hz, uint32_t baud) {
+float inputBudget(uint32_t baud) { return kInputLinkShare * static_cast<float>(baud) / 10.f; }
+
+bool deviceHasAxes(InputDevice d) { return d == InputDevice::kWiiNunchuk || d == InputDevice::kGamepad; }
+
+bool inputRecordsFit(uint16_t control_hz, uint32_t baud, bool axes) {
   if (baud == 0) return true;
-  return static_cast<float>(control_hz) * static_cast<float>(inputLineSize(true)) <= telemetryBudget(baud);
+  return static_cast<float>(control_hz) * static_cast<float>(inputLineSize(axes)) <= inputBudget(baud);
 }
 
-uint16_t maxRecordedControlHz(uint32_t baud) {
+uint16_t maxRecordedControlHz(uint32_t baud, bool axes) {
   if (baud == 0) return 0xFFFF;
-  const float hz = telemetryBudget(baud) / static_cast<float>(inputLineSize(true));
+  const float hz = inputBudget(baud) / static_cast<float>(inputLineSize(axes));
   return hz >= 65535.f ? 0xFFFF : static_cast<uint16_t>(hz);
 }
 
@@ -160,8 +164,10 @@ uint16_t stateDecimation(uint16_t control_hz, uint16_t telemetry_hz) {
 float stateRate(uint16_t control_hz, uint16_t telemetry_hz, int joints, uint32_t baud) {
   const float wanted = static_cast<float>(control_hz) / static_cast<float>(stateDecimation(control_hz, telemetry_hz));
   if (baud == 0) return wanted;
-  const float left = telemetryBudget(baud) - static_cast<float>(control_hz) * static_cast<float>(inputLineSize(false));
-  const float fits = left > 0.f ? left / static_cast<float>(stateLineSize(joints)) : 0.f;
+  float left = telemetryBudget(baud) - static_cast<float>(control_hz) * static_cast<float>(inputLineSize(false));
+  const float floor = kStateLinkFloor * static_cast<float>(baud) / 10.f;
+  if (left < floor) left = floor;
+  const float fits = left / static_cast<float>(stateLineSize(joints));
   return fits < wanted ? fits : wanted;
 }
 
@@ -242,6 +248,7 @@ void TelemetryWriter::configure(uint16_t control_hz, uint16_t telemetry_hz, uint
   decimation_ = stateDecimation(control_hz_, telemetry_hz);
   baud_ = baud;
   income_ = baud ? telemetryBudget(baud) / static_cast<float>(control_hz_) : 0.f;
+  floor_ = baud ? kStateLinkFloor * static_cast<float>(baud) / 10.f / static_cast<float>(control_hz_) : 0.f;
 }
 
 void TelemetryWriter::setEnabled(bool on) {
@@ -261,15 +268,17 @@ bool TelemetryWriter::push(const uint8_t* frame, size_t n, size_t keep_free) {
 
 void TelemetryWriter::tick(const InputRecord& in, const StateRecord& state, const HealthRecord& health) {
   if (!enabled_) return;
-  if (income_ > 0.f) {
-    tokens_ += income_;
-    if (tokens_ > kTokenCap) tokens_ = kTokenCap;
-  }
   uint8_t frame[96];  // the largest: a 6-joint state record, 72 bytes
   const size_t ni = encodeFrame(inputLayoutOf(in), &in, frame, sizeof frame);
+  if (income_ > 0.f) {
+    // What the input record leaves of this tick's budget (at least the floor).
+    float left = income_ - static_cast<float>(telemetryLineSize(ni));
+    if (left < floor_) left = floor_;
+    tokens_ += left;
+    if (tokens_ > kTokenCap) tokens_ = kTokenCap;
+  }
   if (ni && push(frame, ni, 0)) {
     ++inputs_;
-    if (income_ > 0.f) tokens_ -= static_cast<float>(telemetryLineSize(ni));
   } else {
     ++input_lost_;
     resync_ = true;  // the replay needs a new starting point

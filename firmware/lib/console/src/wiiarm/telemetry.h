@@ -43,8 +43,16 @@ enum RecordCode : uint8_t {
 // below; at 115200 the inputs fit with room, the state is decimated.
 constexpr uint32_t kConsoleBaud = 230400;
 // Telemetry may use at most this share of the link (8N1: 10 bits a byte);
-// the rest is for replies and events.
+// the rest is for replies and events. State and health records get what
+// the input records leave of it.
 constexpr float kTelemetryLinkShare = 0.6f;
+// Input records alone may take up to this share (a fast control rate): the
+// state records then thin out, replies wait a little longer, and nothing a
+// replay needs is lost. Beyond it `telemetry on` is refused.
+constexpr float kInputLinkShare = 0.75f;
+// State records never get less than this share, even when the inputs take
+// more than kTelemetryLinkShare (a Wii Remote at 500 Hz): fewer of them.
+constexpr float kStateLinkFloor = 0.1f;
 // The queue that holds records while a reply is written or the port is
 // full; input records may use all but a snapshot's worth.
 constexpr size_t kTelemetryQueueBytes = 4096;
@@ -115,10 +123,14 @@ size_t parseTelemetryLine(const char* line, size_t len, uint8_t* frame, size_t c
 
 // The link budget: bytes/s telemetry may use (0: unlimited, baud 0).
 float telemetryBudget(uint32_t baud);
-// Input records of the largest kind at control_hz fit the budget.
-bool inputRecordsFit(uint16_t control_hz, uint32_t baud);
+// Bytes/s input records may take (kInputLinkShare of the link).
+float inputBudget(uint32_t baud);
+// Devices with sticks send the longer input_axes records.
+bool deviceHasAxes(InputDevice d);
+// Input records of a device (axes: one with sticks) at control_hz fit.
+bool inputRecordsFit(uint16_t control_hz, uint32_t baud, bool axes);
 // The fastest control rate whose input records fit (0xFFFF: unlimited).
-uint16_t maxRecordedControlHz(uint32_t baud);
+uint16_t maxRecordedControlHz(uint32_t baud, bool axes);
 // Every d-th tick at most for state records: ceil(control_hz / telemetry_hz).
 uint16_t stateDecimation(uint16_t control_hz, uint16_t telemetry_hz);
 // State records/s that fit next to the inputs (Wii Remote alone), at most control_hz / d.
@@ -191,7 +203,8 @@ class TelemetryWriter {
   uint16_t decimation_ = 1;
   uint32_t baud_ = 0;
   float income_ = 0.f;   // budget bytes per tick (0: unlimited)
-  float tokens_ = 0.f;
+  float floor_ = 0.f;    // the least of it left to state records per tick
+  float tokens_ = 0.f;   // bytes state, health and snapshot records may still send
   uint32_t since_state_ = 0;
   uint32_t since_health_ = 0;
   uint32_t inputs_ = 0, states_ = 0, snapshots_ = 0, healths_ = 0;
