@@ -146,6 +146,12 @@ def stretches(log) -> list:
     if not inp:
         raise ReplayError(f"{_where(log, None)}: the log has no input records: nothing to replay")
     ticks = inp["tick"]
+    dh = log.header.get("dh_hash")
+    for snap in rec.snapshots:
+        if f"{snap.get('dh_hash', 0):08x}" != dh:
+            raise ReplayError(f"{_where(log, snap['line'])}: a snapshot of an arm with other kinematics "
+                              f"(dh_hash {snap.get('dh_hash', 0):08x}; the log's header: {dh}): two logs joined, "
+                              "or the device switched arms")
     out = []
     covered = -1
     for snap in rec.snapshots:

@@ -45,8 +45,10 @@ void fuzzConsole(const uint8_t* data, size_t size) {
   del.refuse = budget_mode & 0x80;
   Console console(port, store, del, test::registryConfig(), arm);
   console.begin(0);
-  TelemetryRecord rec;
-  rec.joints = arm.joints;
+  InputRecord in;
+  StateRecord st;
+  st.joints = arm.joints;
+  HealthRecord health;
   size_t lines_in = 0;
   uint32_t now = 1;
   for (size_t i = 0; i < size;) {
@@ -59,7 +61,8 @@ void fuzzConsole(const uint8_t* data, size_t size) {
       if (data[i + k] == '\n' || data[i + k] == '\r') ++lines_in;
     i += used;
     console.poll(++now);
-    console.telemetry(rec);
+    in.tick = static_cast<uint16_t>(now);
+    console.telemetry(in, st, health);
     if (used)  // after each bit of input (not each drain step: keeps the target fast)
       check(ParamTable(console.arm()).validate(console.settings(), nullptr) == ParamError::kOk,
             "live settings invalid");
@@ -77,8 +80,8 @@ void fuzzConsole(const uint8_t* data, size_t size) {
     if (l[0] == '{') check(test::Json::valid(l), "reply JSON invalid");
     if (l[0] == 'E') check(test::Json::valid(l.substr(2)), "event JSON invalid");
     if (l[0] == 'T') {
-      TelemetryRecord back;
-      check(parseTelemetryLine(l.data(), l.size(), back), "telemetry line unreadable");
+      uint8_t frame[2048];
+      check(parseTelemetryLine(l.data(), l.size(), frame, sizeof frame) > 0, "telemetry line unreadable");
     }
     replies += reply;
   }
@@ -112,9 +115,14 @@ void fuzzPatchedRecord(const uint8_t* data, size_t size) {
 }
 
 void fuzzText(const uint8_t* data, size_t size) {
-  TelemetryRecord r;
-  parseTelemetryLine(reinterpret_cast<const char*>(data), size, r);
-  decodeTelemetry(data, size, r);
+  uint8_t frame[2048];
+  parseTelemetryLine(reinterpret_cast<const char*>(data), size, frame, sizeof frame);
+  StateRecord st;
+  decodeFrame(kStateLayout, data, size, &st);
+  InputRecord in;
+  decodeFrame(kInputAxesLayout, data, size, &in);
+  SnapshotRecord snap;
+  decodeFrame(kSnapshotLayout, data, size, &snap);
   uint8_t out[256];
   base64Decode(reinterpret_cast<const char*>(data), size, out, sizeof out);
   char text[64];

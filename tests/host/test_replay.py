@@ -372,3 +372,24 @@ def test_replay_starts_no_process_and_writes_no_file(log, monkeypatch, tmp_path)
     result = replay.replay_log(full)
     assert replay.compare(result.recorded, result.ticks)["exact"]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_snapshot_of_another_arm_is_refused(tmp_path, capsys):
+    """A kesla2024 snapshot inside a lynx6 log (two logs joined by hand)."""
+    lynx = record(tmp_path, "lynx6", session("lynx6", 1.0), "l")
+    record(tmp_path, "kesla2024", session("kesla2024", 1.0), "k")
+    kesla_snapshot = next(line for line in (tmp_path / "k.ndjson").read_text().splitlines()
+                          if line.startswith("T ") and telemetry_kind(line) == "snapshot")
+    lines = (tmp_path / "l.ndjson").read_text().splitlines()
+    at = next(i for i, line in enumerate(lines) if line.startswith("T ") and telemetry_kind(line) == "snapshot")
+    lines.insert(at + 50, kesla_snapshot)
+    bad = tmp_path / "joined.ndjson"
+    bad.write_text("\n".join(lines) + "\n")
+    assert main(["replay", str(bad)]) == 2
+    assert f"{bad}:{at + 51}: a snapshot of an arm with other kinematics" in capsys.readouterr().err
+    assert lynx.version == 2
+
+
+def telemetry_kind(line):
+    from wiiarm import telemetry
+    return telemetry.decode(line)[0]

@@ -90,44 +90,74 @@ def long_session_script(minutes=10):
 
 
 def measure_telemetry(bauds=(115200, None)):
-    """Records/s reaching the host and records dropped, in the twin with its
-    console limited to a UART's bandwidth (10 s of tilting)."""
+    """Records/s reaching the host and records lost, in the twin with its
+    console limited to a UART's bandwidth (10 s of tilting, Lynx 6)."""
     import subprocess
+    from wiiarm import protocol, twin
     from wiiarm.twin import twin_binary
     out = []
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "tlm.wiis"
         script.write_text(TELEMETRY_SCRIPT)
-        from wiiarm import protocol
         for baud in bauds:
             baud = baud or protocol.CONSOLE_BAUD
             con = Path(tmp) / f"con{baud}.txt"
             subprocess.run([str(twin_binary()), "--arm", "lynx6", "--script", str(script),
                             "--console-out", str(con), "--console-baud", str(baud)], check=True)
-            lines = con.read_text().splitlines()
-            status = json.loads(next(l for l in lines if l.startswith('{"mode"')))
-            out.append({"baud": baud, "records_per_s": sum(l.startswith("T ") for l in lines) / 10.0,
-                        "dropped": status["tlm_dropped"], "line_bytes": len(next(l for l in lines if l.startswith("T "))) + 1})
+            run = twin.parse_console(con.read_text())
+            status = json.loads(next(r for r in run.replies if r.startswith('{"mode"')))
+            rec = run.records
+            size = {kind: len(next(l for l in run.telemetry if twin_kind(l) == kind)) + 1
+                    for kind in ("input", "state")}
+            out.append({"baud": baud, "inputs_per_s": len(rec.inputs["tick"]) / 10.0,
+                        "states_per_s": len(rec.states["tick"]) / 10.0, "input_lost": status["input_lost"],
+                        "state_dropped": status["tlm_dropped"] - status["input_lost"],
+                        "input_bytes": size["input"], "state_bytes": size["state"],
+                        "share": sum(len(l) + 1 for l in run.telemetry) / 10.0 / (baud / 10)})
     return out
 
 
-def measure_replay(minutes=10):
+def twin_kind(line):
+    from wiiarm import telemetry
+    return telemetry.decode(line)[0]
+
+
+def measure_replay(minutes=10, repeats=5):
+    """A `minutes`-long 100 Hz session recorded by the twin as a log, then
+    read, replayed exactly and compared, end to end (CPU time, best of
+    `repeats`), and `tune-offline --sweep lambda=0.02:1.0:8` over it (wall
+    time, the CLI in this process)."""
+    import contextlib
+    import io
     import time
     from wiiarm import replay, twin
+    from wiiarm.cli import main
     from wiiarm.logfile import read_log
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         (work / "long.wiis").write_text(long_session_script(minutes))
-        run = twin.run_script("lynx6", work / "long.wiis", work / "run")
+        run = twin.run_script("lynx6", work / "long.wiis")
         twin.write_log(run, work / "long.ndjson")
+        size = (work / "long.ndjson").stat().st_size
+        best = None
+        for _ in range(repeats):
+            t0 = time.process_time()
+            log = read_log(work / "long.ndjson")
+            t1 = time.process_time()
+            result = replay.replay_log(log)
+            t2 = time.process_time()
+            diff = replay.compare(result.recorded, result.ticks)
+            t3 = time.process_time()
+            if best is None or t3 - t0 < best[3] - best[0]:
+                best = (t0, t1, t2, t3)
         t0 = time.perf_counter()
-        header, ticks, events = read_log(work / "long.ndjson")
-        t1 = time.perf_counter()
-        result = replay.replay(header, ticks, events)
-        t2 = time.perf_counter()
-        diff = replay.compare(result.recorded_part(ticks), result.free_part())
-    return {"ticks": len(ticks), "read_s": t1 - t0, "replay_s": t2 - t1,
-            "max_q_diff": diff["max_q_diff"]}
+        with contextlib.redirect_stdout(io.StringIO()):
+            main(["tune-offline", str(work / "long.ndjson"), "--sweep", "lambda=0.02:1.0:8"])
+        sweep_s = time.perf_counter() - t0
+    t0, t1, t2, t3 = best
+    return {"ticks": len(result.ticks), "states": len(log.ticks), "bytes": size, "read_s": t1 - t0,
+            "replay_s": t2 - t1, "compare_s": t3 - t2, "total_s": t3 - t0, "exact": diff["exact"],
+            "max_q_diff": diff["max_q_diff"], "sweep_s": sweep_s}
 
 
 def render(rows, state, tlm=None, rep=None, native=None):
@@ -179,31 +209,43 @@ def render(rows, state, tlm=None, rep=None, native=None):
             "",
             "The twin's console limited to a UART's bandwidth (`--console-baud`, 10 bits a",
             "byte, 128-byte FIFO), Lynx 6, 10 s of tilting at a 100 Hz control rate, one",
-            "`status` command at the end. The writer keeps telemetry under 60 % of the",
-            "link and decimates when 100 Hz does not fit (PROTOCOL.md section 7).",
+            "`status` command at the end. An input record every control tick (what an exact",
+            "replay needs), state records with what the 60 % budget leaves (PROTOCOL.md",
+            "section 7); the share column is all telemetry bytes over the line's bytes.",
             "",
-            "| console baud | line bytes | records/s received | dropped |",
-            "|---:|---:|---:|---:|",
+            "| console baud | input line | input records/s | lost | state line | state records/s | share of the link |",
+            "|---:|---:|---:|---:|---:|---:|---:|",
         ]
-        lines += [f"| {t['baud']} | {t['line_bytes']} | {t['records_per_s']:.1f} | {t['dropped']} |" for t in tlm]
-        lines += ["", "A dropped record is one that would have split the reply to the `status`",
-                  "command (replies are never interleaved with telemetry).", ""]
+        lines += [f"| {t['baud']} | {t['input_bytes']} B | {t['inputs_per_s']:.1f} | {t['input_lost']} | "
+                  f"{t['state_bytes']} B | {t['states_per_s']:.1f} | {t['share'] * 100:.0f} % |" for t in tlm]
+        lines += ["", "No input record is lost at either rate, so both replay exactly; at 115200 the",
+                  "state records are decimated (the replay still has every tick).", ""]
     if rep:
         lines += [
             "## Replay speed",
             "",
             f"A {rep['ticks']}-tick scripted session (10 minutes at 100 Hz, `long_session_script`",
-            "in host/wiiarm/commands/bench.py) run by the twin, written as a log, read back and",
-            "replayed through the twin:",
+            "in host/wiiarm/commands/bench.py) recorded by the twin in-process as a log",
+            f"({rep['bytes'] / 1e6:.1f} MB: {rep['ticks']} input records, {rep['states']} state records, the",
+            "snapshot, events), then end to end: read and check every line, replay every tick",
+            "through the firmware's application loop in-process (`wiiarm._native.replay`,",
+            "from the snapshot), compare every state record bit for bit. CPU time, best of 5:",
             "",
             "| step | time | rate |",
             "|---|---:|---:|",
-            f"| `read_log` | {rep['read_s']:.2f} s | {rep['ticks'] / rep['read_s']:.0f} ticks/s |",
-            f"| replay (input file, twin, decoding) | {rep['replay_s']:.2f} s | "
-            f"{rep['ticks'] / rep['replay_s']:.0f} ticks/s |",
+            f"| `read_log` (the framing by the extension's base64/CRC, fields from the log's dictionary) | "
+            f"{rep['read_s']:.3f} s | {rep['ticks'] / rep['read_s']:.0f} ticks/s |",
+            f"| replay (C++ loop, one call) | {rep['replay_s']:.3f} s | {rep['ticks'] / rep['replay_s']:.0f} ticks/s |",
+            f"| compare | {rep['compare_s']:.3f} s | |",
+            f"| **end to end** | **{rep['total_s']:.3f} s** | **{rep['ticks'] / rep['total_s']:.0f} ticks/s** |",
             "",
-            f"Largest joint difference between recording and replay: {rep['max_q_diff']:.3g}.",
-            "Python's JSON and base64 work dominates; the C++ loop is a small part.",
+            f"Exact: {rep['exact']} (largest joint difference {rep['max_q_diff']:.3g}). Goal: at least",
+            "300000 ticks/s end to end. Before (log format 1, a subprocess twin fed a text",
+            "input file, JSON ticks): 24000 ticks/s for the replay, 54000 for reading.",
+            "",
+            f"`wiiarm tune-offline LOG --sweep lambda=0.02:1.0:8` over that log: {rep['sweep_s']:.2f} s wall",
+            "time (the log read once, eight replays in parallel threads, the metrics; goal:",
+            "under 3 s).",
             "",
         ]
     if native:

@@ -210,6 +210,16 @@ TEST(TeleopSnapshot, RefusesGarbage) {
   s = a.ctl.capture();
   s.tilt.g[2] = INFINITY;
   EXPECT_FALSE(a.ctl.restore(s));
+  s = a.ctl.capture();
+  s.q[1] = s.limit_max[1] + 0.5f;  // outside the limits in force: a servo would jump there
+  EXPECT_FALSE(a.ctl.restore(s));
+  s = a.ctl.capture();
+  s.limit_min[1] = s.q[1];  // limits in force narrower than the configured ones
+  s.limit_max[1] = s.q[1];
+  EXPECT_FALSE(a.ctl.restore(s));
+  s = a.ctl.capture();
+  s.gripper = 2.f;
+  EXPECT_FALSE(a.ctl.restore(s));
   EXPECT_EQ(difference(before, a.ctl.output(), a.arm.joints), "");
 }
 

@@ -59,10 +59,17 @@ bool TeleopController::restore(const TeleopSnapshot& s) {
       !std::isfinite(s.home_ds) || !finiteTilt(s.tilt) || !finite(s.solver.prev_grad.data(), n) ||
       !finite(s.solver.last_winv.data(), n))
     return false;
-  for (int i = 0; i < n; ++i)
-    if (ik_.limits.limited[i] && !(std::isfinite(s.limit_min[i]) && std::isfinite(s.limit_max[i]) &&
-                                   s.limit_min[i] <= s.limit_max[i]))
+  // The limits in force hold q and are never narrower than the configured
+  // ones (they only close in on them); a home run is between its ends.
+  for (int i = 0; i < n; ++i) {
+    if (!ik_.limits.limited[i]) continue;
+    const float lo = s.limit_min[i], hi = s.limit_max[i];
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo <= s.q[i] && s.q[i] <= hi && lo <= ik_set_.limits.min[i] &&
+          hi >= ik_set_.limits.max[i]))
       return false;
+  }
+  if (!(s.home_s >= 0.f && s.home_s <= 1.f && s.home_ds >= 0.f) || !(s.gripper >= 0.f && s.gripper <= 1.f))
+    return false;
   q_ = s.q;
   gripper_ = s.gripper;
   for (int i = 0; i < 3; ++i) {
