@@ -205,3 +205,28 @@ def test_record_cli_with_seconds_and_sigint(twin_factory, tmp_path):
     assert main(["record", str(tmp_path / "no" / "dir.ndjson"), "--port", t.port, "--seconds", "1"]) == 2
     with Device(t.port) as dev:
         assert dev.status()["telemetry"] is False
+
+
+def test_a_link_that_cannot_carry_the_inputs_is_refused_not_recorded(twin_factory, tmp_path, wiiarm):
+    """At 115200 baud the input records of 300 Hz do not fit: the device
+    refuses to stream (err link_budget), the recorder says why and writes no
+    log -- nothing unreplayable is recorded. At 100 Hz the same link records
+    every tick."""
+    t = twin_factory(SESSION, args=["--console-baud", "115200"], virtual_clock=True)
+    with Device(t.port) as dev:
+        dev.set("ctl.hz", 300)
+    log = tmp_path / "fast.ndjson"
+    r = wiiarm("record", log, "--port", t.port, "--seconds", "0.1")
+    assert r.code == 2 and "cannot record exactly at this rate" in r.err, r.err
+    assert "input records of a Wii Remote at 300 Hz need 9300 B/s" in r.err and "lower ctl.hz to 278" in r.err
+    assert not log.exists()
+    with Device(t.port) as dev:
+        dev.set("ctl.hz", 100)
+        rec = Recorder(dev, log)
+        rec.start_background()
+        t.advance(2000)
+        rec.stop_background()
+    full = read_log(log)
+    inputs = full.records.inputs["tick"]
+    assert len(inputs) == 201 and list(inputs) == list(range(inputs[0], inputs[0] + 201))
+    assert 0.2 * len(inputs) < len(full.ticks) < 0.6 * len(inputs), "state records thinned out at 115200"
