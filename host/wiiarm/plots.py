@@ -1,8 +1,32 @@
 """Plots of a session (twin run, recording or replay), after figure 6.2 of the
-source thesis: target against end-effector path, and joint angles against
-their limits. matplotlib with the Agg backend: files only, works headless."""
+source thesis, made to explain themselves: the whole recording from its first
+record, every band and track labelled, legends outside the data.
+
+One figure, 1200 px wide (12 in at 100 dpi, fonts of 9-11 pt), top to bottom:
+
+- position: x, y, z of the target (dashed) and the end effector (solid);
+- tracking error |target - end effector| (and the replay's);
+- states: one track per telemetry flag (hold, homing, input lost,
+  disconnected, target clamped, at limit, ...), then the events as markers:
+  parameter changes (named), limit hits (the joint newly on a limit, from
+  limit_mask), rumble pulses (when the events carry them);
+- gripper (0 open .. 1 closed);
+- every joint against its limits (the limits in effect, when the log's
+  parameters are given; else the arm file's);
+- the path seen from the side (x-z) and from above (x-y).
+
+The mode is a background band on every time panel (legend at the top), and a
+replay that was held on the recorded pose before its state was known gets a
+hatched band. matplotlib with the Agg backend: files only, works headless.
+
+Everything here is a function of the tick records (dicts as
+wiiarm.telemetry decodes them) and event dicts, never of how they were
+produced: a device recording, the twin, a replay."""
+
+from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -10,19 +34,25 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 
 from wiiarm.cli import UserError  # noqa: E402
 from wiiarm.safe_write import check_writable, replace_atomically  # noqa: E402
+from wiiarm.telemetry import FLAG_NAMES, MODE_NAMES  # noqa: E402
 
-MODE_NAMES = ("cartesian", "spherical", "joint")
-
-
-def _arrays(ticks):
-    t = np.array([r["t_ms"] for r in ticks], dtype=float) / 1000.0
-    target = np.array([r["target"] for r in ticks], dtype=float)
-    ee = np.array([r["ee"] for r in ticks], dtype=float)
-    q = np.array([r["q"] for r in ticks], dtype=float)
-    return t, target, ee, q
+WIDTH_IN, DPI = 12.0, 100          # 1200 px wide
+FONT = {"font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "xtick.labelsize": 9,
+        "ytick.labelsize": 9, "legend.fontsize": 9, "figure.titlesize": 13}
+MODE_COLORS = {"cartesian": "#dce9f7", "spherical": "#fbe3c2", "joint": "#d9f0d3"}
+XYZ_COLORS = ("tab:red", "tab:green", "tab:blue")
+RECORDED, OTHER, LIMIT = "0.1", "tab:orange", "tab:red"
+# Track colours by flag name; a flag this table does not know gets grey.
+FLAG_COLORS = {"hold": "#b2182b", "homing": "#762a83", "input_lost": "#e08214",
+               "disconnected": "0.35", "no_accel": "#8c510a", "target_clamped": "#2166ac",
+               "at_limit": "#d6604d", "step_limited": "#1b7837", "ik_rejected": "#c51b7d"}
+TOP_IN = 1.15                      # title and legend strip
+MAX_EVENT_LABELS = 12              # more parameter changes than this: markers only
 
 
 def _format(path) -> str:
@@ -41,99 +71,375 @@ def check_output(path) -> None:
     check_writable(path)
 
 
-def joint_display(arm, q):
-    """Joint values in arm-file units (deg for revolute, m for prismatic)."""
-    out = q.copy()
-    for i, j in enumerate(arm.joints):
-        if j.type == "revolute":
-            out[:, i] = np.degrees(q[:, i])
-    return out
-
-
-def plot_session(ticks, arm, out_path, title, other=None, other_label="replay"):
-    """One PNG: xyz target vs end effector over time, tracking error, the
-    path seen from the side (x-z) and from above (x-y), and every joint with
-    its limits. `other`: a second run of the same ticks to overlay."""
-    t, target, ee, q = _arrays(ticks)
-    n = len(arm.joints)
-    rows = 2 + math.ceil(n / 2)
-    fig = plt.figure(figsize=(13, 3.0 * rows))
-    gs = fig.add_gridspec(rows, 2)
-    colors = ("tab:red", "tab:green", "tab:blue")
-
-    ax = fig.add_subplot(gs[0, 0])
-    for k, name in enumerate("xyz"):
-        ax.plot(t, target[:, k], "--", color=colors[k], lw=1, label=f"target {name}")
-        ax.plot(t, ee[:, k], "-", color=colors[k], lw=1.5, label=f"end effector {name}")
-    _shade_modes(ax, ticks, t)
-    ax.set_ylabel("position (m)")
-    ax.legend(fontsize=7, ncol=3, loc="best")
-    ax.grid(True)
-
-    ax = fig.add_subplot(gs[1, 0], sharex=ax)
-    err = np.linalg.norm(target - ee, axis=1) * 1000
-    ax.plot(t, err, color="k", lw=1, label="|target − end effector|")
-    if other is not None:
-        _, o_target, o_ee, _ = _arrays(other)
-        ax.plot(t[:len(o_ee)], np.linalg.norm(o_target - o_ee, axis=1) * 1000, color="tab:orange",
-                lw=1, label=f"{other_label}")
-    ax.set_ylabel("tracking error (mm)")
-    ax.set_xlabel("time (s)")
-    ax.legend(fontsize=7, loc="best")
-    ax.grid(True)
-
-    ax = fig.add_subplot(gs[0, 1])
-    ax.plot(target[:, 0], target[:, 2], "--", color="0.5", lw=1, label="target")
-    ax.plot(ee[:, 0], ee[:, 2], color="tab:blue", lw=1.5, label="end effector")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("z (m)")
-    ax.set_title("side view", fontsize=9)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=7)
-    ax.grid(True)
-
-    ax = fig.add_subplot(gs[1, 1])
-    ax.plot(target[:, 0], target[:, 1], "--", color="0.5", lw=1, label="target")
-    ax.plot(ee[:, 0], ee[:, 1], color="tab:blue", lw=1.5, label="end effector")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title("top view", fontsize=9)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True)
-
-    qd = joint_display(arm, q)
-    od = joint_display(arm, _arrays(other)[3]) if other is not None else None
-    for i, j in enumerate(arm.joints):
-        ax = fig.add_subplot(gs[2 + i // 2, i % 2])
-        ax.plot(t, qd[:, i], color="tab:purple", lw=1.5, label="recorded" if other else j.name)
-        if od is not None:
-            ax.plot(t[:len(od)], od[:, i], "--", color="tab:orange", lw=1, label=other_label)
-        unit = "deg" if j.type == "revolute" else "m"
-        if j.limited:
-            for lim in (j.min, j.max):
-                ax.axhline(lim, color="tab:red", lw=1, ls=":")
-        ax.set_ylabel(f"{j.name} ({unit})")
-        ax.grid(True)
-        if i >= n - 2:
-            ax.set_xlabel("time (s)")
-        if od is not None and i == 0:
-            ax.legend(fontsize=7)
-    fig.suptitle(title)
-    fig.tight_layout()
+def save_figure(fig, out_path) -> None:
+    """Writes `fig` (a failed write keeps the old file) and closes it."""
     try:
-        with replace_atomically(out_path, "wb") as f:  # a failed write keeps the old plot
-            fig.savefig(f, format=_format(out_path), dpi=90)
+        with replace_atomically(out_path, "wb") as f:
+            fig.savefig(f, format=_format(out_path), dpi=DPI)
     finally:
         plt.close(fig)
 
 
-def _shade_modes(ax, ticks, t):
-    """Light background per mode, so a reader sees when the mode changed."""
-    shades = {0: None, 1: "0.93", 2: "0.86"}
-    start = 0
-    for i in range(1, len(ticks) + 1):
-        if i == len(ticks) or ticks[i]["mode"] != ticks[start]["mode"]:
-            shade = shades.get(ticks[start]["mode"])
-            if shade:
-                ax.axvspan(t[start], t[i - 1], color=shade, lw=0)
-            start = i
+# --- the data, as arrays ------------------------------------------------------
+
+@dataclass
+class Session:
+    """A run's ticks as arrays; t in s since the first record."""
+    t: np.ndarray
+    t0_ms: int
+    dt: float               # the tick period (s)
+    target: np.ndarray      # (n, 3) m
+    ee: np.ndarray          # (n, 3) m
+    q: np.ndarray           # (n, joints) rad or m
+    gripper: np.ndarray
+    mode: np.ndarray
+    flags: np.ndarray
+    limit_mask: np.ndarray
+
+    @classmethod
+    def from_ticks(cls, ticks, t0_ms=None):
+        t_ms = np.array([r["t_ms"] for r in ticks], dtype=float)
+        t0 = int(t_ms[0]) if t0_ms is None else t0_ms
+        t = (t_ms - t0) / 1000.0
+        steps = np.diff(t)
+        steps = steps[steps > 0]
+        return cls(t=t, t0_ms=t0, dt=float(np.median(steps)) if len(steps) else 0.01,
+                   target=np.array([r["target"] for r in ticks], dtype=float).reshape(-1, 3),
+                   ee=np.array([r["ee"] for r in ticks], dtype=float).reshape(-1, 3),
+                   q=np.array([r["q"] for r in ticks], dtype=float).reshape(len(ticks), -1),
+                   gripper=np.array([r["gripper"] for r in ticks], dtype=float),
+                   mode=np.array([r["mode"] for r in ticks], dtype=int),
+                   flags=np.array([r["flags"] for r in ticks], dtype=int),
+                   limit_mask=np.array([r["limit_mask"] for r in ticks], dtype=int))
+
+    def __len__(self):
+        return len(self.t)
+
+    def error_mm(self):
+        return np.linalg.norm(self.target - self.ee, axis=1) * 1000
+
+    def flag(self, name) -> np.ndarray:
+        return (self.flags >> FLAG_NAMES.index(name) & 1).astype(bool)
+
+    def end(self) -> float:
+        """End of the last tick's period: the recording covers [0, end)."""
+        return float(self.t[-1] + self.dt)
+
+
+def runs(mask) -> list:
+    """[(start, stop)] index ranges where `mask` is true (stop exclusive)."""
+    mask = np.asarray(mask, dtype=np.int8)
+    if not len(mask):
+        return []
+    d = np.diff(np.concatenate(([0], mask, [0])))
+    return list(zip(np.nonzero(d == 1)[0].tolist(), np.nonzero(d == -1)[0].tolist()))
+
+
+def spans(s: Session, mask) -> list:
+    """(start time, width) of every run of `mask`: tick i covers t[i]..t[i+1]."""
+    edges = np.append(s.t, s.end())
+    return [(float(edges[a]), float(edges[b] - edges[a])) for a, b in runs(mask)]
+
+
+def limit_hits(limit_mask) -> list:
+    """[(tick index, joint)] where a joint newly sits on a limit (limit_mask
+    bit rising; limit_mask is the firmware's own judgement of "on a limit")."""
+    m = np.asarray(limit_mask, dtype=int)
+    if not len(m):
+        return []
+    rising = m & ~np.concatenate(([0], m[:-1]))
+    out = []
+    for i in np.nonzero(rising)[0]:
+        out += [(int(i), j) for j in range(8) if rising[i] >> j & 1]
+    return out
+
+
+def event_time_ms(ev):
+    """An event's time in ms: "t_ms" (logs) or "t" (the device's E lines)."""
+    t = ev.get("t_ms", ev.get("t"))
+    return t if isinstance(t, (int, float)) and not isinstance(t, bool) else None
+
+
+def remote_log_events(remote_log) -> list:
+    """Rumble pulses of a twin run's remote log ([(t_ms, "rumble 200")]) as
+    events ({"t_ms":.., "event": "rumble", "ms": 200}) for the plot."""
+    out = []
+    for t_ms, text in remote_log or ():
+        word, _, rest = text.partition(" ")
+        if word == "rumble":
+            out.append({"t_ms": t_ms, "event": "rumble", "ms": int(rest) if rest.isdigit() else None})
+    return out
+
+
+def _value_text(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def parameter_marks(events) -> list:
+    """[(t_ms, label)] of the parameter changes among `events`: one `param`
+    event each, and a whole `settings` replacement once (the host's `params`
+    record that follows it adds nothing to show)."""
+    out = []
+    for ev in events or ():
+        t = event_time_ms(ev)
+        if t is None:
+            continue
+        kind = ev.get("event")
+        if kind == "param" and "param" in ev:
+            out.append((t, f"{ev['param']} = {_value_text(ev.get('value'))}"))
+        elif kind == "settings":
+            out.append((t, f"settings: {ev.get('source', 'replaced')}"))
+        elif kind == "params" and not any(k == "settings" for k in (e.get("event") for e in events)):
+            out.append((t, f"settings: {ev.get('source', 'replaced')}"))
+    return out
+
+
+def joint_display(arm, q):
+    """Joint values in arm-file units (deg for revolute, m for prismatic)."""
+    out = np.array(q, dtype=float, copy=True)
+    for i, j in enumerate(arm.joints):
+        if j.type == "revolute":
+            out[:, i] = np.degrees(out[:, i])
+    return out
+
+
+def _limit_steps(arm, i, joint, params, t0_ms, end):
+    """([t], [min], [max]) of joint i's limits in arm-file units over the
+    run: from the parameters in effect when given ([(t_ms, {name: value})],
+    logfile.params_over_time), else the arm file's."""
+    if not params:
+        return [0.0, end], [joint.min] * 2, [joint.max] * 2
+    ts, lo, hi = [], [], []
+    conv = math.degrees if joint.type == "revolute" else float
+    for t_ms, values in params:
+        a, b = values.get(f"j{i}.min"), values.get(f"j{i}.max")
+        if not isinstance(a, (int, float)) or not isinstance(b, (int, float)):
+            return [0.0, end], [joint.min] * 2, [joint.max] * 2
+        t = max(0.0, (t_ms - t0_ms) / 1000.0) if math.isfinite(t_ms) else 0.0
+        ts.append(min(t, end))
+        lo.append(conv(a))
+        hi.append(conv(b))
+    ts.append(end)
+    lo.append(lo[-1])
+    hi.append(hi[-1])
+    return ts, lo, hi
+
+
+# --- drawing --------------------------------------------------------------------
+
+def _bands(ax, s: Session, held_until=None):
+    """Mode bands (and the replay's held stretch) behind the data."""
+    trans = ax.get_xaxis_transform()
+    for k, name in enumerate(MODE_NAMES):
+        xr = spans(s, s.mode == k)
+        if xr:
+            c = ax.broken_barh(xr, (0, 1), transform=trans, color=MODE_COLORS.get(name, "0.9"),
+                               lw=0, zorder=0)
+            c.set_gid(f"mode:{name}")
+    if held_until:
+        c = ax.broken_barh([(0.0, held_until)], (0, 1), transform=trans, facecolor="none",
+                           edgecolor="0.55", hatch="///", lw=0, zorder=0.5)
+        c.set_gid("held")
+
+
+def _line(ax, x, y, **kw):
+    if len(x) == 1:   # a single tick is a point, not an invisible line
+        kw.setdefault("marker", "o")
+        kw.setdefault("markersize", 4)
+    return ax.plot(x, y, **kw)[0]
+
+
+def _state_axes(ax, s: Session, events, arm, other_flags=None):
+    """One track per flag, then event rows; returns the row labels."""
+    rows = []   # (label, gid)
+    for bit, name in enumerate(FLAG_NAMES):
+        rows.append((name.replace("_", " ").replace("ik ", "IK "), f"state:{name}"))
+    marks = parameter_marks(events)
+    hits = limit_hits(s.limit_mask)
+    rumbles = [ev for ev in events or () if ev.get("event") == "rumble" and event_time_ms(ev) is not None]
+    rows.append((f"parameter change ({len(marks)})" if len(marks) > MAX_EVENT_LABELS else
+                 "parameter change", "event:param"))
+    rows.append(("limit hit", "event:limit"))
+    if rumbles:
+        rows.append(("rumble", "event:rumble"))
+    n = len(rows)
+    y = {gid: n - 1 - k for k, (_, gid) in enumerate(rows)}  # first row on top
+
+    for name in FLAG_NAMES:
+        gid = f"state:{name}"
+        xr = spans(s, s.flag(name))
+        c = ax.broken_barh(xr, (y[gid] - 0.35, 0.7), color=FLAG_COLORS.get(name, "0.5"), lw=0)
+        c.set_gid(gid)
+        if other_flags is not None:  # the replay's track: a thin line under the recorded one
+            os_, flags = other_flags
+            xr = spans(os_, (flags >> FLAG_NAMES.index(name) & 1).astype(bool))
+            c = ax.broken_barh(xr, (y[gid] - 0.45, 0.12), color=OTHER, lw=0)
+            c.set_gid(f"{gid}:other")
+
+    ym = y["event:param"]
+    xs = [(t - s.t0_ms) / 1000.0 for t, _ in marks]
+    m = ax.plot(xs, [ym] * len(xs), ls="none", marker="D", ms=5, color="0.2", zorder=3)[0]
+    m.set_gid("event:param")
+    if len(marks) <= MAX_EVENT_LABELS:
+        for k, (x, (_, label)) in enumerate(zip(xs, marks)):
+            ax.annotate(label, (x, ym), xytext=(4, 5 if k % 2 == 0 else -11), textcoords="offset points",
+                        fontsize=8, color="0.15", clip_on=True, annotation_clip=True)
+    ym = y["event:limit"]
+    xs = [s.t[i] for i, _ in hits]
+    m = ax.plot(xs, [ym] * len(xs), ls="none", marker="v", ms=6, color=FLAG_COLORS["at_limit"], zorder=3)[0]
+    m.set_gid("event:limit")
+    if len(hits) <= MAX_EVENT_LABELS:
+        names = [j.name for j in arm.joints] if arm is not None else []
+        for k, (x, (_, joint)) in enumerate(zip(xs, hits)):
+            label = names[joint] if joint < len(names) else f"j{joint}"
+            ax.annotate(label, (x, ym), xytext=(4, 5 if k % 2 == 0 else -11), textcoords="offset points",
+                        fontsize=8, color="0.15", clip_on=True, annotation_clip=True)
+    if rumbles:
+        ym = y["event:rumble"]
+        xs = [(event_time_ms(ev) - s.t0_ms) / 1000.0 for ev in rumbles]
+        m = ax.plot(xs, [ym] * len(xs), ls="none", marker="*", ms=8, color="tab:purple", zorder=3)[0]
+        m.set_gid("event:rumble")
+
+    ax.set_yticks([y[gid] for _, gid in rows], [label for label, _ in rows])
+    ax.set_ylim(-0.7, n - 0.3)
+    ax.grid(True, axis="x", alpha=0.5)
+    ax.tick_params(axis="y", length=0)
+    return [label for label, _ in rows]
+
+
+def session_figure(ticks, arm, title, other=None, other_label="replay", *, events=(), params=None,
+                   held_until_tick=None):
+    """The figure (see the module doc) of `ticks`; `other`: a second run of
+    the same inputs to overlay (placed by its own t_ms, so it may cover only
+    part of the recording). `events`: event dicts (a log's, or a device's E lines) for the
+    markers. `params`: [(t_ms, {name: value})] (logfile.params_over_time) to
+    draw the joint limits in effect. `held_until_tick`: the replay followed
+    the recorded pose before this tick (hatched band)."""
+    if not ticks:
+        raise UserError("nothing to plot: the run has no ticks")
+    s = Session.from_ticks(ticks)
+    o = Session.from_ticks(other, s.t0_ms) if other else None
+    n = len(arm.joints)
+    joint_rows = math.ceil(n / 2)
+    state_rows = len(FLAG_NAMES) + 3
+    heights = [3.0, 1.9, 0.27 * state_rows + 0.5, 1.1] + [2.0] * joint_rows + [3.4]
+    with plt.rc_context(FONT):
+        height = sum(heights) + TOP_IN
+        fig = plt.figure(figsize=(WIDTH_IN, height), dpi=DPI, layout="constrained")
+        # The title and the legend get a strip of their own above the panels
+        # (constrained layout would let an outside legend and the title meet).
+        fig.get_layout_engine().set(rect=(0, 0, 1, 1 - TOP_IN / height))
+        gs = fig.add_gridspec(len(heights), 2, height_ratios=heights)
+        held = None
+        if held_until_tick:
+            held = float(s.t[min(held_until_tick, len(s) - 1)])
+        end = s.end()
+
+        ax = fig.add_subplot(gs[0, :])
+        ax.set_label("position")
+        time_axes = [ax]
+        for k, name in enumerate("xyz"):
+            _line(ax, s.t, s.target[:, k], ls="--", color=XYZ_COLORS[k], lw=1.1, label=f"target {name}")
+            _line(ax, s.t, s.ee[:, k], ls="-", color=XYZ_COLORS[k], lw=1.6, label=f"end effector {name}")
+        ax.set_ylabel("position (m)")
+        ax.set_title("target (dashed) and end effector (solid)", loc="left")
+
+        ax = fig.add_subplot(gs[1, :], sharex=time_axes[0])
+        ax.set_label("tracking error")
+        time_axes.append(ax)
+        _line(ax, s.t, s.error_mm(), color=RECORDED, lw=1.2, label="recorded")
+        if o is not None:
+            _line(ax, o.t, o.error_mm(), color=OTHER, lw=1.2, ls="--", label=other_label)
+        ax.set_ylabel("tracking error (mm)")
+        ax.set_title("|target − end effector|", loc="left")
+
+        ax = fig.add_subplot(gs[2, :], sharex=time_axes[0])
+        ax.set_label("states")
+        time_axes.append(ax)
+        _state_axes(ax, s, events, arm, (o, o.flags) if o is not None else None)
+        ax.set_title("states (telemetry flags" + (f"; thin: {other_label}" if o is not None else "")
+                     + ") and events", loc="left")
+
+        ax = fig.add_subplot(gs[3, :], sharex=time_axes[0])
+        ax.set_label("gripper")
+        time_axes.append(ax)
+        _line(ax, s.t, s.gripper, color=RECORDED, lw=1.4, label="recorded")
+        if o is not None:
+            _line(ax, o.t, o.gripper, color=OTHER, lw=1.2, ls="--", label=other_label)
+        ax.set_ylim(-0.08, 1.08)
+        ax.set_yticks([0, 1], ["open", "closed"])
+        ax.set_ylabel("gripper")
+
+        qd = joint_display(arm, s.q)
+        od = joint_display(arm, o.q) if o is not None else None
+        for i, j in enumerate(arm.joints):
+            ax = fig.add_subplot(gs[4 + i // 2, i % 2], sharex=time_axes[0])
+            ax.set_label(f"joint:{j.name}")
+            time_axes.append(ax)
+            _line(ax, s.t, qd[:, i], color=RECORDED, lw=1.4, label="recorded")
+            if od is not None:
+                _line(ax, o.t, od[:, i], ls="--", color=OTHER, lw=1.2, label=other_label)
+            unit = "deg" if j.type == "revolute" else "m"
+            if j.limited:
+                ts, lo, hi = _limit_steps(arm, i, j, params, s.t0_ms, end)
+                for vals, which in ((lo, "min"), (hi, "max")):
+                    line = ax.step(ts, vals, where="post", color=LIMIT, lw=1.3, ls=":")[0]
+                    line.set_gid(f"limit:{which}")
+            ax.set_ylabel(f"{j.name} ({unit})")
+        for ax in time_axes[-2:]:
+            ax.set_xlabel("time since the first record (s)")
+        if n % 2:  # the odd last joint: its neighbour cell stays empty, label the one above too
+            time_axes[-2].set_xlabel("time since the first record (s)")
+
+        for ax in time_axes:
+            _bands(ax, s, held)
+            ax.set_xlim(0.0, end)
+            if ax.get_label() != "states":
+                ax.grid(True, alpha=0.5)
+
+        for col, (k, name, label) in enumerate(((2, "z", "side view (x-z)"), (1, "y", "top view (x-y)"))):
+            ax = fig.add_subplot(gs[-1, col])
+            ax.set_label(label.split(" (")[0])
+            _line(ax, s.target[:, 0], s.target[:, k], ls="--", color="0.5", lw=1.1, label="target")
+            _line(ax, s.ee[:, 0], s.ee[:, k], color="tab:blue", lw=1.6, label="end effector")
+            if o is not None:
+                _line(ax, o.ee[:, 0], o.ee[:, k], ls="--", color=OTHER, lw=1.2,
+                      label=f"end effector, {other_label}")
+            ax.plot(s.ee[:1, 0], s.ee[:1, k], "o", color="tab:blue", ms=6, label="start")[0].set_gid("start")
+            label += "; dot: the start"
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel(f"{name} (m)")
+            ax.set_title(label, loc="left")
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.grid(True, alpha=0.5)
+
+        lines = [Line2D([], [], color=c, lw=2, label=name) for c, name in zip(XYZ_COLORS, "xyz")]
+        lines += [Line2D([], [], color="0.3", ls="--", lw=1.1, label="target"),
+                  Line2D([], [], color="0.3", lw=1.6, label="end effector / recorded")]
+        if o is not None:
+            lines.append(Line2D([], [], color=OTHER, ls="--", lw=1.2, label=other_label))
+        if any(j.limited for j in arm.joints):
+            lines.append(Line2D([], [], color=LIMIT, ls=":", lw=1.2, label="joint limit"))
+        bands = [Patch(facecolor=MODE_COLORS.get(name, "0.9"), label=f"mode: {name}")
+                 for k, name in enumerate(MODE_NAMES) if np.any(s.mode == k)]
+        if held:
+            bands.append(Patch(facecolor="none", edgecolor="0.55", hatch="///",
+                               label=f"{other_label} held on the recorded pose (state not yet known)"))
+        fig.suptitle(f"{title}\n{len(s)} ticks, {end:.2f} s, arm {arm.name}", y=1 - 0.06 / height, va="top")
+        for row, handles in enumerate((lines, bands)):
+            legend = fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False,
+                                bbox_to_anchor=(0.5, 1 - (0.55 + 0.27 * row) / height),
+                                borderaxespad=0, handlelength=2.2)
+            legend.set_gid("legend:lines" if row == 0 else "legend:bands")
+    return fig
+
+
+def plot_session(ticks, arm, out_path, title, other=None, other_label="replay", **kw):
+    """Writes the figure of :func:`session_figure` to `out_path` (PNG, SVG,
+    PDF... by its suffix); a failed write keeps the previous file."""
+    fig = session_figure(ticks, arm, title, other, other_label, **kw)
+    save_figure(fig, out_path)

@@ -14,7 +14,7 @@ import json
 from wiiarm import replay
 from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
-from wiiarm.logfile import read_log
+from wiiarm.logfile import params_over_time, read_log
 from wiiarm.paths import ARMS_DIR
 
 
@@ -83,8 +83,11 @@ def _replay(args):
                   f"end effector {diff['max_ee_diff_m'] * 1000:.3g} mm")
     if args.plot:
         from wiiarm import plots
-        plots.plot_session(recorded, arm, args.plot, f"replay of {args.log}", other=replayed,
-                           other_label="replay")
+        # The whole recording, with the replay over the part it ran free.
+        plots.plot_session(ticks, arm, args.plot, f"replay of {args.log}", other=replayed,
+                           other_label="replay", events=events,
+                           params=params_over_time(header, events),
+                           held_until_tick=result.free_from if result.free_from > 1 else None)
         print(f"wrote {args.plot}")
     if not overrides and args.tolerance is not None and diff["max_q_diff"] > args.tolerance:
         print(f"replay differs from the recording by more than {args.tolerance}")
