@@ -44,7 +44,8 @@ def _run(args):
         run = twin.run_script("lynx6", script, tmp)
     if not run.ticks:
         raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
-    plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
+    plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}",
+                       events=run.events + plots.remote_log_events(run.remote_log))
     print(summarize(run, arm))
     print(f"wrote {out}")
     return 0
