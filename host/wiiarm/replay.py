@@ -31,6 +31,7 @@ import numpy as np
 
 from wiiarm import twin
 from wiiarm.cli import UserError
+from wiiarm.metrics import Metrics, compare, metrics  # noqa: F401  (their home; kept importable here)
 from wiiarm.paramtable import ParamTable, ParamValueError, format_value
 
 # Parameters that describe the device, not the control: not replayed.
@@ -271,82 +272,6 @@ def replay(header, ticks, events, overrides=None, workdir=None, log=None):
             if counted and reply.startswith("err"):
                 raise ReplayError(_refusal(log, origin, text, reply))
     return Replay(run.ticks, [], free_from)
-
-
-@dataclass
-class Metrics:
-    rms_error_mm: float       # RMS of |target - end effector|
-    max_lag_s: float          # longest time the end effector took to reach where the target was
-    limit_hits: int           # joints newly reaching a limit
-    max_joint_speed: float    # rad/s (or m/s), fastest joint
-    oscillation: float        # sign changes of joint velocity per joint per second (jitter)
-
-    def row(self):
-        return (f"{self.rms_error_mm:9.2f} {self.max_lag_s:8.2f} {self.limit_hits:6d} "
-                f"{self.max_joint_speed:9.3f} {self.oscillation:7.2f}")
-
-    HEADER = "  rms mm    lag s   hits  max q'/s   osc/s"
-
-
-def metrics(ticks, reach_tol=0.005, horizon_s=5.0):
-    t = np.array([r["t_ms"] for r in ticks], dtype=float) / 1000.0
-    target = np.array([r["target"] for r in ticks], dtype=float)
-    ee = np.array([r["ee"] for r in ticks], dtype=float)
-    q = np.array([r["q"] for r in ticks], dtype=float)
-    err = np.linalg.norm(target - ee, axis=1)
-    rms = float(np.sqrt(np.mean(err ** 2))) * 1000 if len(err) else 0.0
-
-    # Lag: for each tick, how long until the end effector is within reach_tol
-    # of where the target was then (capped at horizon_s; ticks already within
-    # tolerance count 0). Vectorised over a sliding window.
-    # The tick period; the logs' ticks keep time order (logfile.read_log), but
-    # a real-time twin catching up can give two ticks the same t_ms.
-    steps = np.diff(t)
-    steps = steps[steps > 0]
-    dt = float(np.median(steps)) if len(steps) else 0.01
-    window = max(1, int(horizon_s / dt))
-    lag = np.zeros(len(t))
-    pending = err > reach_tol
-    for shift in range(1, window + 1):
-        if not pending.any():
-            break
-        idx = np.nonzero(pending)[0]
-        idx = idx[idx + shift < len(t)]
-        hit = np.linalg.norm(ee[idx + shift] - target[idx], axis=1) <= reach_tol
-        lag[idx[hit]] = t[idx[hit] + shift] - t[idx[hit]]
-        pending[idx[hit]] = False
-    lag[pending] = horizon_s
-    max_lag = float(lag.max()) if len(lag) else 0.0
-
-    masks = [r["limit_mask"] for r in ticks]
-    hits = sum(bin(m & ~p).count("1") for p, m in zip([0] + masks[:-1], masks))
-    if len(q) > 1:
-        steps = np.diff(t)
-        dq = np.diff(q, axis=0) / np.where(steps > 0, steps, dt)[:, None]
-        max_speed = float(np.abs(dq).max())
-        # Oscillation: sign changes of a joint's velocity, ignoring tiny moves.
-        moving = np.abs(dq) > 1e-3
-        s = np.sign(dq) * moving
-        flips = np.sum((s[1:] * s[:-1]) < 0)
-        duration = max(t[-1] - t[0], dt)
-        osc = float(flips) / (q.shape[1] * duration)
-    else:
-        max_speed, osc = 0.0, 0.0
-    return Metrics(rms, max_lag, hits, max_speed, osc)
-
-
-def compare(recorded, replayed):
-    """Largest per-tick differences between two runs of the same ticks."""
-    n = min(len(recorded), len(replayed))
-    if n == 0:
-        return {"ticks": 0}
-    q_a = np.array([r["q"] for r in recorded[:n]])
-    q_b = np.array([r["q"] for r in replayed[:n]])
-    ee_a = np.array([r["ee"] for r in recorded[:n]])
-    ee_b = np.array([r["ee"] for r in replayed[:n]])
-    return {"ticks": n, "max_q_diff": float(np.abs(q_a - q_b).max()),
-            "max_ee_diff_m": float(np.linalg.norm(ee_a - ee_b, axis=1).max()),
-            "length_mismatch": len(recorded) != len(replayed)}
 
 
 def parse_sweep(text, table: ParamTable = None):
