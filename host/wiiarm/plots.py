@@ -33,6 +33,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
@@ -443,3 +444,90 @@ def plot_session(ticks, arm, out_path, title, other=None, other_label="replay", 
     PDF... by its suffix); a failed write keeps the previous file."""
     fig = session_figure(ticks, arm, title, other, other_label, **kw)
     save_figure(fig, out_path)
+
+
+# --- tune-offline: the trade-off ------------------------------------------------
+
+def tradeoff_figure(name, rows, stress_rows, suggestion, stress, ticks, t0_ms, title):
+    """tune-offline's picture: tracking error against oscillation for every
+    value swept (on the stress stretches; on the whole log when there are
+    none), the accepted band and the suggestion marked; below, the
+    recording's time line with what stressed the solver and the stretches
+    the suggestion used. rows: [(value, Metrics)] of the whole log;
+    stress_rows: [(value, error mm, oscillation)] on the stretches."""
+    from wiiarm.tuning import KINDS, SHORT
+    found = bool(stress)
+    points = stress_rows if found else [(v, m.rms_error_mm, m.oscillation) for v, m in rows]
+    with plt.rc_context(FONT):
+        fig = plt.figure(figsize=(WIDTH_IN, 9.0), dpi=DPI, layout="constrained")
+        gs = fig.add_gridspec(2, 1, height_ratios=[5.0, 0.32 * len(KINDS) + 1.0])
+        ax = fig.add_subplot(gs[0])
+        ax.set_label("trade-off")
+        err = np.array([e for _, e, _ in points])
+        osc = np.array([o for _, _, o in points])
+        ax.plot(err, osc, "-", color="0.7", lw=1, zorder=1)
+        dots = ax.scatter(err, osc, s=40, color="tab:blue", zorder=3, label=f"{name} swept")
+        dots.set_gid("values")
+        for k, (v, e, o) in enumerate(points):
+            ax.annotate(f"{v:.4g}", (e, o), xytext=(5, 4 if k % 2 == 0 else -13), textcoords="offset points",
+                        fontsize=9)
+        if suggestion is not None:
+            band = ax.axhspan(min(0.0, osc.min()), suggestion.threshold, color="#d9f0d3", zorder=0,
+                              label=f"calm enough (≤ {suggestion.threshold:.2f})")
+            band.set_gid("accepted")
+            k = [v for v, _, _ in points].index(suggestion.value)
+            star = ax.scatter([err[k]], [osc[k]], s=260, marker="*", color="tab:red", zorder=4,
+                              label=f"suggested: {name} = {suggestion.value:.4g}")
+            star.set_gid("suggestion")
+            low = int(np.argmin(err))
+            if low != k:
+                ring = ax.scatter([err[low]], [osc[low]], s=160, facecolors="none", edgecolors="k",
+                                  zorder=4, label=f"lowest error ({points[low][0]:.4g}): oscillates")
+                ring.set_gid("lowest error")
+            ax.set_title(f"on the stress stretches ({stress.summary()})", loc="left")
+        else:
+            seconds = stress.stress_seconds() if stress is not None and stress.stretches else 0.0
+            what = f"too little of it stresses the solver ({seconds:.2f} s)" if seconds else \
+                "nothing in it stresses the solver"
+            ax.set_title(f"whole log — {what}: no suggestion (record a session that does)", loc="left")
+        ax.set_xlabel("tracking error, RMS |target − end effector| (mm)")
+        ax.set_ylabel("oscillation (joint velocity reversals\nper joint per second)")
+        ax.set_yscale("symlog", linthresh=1.0)   # the calm values near 0 stay apart
+        ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.set_ylim(0, max(2.0, float(osc.max()) * 1.6))
+        ax.grid(True, alpha=0.5)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, frameon=False)
+
+        ax = fig.add_subplot(gs[1])
+        ax.set_label("stress")
+        s = Session.from_ticks(ticks, t0_ms) if ticks else None
+        kinds = list(KINDS)
+        for row, kind in enumerate(kinds):
+            y = len(kinds) - 1 - row
+            mask = stress.masks.get(kind) if stress is not None else None
+            xr = spans(s, mask) if s is not None and mask is not None else []
+            c = ax.broken_barh(xr, (y - 0.35, 0.7), color=FLAG_COLORS.get(kind, "tab:purple"), lw=0)
+            c.set_gid(f"stress:{kind}")
+        used = [(st.t0, st.t1 - st.t0) for st in (stress.stretches if found else [])]
+        c = ax.broken_barh(used, (0, 1), transform=ax.get_xaxis_transform(), color="#fde0dd",
+                           lw=0, zorder=0)
+        c.set_gid("stretches")
+        ax.set_yticks(range(len(kinds)), [SHORT.get(k, k) for k in reversed(kinds)])
+        ax.set_ylim(-0.7, len(kinds) - 0.3)
+        if s is not None:
+            ax.set_xlim(s.t[0], s.end())
+        ax.set_xlabel("time since the first record (s)")
+        ax.set_title("what stressed the solver in the recording; shaded: the stretches the "
+                     "suggestion used", loc="left")
+        ax.grid(True, axis="x", alpha=0.5)
+        ax.tick_params(axis="y", length=0)
+        if found:
+            ax.legend(handles=[Patch(color="#fde0dd", label="stress stretch (used)")], loc="upper left",
+                      bbox_to_anchor=(1.01, 1.0), borderaxespad=0, frameon=False)
+        fig.suptitle(title)
+    return fig
+
+
+def plot_tradeoff(name, rows, stress_rows, suggestion, stress, ticks, t0_ms, out_path, title):
+    """Writes :func:`tradeoff_figure` to `out_path`."""
+    save_figure(tradeoff_figure(name, rows, stress_rows, suggestion, stress, ticks, t0_ms, title), out_path)

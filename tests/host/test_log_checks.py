@@ -338,9 +338,8 @@ def test_bad_sweep_is_refused_before_the_replay(session_log, wiiarm, monkeypatch
 def test_sweep_over_an_integer_parameter(session_log, wiiarm):
     r = wiiarm("tune-offline", session_log, "--sweep", "ctl.hz=50:200:3", "--json")
     assert r.code == 0, r.err
-    rows = json.loads(r.out.strip().splitlines()[-1])
+    rows = json.loads(r.out)["values"]   # --json: one object (values, stress, suggestion)
     assert [row["value"] for row in rows] == [50, 100, 200]
-    assert "suggestion: ctl.hz = " in r.out
 
 
 def test_unknown_header_parameter_is_not_blamed_on_the_sweep(session_log, tmp_path, wiiarm, no_replay):

@@ -66,13 +66,18 @@ def test_truncated_log_still_replays(log, tmp_path):
 
 
 def test_tune_offline_sweeps_lambda(log, capsys):
+    """The shared session only brushes a singular pose at its end: a table,
+    but no suggestion (tests/host/test_tune_offline.py has the rest)."""
     assert main(["tune-offline", str(log), "--sweep", "lambda=0.02:0.5:4", "--json"]) == 0
-    out = capsys.readouterr().out
-    rows = json.loads(out.strip().splitlines()[-1])
+    out = json.loads(capsys.readouterr().out)
+    rows = out["values"]
     assert [round(r["value"], 3) for r in rows] == [0.02, 0.058, 0.171, 0.5]
     errs = [r["rms_error_mm"] for r in rows]
     assert errs == sorted(errs), "tracking error grows with damping"
-    assert "suggestion: ik.lambda" in out
+    assert out["suggestion"] is None
+    assert main(["tune-offline", str(log), "--sweep", "lambda=0.02:0.5:4"]) == 0
+    assert "no suggestion: too little of this log stresses the solver" in " ".join(
+        capsys.readouterr().out.split())
 
 
 @pytest.mark.parametrize("bad", ["lambda", "lambda=1:0.1", "lambda=0:1", "lambda=a:b", "lambda=0.1:1:1"])

@@ -10,6 +10,8 @@ value against the parameter table the log carries (the recording device's
 own ranges), and that the --plot file can be written."""
 
 import json
+import shutil
+import textwrap
 
 from wiiarm import replay
 from wiiarm.armfile import load_arm
@@ -96,26 +98,66 @@ def _replay(args):
 
 
 def _tune_offline(args):
-    log, _, table = _prepare(args)
+    from wiiarm import tuning
+    _check_plot(args.plot)
+    log, arm, table = _prepare(args)
     header, ticks, events = log
     name, values = replay.parse_sweep(args.sweep, table)
-    print(f"log {args.log}: {len(ticks)} ticks; sweeping {name} over {len(values)} values")
-    print(f"{name:>10s}{replay.Metrics.HEADER}")
-    rows = []
+    free_from = replay.replayable_from(ticks, log)
+    recorded = ticks[free_from:]   # the part every replay is compared on
+    stress = tuning.find_stress(recorded, arm, header, events, t0_ms=ticks[0]["t_ms"])
+    say = (lambda *a: None) if args.json else print
+    say(f"log {args.log}: {len(ticks)} ticks; sweeping {name} over {len(values)} values")
+    if stress:
+        say(f"stress: {stress.summary()}; the suggestion is based on these only:")
+        for st in stress.stretches:
+            say(f"  {st.describe()}")
+    say(f"{'':10s}{'whole log':^42s}   {'stress stretches':^16s}")
+    say(f"{name:>10s}{replay.Metrics.HEADER}     rms mm   osc/s")
+    rows, stress_rows = [], []
     for v in values:
         result = replay.replay(header, ticks, events, {name: v}, log=log)
-        m = replay.metrics(result.free_part())
+        run = result.free_part()
+        m = replay.metrics(run)
         rows.append((v, m))
-        print(f"{v:10.4g}{m.row()}")
-    # A suggestion, not a verdict: the smallest tracking error among values
-    # whose jitter is within 1.5x of the calmest one.
-    calm = min(m.oscillation for _, m in rows)
-    ok = [(v, m) for v, m in rows if m.oscillation <= 1.5 * calm + 0.05]
-    best = min(ok, key=lambda vm: vm[1].rms_error_mm)
-    print(f"suggestion: {name} = {best[0]:.4g} (lowest tracking error without extra oscillation); "
-          f"set it with: wiiarm set {name} {best[0]:.4g}")
+        line = f"{v:10.4g}{m.row()}"
+        if stress:
+            err, osc = tuning.stress_metrics(run, stress.mask)
+            stress_rows.append((v, err, osc))
+            line += f"  {err:9.2f} {osc:7.2f}"
+        else:
+            line += f"  {'-':>9s} {'-':>7s}"
+        say(line)
+    suggestion = tuning.suggest(stress_rows) if stress else None
+    if suggestion is not None:
+        v = suggestion.value
+        err, osc = next((e, o) for x, e, o in stress_rows if x == v)
+        shaky = [f"{x:.4g}" for x, _, o in stress_rows if o > suggestion.threshold]
+        say(f"suggestion: {name} = {v:.4g}: calm on the stress stretches ({osc:.2f} reversals per "
+            f"joint per second, accepted up to {suggestion.threshold:.2f}) with the lowest tracking "
+            f"error there ({err:.1f} mm, within {tuning.ERROR_TOLERANCE_MM:g} mm of the best calm "
+            "value)" + (f"; {', '.join(shaky)} oscillate there" if shaky else ""))
+        if suggestion.note:
+            say(f"note: {suggestion.note}")
+        say(f"set it with: wiiarm set {name} {v:.4g}")
+    else:
+        for paragraph in tuning.no_stress_message(stress, name).split("\n"):
+            say(textwrap.fill(paragraph, width=max(40, min(100, shutil.get_terminal_size().columns))))
+    if args.plot:
+        from wiiarm import plots
+        plots.plot_tradeoff(name, rows, stress_rows, suggestion, stress, recorded, ticks[0]["t_ms"],
+                            args.plot, f"tune-offline {args.log}: {name}")
+        say(f"wrote {args.plot}")
     if args.json:
-        print(json.dumps([{"value": v, **vars(m)} for v, m in rows]))
+        out = {"parameter": name, "values": [],
+               "stress": stress.as_dict() | {"found": bool(stress)},
+               "suggestion": suggestion.as_dict() if suggestion is not None else None}
+        for k, (v, m) in enumerate(rows):
+            row = {"value": v, **vars(m)}
+            if stress:
+                row["stress_rms_error_mm"], row["stress_oscillation"] = stress_rows[k][1:]
+            out["values"].append(row)
+        print(json.dumps(out))
     return 0
 
 
@@ -133,10 +175,17 @@ def register(sub):
 
     t = sub.add_parser("tune-offline", help="replay a log over a range of a parameter",
                        description="Replays LOG for each value of a parameter and reports tracking "
-                                   "error, lag, limit hits, joint speed and oscillation.")
+                                   "error, lag, limit hits, joint speed and oscillation, over the whole "
+                                   "log and over the stretches that stress the solver (target out of "
+                                   "reach, near-singular poses, joints at limits, limited steps). The "
+                                   "suggestion comes from those stretches only: the calm value that "
+                                   "tracks best. A log without any gets no suggestion, but what to "
+                                   "record instead.")
     t.add_argument("log")
     t.add_argument("--sweep", required=True, metavar="NAME=LO:HI[:COUNT]",
                    help="e.g. lambda=0.02:1.0:8 or ctl.hz=50:500:4 (geometric spacing; integers "
                         "for an int parameter)")
-    t.add_argument("--json", action="store_true")
+    t.add_argument("--plot", help="write the trade-off: tracking error against oscillation per "
+                                  "value (the suggestion marked), and the stress stretches used")
+    t.add_argument("--json", action="store_true", help="only a JSON object: values, stress, suggestion")
     t.set_defaults(func=_tune_offline)
