@@ -13,6 +13,12 @@ refuses a conflicting `set` on its own.
     table = ParamTable(dev.param_entries())
     table.check("ik.lambda", -5)         # -> "ik.lambda = -5 is outside (0, 10] m"
     table.parse("ctl.hz", "200")         # -> 200 (raises ParamValueError)
+    table.parse("j0.max", "80deg")       # -> 1.3962634015954636 (rad, the table's unit)
+
+A typed value may carry a unit (wiiarm/units.py): the parameter's own, or
+for an angle the other angle unit; without one it is in the table's unit. A
+plain number outside the range of an angle parameter that would fit in
+degrees gets a hint ("did you mean 80deg?").
 """
 
 from __future__ import annotations
@@ -21,6 +27,8 @@ import difflib
 import math
 
 import numpy as np
+
+from wiiarm import units
 
 TYPES = ("float", "int", "bool", "enum")
 _TRUE, _FALSE = ("true", "1", "on"), ("false", "0", "off")  # as the console's `set` reads them
@@ -106,6 +114,10 @@ class ParamTable:
     def type(self, name: str) -> str:
         return self.entries[name]["type"]
 
+    def unit(self, name: str) -> str:
+        """The unit the device reports for `name` ("" for none)."""
+        return self.entries[name].get("unit") or ""
+
     def unknown(self, name) -> str:
         near = difflib.get_close_matches(str(name), self.entries, 1)
         hint = f" (did you mean {near[0]}?)" if near else ""
@@ -154,12 +166,15 @@ class ParamTable:
         return None
 
     def parse(self, name: str, text: str):
-        """A value typed by a user (`--set NAME=TEXT`) as the typed Python
-        value, checked; raises ParamValueError naming the parameter."""
+        """A value typed by a user (`--set NAME=TEXT`, `set NAME TEXT`) as
+        the typed Python value in the table's unit, checked; raises
+        ParamValueError naming the parameter. TEXT may carry a unit
+        (`80deg`, see the module doc)."""
         if name not in self.entries:
             raise ParamValueError(self.unknown(name))
         kind = self.entries[name]["type"]
         text = text.strip()
+        number, typed_unit = units.split(text) if kind in ("float", "int") else (text, None)
         if kind == "bool":
             low = text.lower()
             if low in _TRUE or low in _FALSE:
@@ -169,18 +184,47 @@ class ParamTable:
             value = text
         elif kind == "int":
             try:
-                value = int(text, 10)
+                value = int(number, 10)
             except ValueError:
-                raise ParamValueError(f"{name} = {text!r}: expects an integer") from None
+                raise ParamValueError(f"{name} = {text!r}: expects an integer"
+                                      + self._units_hint(name)) from None
         else:
             try:
-                value = float(text)
+                value = float(number)
             except ValueError:
-                raise ParamValueError(f"{name} = {text!r}: expects a number") from None
+                raise ParamValueError(f"{name} = {text!r}: expects a number"
+                                      + self._units_hint(name)) from None
+        if typed_unit is not None:
+            try:
+                converted = units.to_si(name, value, typed_unit, self.unit(name))
+            except units.UnitError as err:
+                raise ParamValueError(f"{name} = {text}: {err}") from None
+            if kind == "int" and converted != value:
+                raise ParamValueError(f"{name} = {text}: an integer in {self.unit(name)}")
+            value = converted if kind == "float" else value
         problem = self.check(name, value)
-        if problem:  # say it with what was typed: -5, not -5.0
-            raise ParamValueError(problem.replace(f"{name} = {format_value(value)}", f"{name} = {text}", 1))
+        if problem:  # say it with what was typed: -5, not -5.0; 80deg, not 1.396...
+            problem = problem.replace(f"{name} = {format_value(value)}", f"{name} = {text}", 1)
+            raise ParamValueError(problem + (self._degrees_hint(name, value, text)
+                                             if typed_unit is None else ""))
         return value
+
+    def _units_hint(self, name) -> str:
+        accepted = units.accepted(self.unit(name))
+        return f" (in {' or '.join(accepted)}, e.g. 80{accepted[-1]})" if len(accepted) > 1 else ""
+
+    def _degrees_hint(self, name, value, text) -> str:
+        """" (did you mean 80deg?)" for a plain number out of range that
+        would be in range as degrees, on a parameter in rad (or rad/s), and
+        more than a full turn (3.1416 on a ±90° joint means π, not 3°)."""
+        unit = self.unit(name)
+        deg = units.degree_unit(unit)
+        if not deg or not isinstance(value, float) or not math.isfinite(value) \
+                or abs(value) <= 2 * math.pi:
+            return ""
+        if self.check(name, units.to_si(name, value, deg, unit)) is None:
+            return f" (did you mean {text}{deg}?)"
+        return ""
 
     def problems(self, values: dict) -> list[str]:
         """Every problem of a {name: value} set (unknown names included)."""
