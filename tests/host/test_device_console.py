@@ -234,7 +234,7 @@ def test_cli_commands(twin_factory, capsys, monkeypatch):
     assert sum(1 for line in out.splitlines() if line.startswith("j0.")) == 9
     assert run("get", "ik.lambda", "ctl.hz")[1] == "ik.lambda 0.05\nctl.hz 100\n"
     code, out, _ = run("set", "ik.lambda", "0.125", "tilt.full", "40")
-    assert code == 0 and out.startswith("ik.lambda 0.125\ntilt.full 40\n")
+    assert code == 0 and out.startswith("ik.lambda 0.125 m\ntilt.full 40 deg\n")   # with the unit
     code, out, err = run("set", "ik.lambda", "0.2", "tilt.full", "1")
     assert code == 2 and "conflict" in err and "ik.lambda put back: nothing changed" in err
     assert run("get", "ik.lambda")[1] == "ik.lambda 0.125\n"   # all or nothing

@@ -1,14 +1,23 @@
 """`wiiarm params`, `get`, `set`: the device's parameter table (PROTOCOL.md
 section 8). The table comes from the device every time; nothing here is
-hard-coded."""
+hard-coded, the units included: a value may be typed with a unit (`set
+j0.max 80deg`, `90deg/s`, `1.2rad`) and is converted to the unit the
+device's table gives for that parameter before it is sent (the device
+speaks SI); a value without a unit is in that unit, as always. `--deg`
+shows angles (parameters in rad, rad/s) in degrees."""
 
 import fnmatch
 import json
+import re
+import shutil
 
+from wiiarm import units
 from wiiarm.cli import UserError
 from wiiarm.device import port_options, open_device
 from wiiarm.paramtable import ParamTable, ParamValueError
 from wiiarm.paramtable import format_value as exact_value
+
+MIN_DESCRIPTION = 12   # narrower than this: no description column at all
 
 
 def _num(v):
@@ -17,13 +26,27 @@ def _num(v):
     return str(v)
 
 
-def format_range(e) -> str:
+def _shown(e, value, deg):
+    """A value of entry e as text (degrees for an angle with deg)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if deg and isinstance(value, (int, float)) and units.degree_unit(e.get("unit")) and e["type"] == "float":
+        return units.degree_text(float(value), e["unit"])
+    return _num(value)
+
+
+def display_unit(e, deg) -> str:
+    unit = e.get("unit") or ""
+    return (units.degree_unit(unit) or unit) if deg else unit
+
+
+def format_range(e, deg=False) -> str:
     if e["type"] == "bool":
         return "true/false"
     if e["type"] == "enum":
         return "|".join(e.get("values", []))
     lo = "(" if e.get("min_exclusive") else "["
-    return f"{lo}{_num(e['min'])}, {_num(e['max'])}]"
+    return f"{lo}{_shown(e, e['min'], deg)}, {_shown(e, e['max'], deg)}]"
 
 
 def format_value(v) -> str:
@@ -42,24 +65,65 @@ def select(entries, patterns):
     return out
 
 
-def table(entries, with_description=True) -> str:
+def terminal_width():
+    """The terminal's width, or None when the output is not a terminal
+    (a pipe or a file gets whole lines) — COLUMNS overrides both."""
+    columns = shutil.get_terminal_size((0, 0)).columns
+    return columns if columns > 0 else None
+
+
+def _cut(text, width):
+    return text if len(text) <= width else text[:max(0, width - 1)] + "…"
+
+
+def table(entries, with_description=True, deg=False, width=None) -> str:
     """The parameter table as aligned text: name, type, unit, min, max,
-    value, description (changed values are marked with *)."""
-    rows = [("name", "type", "unit", "min", "max", "value", "description")]
+    value, description (changed values are marked with *); with `deg`
+    angles in degrees. With `width` it fits in that many columns: the
+    descriptions are cut short, then left out, then the type and the range
+    columns; a column is never wrapped. Narrower still, each parameter takes
+    two lines (name, then value and unit)."""
+    head = ("name", "type", "unit", "min", "max", "value", "description")
+    rows = []
     for e in entries:
         if e["type"] in ("bool", "enum"):
             lo = hi = ""
             if e["type"] == "enum":
                 lo = "|".join(e.get("values", []))
         else:
-            lo = ("> " if e.get("min_exclusive") else "") + _num(e["min"])
-            hi = _num(e["max"])
-        value = format_value(e["value"]) + ("*" if e.get("value") != e.get("default") else "")
-        rows.append((e["name"], e["type"], e.get("unit", ""), lo, hi, value,
+            lo = ("> " if e.get("min_exclusive") else "") + _shown(e, e["min"], deg)
+            hi = _shown(e, e["max"], deg)
+        value = _shown(e, e["value"], deg) + ("*" if e.get("value") != e.get("default") else "")
+        rows.append((e["name"], e["type"], display_unit(e, deg), lo, hi, value,
                      e.get("description", "") if with_description else ""))
-    widths = [max(len(r[i]) for r in rows) for i in range(6)]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(r[:6], widths)) + "  " + r[6] for r in rows]
-    return "\n".join(line.rstrip() for line in lines)
+    keep = [0, 1, 2, 3, 4, 5]          # columns before the description
+    drop_order = ([1], [3, 4])         # type, then the range
+    describe = with_description
+
+    def fixed_width(cols):
+        return sum(max(len(r[i]) for r in [head] + rows) for i in cols) + 2 * (len(cols) - 1)
+
+    if width is not None:
+        if describe and fixed_width(keep) + 2 + MIN_DESCRIPTION > width:
+            describe = False
+        for cols in drop_order:
+            if fixed_width(keep) <= width:
+                break
+            keep = [c for c in keep if c not in cols]
+        if fixed_width(keep) > width:   # even name, unit, value do not fit: two lines each
+            lines = ["name", "  value unit"]
+            for r in rows:
+                lines += [r[0], _cut(f"  {r[5]} {r[2]}".rstrip(), width)]
+            return "\n".join(lines)
+    widths = {i: max(len(r[i]) for r in [head] + rows) for i in keep}
+    room = None if width is None else width - fixed_width(keep) - 2
+    lines = []
+    for r in [head] + rows:
+        line = "  ".join(r[i].ljust(widths[i]) for i in keep)
+        if describe and r[6]:
+            line += "  " + (r[6] if room is None else _cut(r[6], room))
+        lines.append(line.rstrip())
+    return "\n".join(lines)
 
 
 def _params(args):
@@ -70,15 +134,32 @@ def _params(args):
         out = dict(reply, params=entries, count=len(entries)) if args.pattern else reply
         print(json.dumps(out, indent=None if args.compact else 1))
         return 0
-    print(f"# arm {reply['arm']}, {reply['count']} parameters; * = differs from the arm-file default")
-    print(table(entries, with_description=not args.brief))
+    width = terminal_width()
+    note = "; angles in degrees" if args.deg else ""
+    print(_cut(f"# arm {reply['arm']}, {reply['count']} parameters; * = differs from the arm-file "
+               f"default{note}", width) if width else
+          f"# arm {reply['arm']}, {reply['count']} parameters; * = differs from the arm-file default{note}")
+    print(table(entries, with_description=not args.brief, deg=args.deg, width=width))
     return 0
+
+
+def _table(dev) -> ParamTable:
+    return ParamTable(dev.param_entries(True), "the device's parameter table")
 
 
 def _get(args):
     with open_device(args) as dev:
+        if not args.deg:
+            for name in args.names:   # the device's own text, SI: for scripts
+                print(f"{name} {dev.get(name)}")
+            return 0
+        table = _table(dev)
         for name in args.names:
-            print(f"{name} {dev.get(name)}")
+            if name not in table:
+                raise UserError(table.unknown(name))
+            e = table.entries[name]
+            text, unit = units.shown(e["value"], table.unit(name), True, dev.get(name))
+            print(f"{name} {text} {unit}".rstrip())
     return 0
 
 
@@ -87,38 +168,59 @@ def _set(args):
         raise UserError("set takes NAME VALUE pairs: set ik.lambda 0.1 [NAME VALUE ...]")
     pairs = list(zip(args.pairs[::2], args.pairs[1::2]))
     with open_device(args) as dev:
-        before = {}
-        if len(pairs) > 1:
-            # All or nothing: every pair is checked against the device's own
-            # table first; a pair the device still refuses (a rule between
-            # parameters) puts back the ones already set.
-            entries = dev.param_entries(True)
-            table = ParamTable(entries, "the device's parameter table")
-            problems = []
-            for name, value in pairs:
-                try:
-                    table.parse(name, value)
-                except ParamValueError as err:
-                    problems.append(str(err))
-            if problems:
-                raise UserError(f"{len(problems)} of {len(pairs)} values refused, nothing set:\n  "
-                                + "\n  ".join(problems))
-            before = {e["name"]: e["value"] for e in entries}
+        # Every pair is checked against the device's own table first (its
+        # ranges and units: 80deg is converted, a plain 80 on an angle gets a
+        # hint); several are set all or nothing: a pair the device still
+        # refuses (a rule between parameters) puts back the ones already set.
+        entries = dev.param_entries(True)
+        table = ParamTable(entries, "the device's parameter table")
+        problems, wire = [], []
+        for name, text in pairs:
+            try:
+                value = table.parse(name, text)
+            except ParamValueError as err:
+                problems.append(str(err))
+                continue
+            # A value with a unit goes out converted, one without as typed.
+            wire.append((name, exact_value(value) if units.split(text)[1] else text, text))
+        if problems:
+            if len(pairs) == 1:
+                raise UserError(problems[0])
+            raise UserError(f"{len(problems)} of {len(pairs)} values refused, nothing set:\n  "
+                            + "\n  ".join(problems))
+        before = {e["name"]: e["value"] for e in entries}
         done = []
-        for name, value in pairs:
+        for name, value, typed in wire:
             try:
                 stored = dev.set(name, value)
             except UserError as err:
                 if done:
                     _put_back(dev, done, before, err)
                 raise
-            print(f"{name} {stored}")
+            print(_stored_line(table, name, stored, typed, args.deg))
             done.append(name)
         if args.save:
             print(f"saved ({dev.save()} bytes)")
         else:
             print("(not saved: `wiiarm save` keeps it across restarts)")
     return 0
+
+
+def _stored_line(table, name, stored, typed, deg) -> str:
+    """`NAME VALUE UNIT` as stored; in degrees with --deg, and the degrees
+    beside the SI value when they were typed in degrees."""
+    unit = table.unit(name)
+    kind = table.type(name)
+    if kind != "float" or not units.degree_unit(unit):
+        return f"{name} {stored} {unit}".rstrip()
+    value = float(stored)
+    degrees, deg_unit = units.shown(value, unit, True)
+    if deg:
+        return f"{name} {degrees} {deg_unit}"
+    typed_unit = units.split(typed)[1]
+    if typed_unit and units.degree_unit(unit) and typed_unit != unit:
+        return f"{name} {stored} {unit} (= {degrees} {deg_unit})"
+    return f"{name} {stored} {unit}"
 
 
 def _put_back(dev, done, before, cause):
@@ -136,25 +238,43 @@ def _put_back(dev, done, before, cause):
         cause.args = (f"{cause}; {', '.join(done)} put back: nothing changed",)
 
 
+def _negative_values_are_values(parser):
+    """`set j0.min -45deg`: argparse takes only plain negative numbers for
+    values (-45, -0.5) and anything else after a dash for an option; this
+    parser has no option that starts with a digit, so -45deg, -1e40deg and
+    -0deg are values too (argparse keeps the pattern in this attribute
+    since Python 3.2; without it `set -- j0.min -45deg` still works)."""
+    if hasattr(parser, "_negative_number_matcher"):
+        parser._negative_number_matcher = re.compile(r"^-(?:\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
 def register(sub):
     common = port_options()
+    deg_help = "show angles (parameters in rad, rad/s) in degrees, with their unit"
     p = sub.add_parser("params", parents=[common], help="list the device's parameters",
-                       description="The parameter table: name, type, unit, min, max, value, description.")
+                       description="The parameter table: name, type, unit, min, max, value, description; "
+                                   "fits the terminal's width (descriptions are cut short first).")
     p.add_argument("pattern", nargs="*", help="only names matching these globs, e.g. 'j0.*' 'ik.*'")
-    p.add_argument("--json", action="store_true", help="print the device's JSON reply")
+    p.add_argument("--deg", action="store_true", help=deg_help)
+    p.add_argument("--json", action="store_true", help="print the device's JSON reply (SI)")
     p.add_argument("--compact", action="store_true", help="with --json: on one line")
     p.add_argument("--brief", action="store_true", help="no descriptions")
     p.set_defaults(func=_params)
 
     p = sub.add_parser("get", parents=[common], help="read parameters",
-                       description="Prints `NAME VALUE` per parameter, the value as the device stores it.")
+                       description="Prints `NAME VALUE` per parameter, the value exactly as the device "
+                                   "stores it (SI); with --deg `NAME VALUE UNIT`, angles in degrees.")
     p.add_argument("names", nargs="+", metavar="NAME")
+    p.add_argument("--deg", action="store_true", help=deg_help)
     p.set_defaults(func=_get)
 
     p = sub.add_parser("set", parents=[common], help="change parameters (not saved)",
-                       description="Sets NAME VALUE pairs in order"
-                                   "; several pairs are checked against the device's table first "
-                                   "and set all or nothing. Not saved unless --save.")
+                       description="Sets NAME VALUE pairs in order, checked against the device's table "
+                                   "first and set all or nothing. A VALUE may carry a unit: 80deg, "
+                                   "90deg/s, 1.2rad (without one it is in the unit `params` shows). "
+                                   "Not saved unless --save.")
     p.add_argument("pairs", nargs="+", metavar="NAME VALUE")
+    p.add_argument("--deg", action="store_true", help="show the stored angles in degrees")
+    _negative_values_are_values(p)
     p.add_argument("--save", action="store_true", help="save the settings afterwards")
     p.set_defaults(func=_set)

@@ -3,6 +3,7 @@
 
 import json
 
+from wiiarm import units
 from wiiarm.device import port_options, open_device
 from wiiarm.telemetry import flag_names
 
@@ -13,7 +14,28 @@ def _fmt(values, digits=4):
     return "[" + ", ".join(f"{v:.{digits}g}" for v in values) + "]"
 
 
-def format_status(st: dict, ident: dict = None) -> str:
+def joint_units(entries) -> list:
+    """Each joint's unit as the device's table gives it (that of jN.q_a)."""
+    by_name = {e["name"]: e for e in entries}
+    out = []
+    while f"j{len(out)}.q_a" in by_name:
+        out.append(by_name[f"j{len(out)}.q_a"].get("unit") or "")
+    return out
+
+
+def _joints(q, unit_of=None, deg=False) -> str:
+    if not unit_of or len(unit_of) != len(q):
+        return f"{_fmt(q)} (rad; m for a prismatic joint)"
+    shown = [units.shown(float(v), u, deg) for v, u in zip(q, unit_of)]
+    common = {u for _, u in shown}
+    if len(common) == 1:
+        return "[" + ", ".join(f"{float(t):.4g}" for t, _ in shown) + f"] {common.pop()}"
+    return "[" + ", ".join(f"{float(t):.4g} {u}" for t, u in shown) + "]"
+
+
+def format_status(st: dict, ident: dict = None, unit_of=None, deg=False) -> str:
+    """The status, readable; `unit_of`: each joint's unit (joint_units), to
+    show q with units, in degrees with `deg`."""
     lines = []
     if ident:
         lines.append(f"arm       {ident.get('arm')} ({ident.get('joints')} joints, DH {ident.get('dh_hash')}), "
@@ -22,7 +44,7 @@ def format_status(st: dict, ident: dict = None) -> str:
         f"mode      {st.get('mode')}" + ("   HOLD" if st.get("hold") else ""),
         f"remote    {'connected' if st.get('connected') else 'not connected'}"
         + ("   (pairing open)" if st.get("pairing") else ""),
-        f"q         {_fmt(st.get('q', []))}",
+        f"q         {_joints(st.get('q', []), unit_of, deg)}",
         f"target    {_fmt(st.get('target', []))} m",
         f"ee        {_fmt(st.get('ee', []))} m",
         f"gripper   {st.get('gripper', 0):.3g}",
@@ -42,7 +64,8 @@ def _status(args):
         if args.json:
             print(json.dumps(st))
         else:
-            print(format_status(st, dev.id()))
+            unit_of = joint_units(dev.param_entries(True)) if args.deg else None
+            print(format_status(st, dev.id(), unit_of, args.deg))
     return 1 if args.check and st.get("warnings") else 0
 
 
@@ -70,6 +93,7 @@ def register(sub):
                        description="The device's status; warnings (e.g. a bad settings record) are shown last.")
     p.add_argument("--json", action="store_true", help="print the device's JSON reply")
     p.add_argument("--check", action="store_true", help="exit 1 if there are warnings")
+    p.add_argument("--deg", action="store_true", help="joint values of revolute joints in degrees")
     p.set_defaults(func=_status)
 
     p = sub.add_parser("mode", parents=[common], help="show or set the control mode", description=__doc__)

@@ -3,14 +3,20 @@ completion of commands, parameter names and their values.
 
 Every line is sent to the device as it is (`set ik.lambda 0.1`, `get
 j0.max`, `save`, `mode joint`, ...) and its reply printed; events (E lines)
-are printed as they arrive. Shell commands on top:
+are printed as they arrive. A `set` value may carry a unit (`set j0.max
+80deg`, `set j0.vmax 90 deg/s`): it is checked against the device's table
+and sent converted to the parameter's unit (the device speaks SI); a value
+without a unit goes as typed, and an angle out of range that fits in
+degrees gets a hint. With --deg (or `deg on`) `get` and `params` show
+angles in degrees too. Shell commands on top:
 
   params [GLOB...]      the parameter table (instead of the raw JSON)
+  deg [on|off]          show angles in degrees (or radians) in get/params
   status                the status, readable (`status --json`: raw)
   record FILE           record telemetry and events to FILE in the
                         background while you keep tuning; `stop` ends it
   stop                  stop the recording
-  backup FILE           all parameters to a JSON file (see wiiarm backup)
+  backup FILE [--deg]   all parameters to a JSON file (see wiiarm backup)
   quit / exit / Ctrl-D  leave
 
 With stdin not a terminal (`wiiarm tune < session.txt`) each line is echoed
@@ -25,18 +31,20 @@ import json
 import os
 import sys
 
+from wiiarm import units
 from wiiarm.cli import UserError
 from wiiarm.device import port_options, open_device
+from wiiarm.paramtable import ParamTable, ParamValueError, format_value
 from wiiarm.safe_write import write_text_atomically
 
 HISTORY = os.path.expanduser("~/.wiiarm_history")
-LOCAL = ("params", "status", "record", "stop", "backup", "quit", "exit", "help")
+LOCAL = ("params", "deg", "status", "record", "stop", "backup", "quit", "exit", "help")
 
 
 class TuneShell(cmd.Cmd):
     prompt = "wiiarm> "
 
-    def __init__(self, dev, stdin=None, stdout=None, interactive=None):
+    def __init__(self, dev, stdin=None, stdout=None, interactive=None, deg=False):
         stdin = stdin or sys.stdin
         stdout = stdout or sys.stdout
         super().__init__(stdin=stdin, stdout=stdout)
@@ -46,6 +54,7 @@ class TuneShell(cmd.Cmd):
         if not self.interactive:
             self.prompt = ""
         self.errors = 0
+        self.deg = deg
         self.recorder = None
         self.tlm_seen = 0
         self._entries = None
@@ -161,7 +170,7 @@ class TuneShell(cmd.Cmd):
         self.send(line)  # "EOF" too: only the real end of input ends the shell
         return False
 
-    def send(self, line):
+    def send(self, line, annotate=None):
         try:
             reply = self.dev.command(line)
         except UserError as err:     # DeviceTimeout included: the shell goes on
@@ -171,7 +180,7 @@ class TuneShell(cmd.Cmd):
         if reply.startswith("err "):
             self.errors += 1
         self.flush_events()          # the ones that came before the reply
-        self.out(reply)
+        self.out(annotate(reply) if annotate is not None else reply)
         if self.recorder is None:
             try:
                 self.dev.pump(0.02)  # the event a command raised comes right after its reply
@@ -182,8 +191,81 @@ class TuneShell(cmd.Cmd):
             self._entries = None
         return reply
 
+    def _table(self):
+        entries = self.entries()
+        return ParamTable(entries, "the device's parameter table") if entries else None
+
+    def do_set(self, arg):
+        """`set NAME VALUE[UNIT]` (or `set NAME VALUE UNIT`): a value with a
+        unit is checked and converted here; one without goes as typed."""
+        words = arg.split()
+        table = self._table() if len(words) in (2, 3) else None
+        if table is None or words[0] not in table:
+            self.send(f"set {arg}")   # the device says what is wrong
+            return
+        name, text = words[0], " ".join(words[1:])
+        typed_unit = units.split(text)[1] if table.type(name) in ("float", "int") else None
+        if typed_unit is None and len(words) == 3:
+            self.send(f"set {arg}")   # three words without a unit: the device's bad_args
+            return
+        if typed_unit is not None:
+            try:
+                value = table.parse(name, text)
+            except ParamValueError as err:
+                self.errors += 1
+                self.out(f"error: {err} (not sent)")
+                return
+            self.send(f"set {name} {format_value(value)}", annotate=self._degrees(name))
+            return
+        reply = self.send(f"set {name} {text}", annotate=self._degrees(name) if self.deg else None)
+        if reply is not None and reply.startswith("err out_of_range"):
+            try:
+                table.parse(name, text)
+            except ParamValueError as err:
+                _, found, hint = str(err).rpartition("(did you mean ")
+                if found:
+                    self.out(f"hint: did you mean {hint.rstrip(')')}")
+
+    def do_get(self, arg):
+        words = arg.split()
+        table = self._table() if self.deg and len(words) == 1 else None
+        if table is None or words[0] not in table:
+            self.send(f"get {arg}")
+            return
+        self.send(f"get {arg}", annotate=self._degrees(words[0]))
+
+    def _degrees(self, name):
+        """A function adding `(= 80 deg)` to an `ok NAME VALUE` reply of an
+        angle parameter, or None."""
+        table = self._table()
+        if table is None or name not in table or table.type(name) != "float":
+            return None
+        unit = table.unit(name)
+        if not units.degree_unit(unit):
+            return None
+
+        def annotate(reply):
+            parts = reply.split()
+            if len(parts) != 3 or parts[0] != "ok":
+                return reply
+            try:
+                text, deg_unit = units.shown(float(parts[2]), unit, True)
+            except ValueError:
+                return reply
+            return f"{reply} {unit} (= {text} {deg_unit})"
+        return annotate
+
+    def do_deg(self, arg):
+        word = arg.strip().lower()
+        if word not in ("", "on", "off"):
+            self.errors += 1
+            self.out("usage: deg [on|off]")
+            return
+        self.deg = word != "off"
+        self.out("angles in degrees" if self.deg else "angles in radians (as the device)")
+
     def do_params(self, arg):
-        from wiiarm.commands.params import table
+        from wiiarm.commands.params import table, terminal_width
         try:
             entries = self.dev.param_entries(True)
         except UserError as err:
@@ -197,16 +279,16 @@ class TuneShell(cmd.Cmd):
             if not entries:
                 self.out(f"no parameter matches {arg}")
                 return
-        self.out(table(entries))
+        self.out(table(entries, deg=self.deg, width=terminal_width() if self.interactive else None))
 
     def do_status(self, arg):
-        from wiiarm.commands.status import format_status
+        from wiiarm.commands.status import format_status, joint_units
         if arg.strip() == "--json":
             self.send("status")
             return
         try:
             st = self.dev.status()
-            self.out(format_status(st, self.dev.id()))
+            self.out(format_status(st, self.dev.id(), joint_units(self.entries()), self.deg))
         except UserError as err:
             self.errors += 1
             self.out(f"error: {err}")
@@ -246,11 +328,14 @@ class TuneShell(cmd.Cmd):
     def do_backup(self, arg):
         from wiiarm.commands.backup import make_backup
         path = arg.strip()
+        deg = path == "--deg" or path.endswith(" --deg")
+        if deg:
+            path = path[:-len("--deg")].strip()
         if not path:
-            self.out("usage: backup FILE")
+            self.out("usage: backup FILE [--deg]")
             return
         try:
-            data = make_backup(self.dev)
+            data = make_backup(self.dev, deg=deg)
             write_text_atomically(path, json.dumps(data, indent=1) + "\n")
         except (UserError, OSError) as err:
             self.errors += 1
@@ -260,7 +345,9 @@ class TuneShell(cmd.Cmd):
 
     def do_help(self, arg):
         self.out("device: " + " ".join(self.device_commands()))
-        self.out("shell:  params [GLOB], status [--json], record FILE, stop, backup FILE, quit")
+        self.out("shell:  params [GLOB], deg [on|off], status [--json], record FILE, stop, "
+                 "backup FILE [--deg], quit")
+        self.out("units:  set j0.max 80deg (or 80 deg, 1.2rad, 90deg/s): converted to the device's unit")
 
     def do_quit(self, arg):
         if self.recorder is not None:
@@ -320,7 +407,7 @@ class TuneShell(cmd.Cmd):
 
 def _run(args):
     with open_device(args) as dev:
-        shell = TuneShell(dev)
+        shell = TuneShell(dev, deg=args.deg)
         readline = None
         if shell.interactive:
             try:
@@ -358,4 +445,5 @@ def _run(args):
 def register(sub):
     p = sub.add_parser("tune", parents=[port_options()], help="interactive console with completion",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--deg", action="store_true", help="show angles in degrees in get and params")
     p.set_defaults(func=_run)
