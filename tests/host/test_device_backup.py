@@ -76,7 +76,7 @@ def test_restore_refuses_another_arm(twin_factory, tmp_path, capsys):
 @pytest.mark.parametrize("content, message", [
     ("nope", "not JSON"),
     ('{"format":"x"}', "not a wiiarm backup"),
-    ('{"format":"wiiarm-backup","version":2}', "version 2"),
+    ('{"format":"wiiarm-backup","version":3}', "version 3"),
     ("[" * 100000, "not JSON"),
 ])
 def test_restore_rejects_files_that_are_not_backups(tmp_path, capsys, content, message):
@@ -150,9 +150,9 @@ def test_restore_puts_everything_back_when_the_device_refuses_one(twin_factory, 
 
 
 @pytest.mark.parametrize("version, message", [
-    ('"1"', 'has version "1" (str); a wiiarm-backup version is an integer, this reader knows 1'),
+    ('"1"', 'has version "1" (str); a wiiarm-backup version is an integer, this reader knows 2'),
     ("true", "has version true (bool)"),
-    ("2", "is a wiiarm-backup version 2; this reader knows version 1"),
+    ("3", "is a wiiarm-backup version 3; this reader knows version 2"),
 ])
 def test_backup_version_is_checked_strictly(tmp_path, capsys, version, message):
     f = tmp_path / "x.json"

@@ -11,11 +11,23 @@ j1.max) until nothing more goes in. All or nothing: if the device still
 refuses one, every parameter already set is put back. It saves only with
 --save and only if everything went in. `bt.paired` is left alone: it belongs
 to the device's Bluetooth pairing, not to tuning (`defaults` keeps it too).
+
+A backup says which unit its values are in ("units": {name: unit}, the
+device's own for every parameter that has one). `backup --deg` writes the
+angles (parameters in rad, rad/s) in degrees (deg, deg/s), as the arm files
+have them; restore takes either and converts to the device's unit, exactly
+(the degrees written are the shortest that give back the same stored
+float). A backup with values in another unit than the device's is format
+version 2, so an older host, which would take its degrees for radians,
+refuses it; an SI backup stays version 1.
 """
 
 import datetime
 import json
 
+import numpy as np
+
+from wiiarm import units
 from wiiarm.cli import UserError
 from wiiarm.device import DeviceError, port_options, open_device
 from wiiarm.logfile import version_problem
@@ -23,7 +35,8 @@ from wiiarm.paramtable import ParamTable, format_value
 from wiiarm.safe_write import write_text_atomically
 
 FORMAT = "wiiarm-backup"
-VERSION = 1
+VERSION = 2          # this host writes 1 (SI) or 2 (another unit somewhere) and reads both
+SI_VERSION = 1
 SKIP = ("bt.paired",)
 
 
@@ -31,15 +44,27 @@ class RestoreError(UserError):
     """restore changed nothing (or says exactly what it could not undo)."""
 
 
-def make_backup(dev) -> dict:
+def make_backup(dev, deg=False) -> dict:
+    """The backup of an open Device; with `deg` angles in degrees."""
     ident = dev.id(refresh=True)
     reply = dev.params()
+    values, unit_of = {}, {}
+    for e in reply["params"]:
+        value, unit = e["value"], e.get("unit") or ""
+        if deg and e["type"] == "float" and units.degree_unit(unit):
+            value, unit = float(units.degree_text(value, unit)), units.degree_unit(unit)
+        values[e["name"]] = value
+        if unit:
+            unit_of[e["name"]] = unit
+    converted = any(unit_of.get(e["name"]) != (e.get("unit") or None) for e in reply["params"]
+                    if e.get("unit"))
     return {
-        "format": FORMAT, "version": VERSION,
+        "format": FORMAT, "version": VERSION if converted else SI_VERSION,
         "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "port": dev.port,
         "id": ident,
-        "params": {e["name"]: e["value"] for e in reply["params"]},
+        "params": values,
+        "units": unit_of,
         "types": {e["name"]: e["type"] for e in reply["params"]},
     }
 
@@ -59,7 +84,39 @@ def read_backup(path) -> dict:
         raise UserError(f"{path} {problem}")
     if not isinstance(data.get("params"), dict) or not isinstance(data.get("id"), dict):
         raise UserError(f"{path} has no id or params")
+    unit_of = data.get("units", {})
+    if not isinstance(unit_of, dict) or not all(isinstance(k, str) and isinstance(v, str)
+                                                for k, v in unit_of.items()):
+        raise UserError(f"{path}: \"units\" must be an object {{name: unit}}")
     return data
+
+
+def _f32_text_value(v: float) -> float:
+    """The float the device prints for the float32 nearest v (so a value
+    converted from degrees compares equal to the stored one)."""
+    with np.errstate(over="ignore"):
+        return float(str(np.float32(v)))
+
+
+def si_values(backup: dict, table: ParamTable):
+    """({name: value in the device's unit}, [problems]): the backup's
+    values converted from the unit the backup names for each."""
+    unit_of = backup.get("units", {})
+    out, problems = {}, []
+    for name, value in backup["params"].items():
+        unit = unit_of.get(name)
+        if name in table and unit is not None and isinstance(value, (int, float)) \
+                and not isinstance(value, bool) and unit != table.unit(name):
+            try:
+                value = units.to_si(name, value, unit, table.unit(name))
+            except units.UnitError as err:
+                problems.append(f"{name}: the backup holds it in {unit}, the device in "
+                                f"{table.unit(name) or 'no unit'} ({err})")
+                continue
+            if table.type(name) == "float":
+                value = _f32_text_value(value)
+        out[name] = value
+    return out, problems
 
 
 def check_compatible(backup: dict, ident: dict, path="backup", port="device"):
@@ -76,8 +133,8 @@ def check_backup(backup: dict, entries, path="backup", skip_unknown=False) -> li
     naming its parameter ([] when it can be restored). Unknown names are
     problems unless skip_unknown."""
     table = ParamTable(entries, "the device's parameter table")
-    problems = []
-    for name, value in backup["params"].items():
+    values, problems = si_values(backup, table)
+    for name, value in values.items():
         if name in SKIP:
             continue
         if name not in table:
@@ -125,7 +182,7 @@ def restore(dev, backup: dict, path="backup", progress=print, skip_unknown=False
         raise RestoreError(f"{path}: {len(problems)} value(s) this device refuses, nothing changed:\n  "
                            + "\n  ".join(problems))
     current = {e["name"]: e["value"] for e in entries}
-    wanted = backup["params"]
+    wanted, _ = si_values(backup, ParamTable(entries, "the device's parameter table"))
     unknown = [n for n in wanted if n not in current]
     skipped = [n for n in wanted if n in SKIP]
     todo = [n for n in current if n in wanted and n not in SKIP and current[n] != wanted[n]]
@@ -143,7 +200,11 @@ def restore(dev, backup: dict, path="backup", progress=print, skip_unknown=False
     if backup.get("id", {}).get("table_hash") != ident.get("table_hash"):
         progress(f"note: {path} was made with another parameter table (firmware "
                  f"{backup['id'].get('firmware')}); restored by name")
-    return {"set": done, "unchanged": unchanged, "unknown": unknown, "skipped": skipped}
+    device_unit = {e["name"]: e.get("unit") or "" for e in entries}
+    converted = sorted({u for n, u in backup.get("units", {}).items()
+                        if n in device_unit and u != device_unit[n]})
+    return {"set": done, "unchanged": unchanged, "unknown": unknown, "skipped": skipped,
+            "converted": converted}
 
 
 def _undo(dev, done, original, cause):
@@ -167,11 +228,12 @@ def _undo(dev, done, original, cause):
 
 def _backup(args):
     with open_device(args) as dev:
-        data = make_backup(dev)
+        data = make_backup(dev, deg=args.deg)
     write_text_atomically(args.file, json.dumps(data, indent=1) + "\n")  # never half a backup
     ident = data["id"]
     print(f"backed up {len(data['params'])} parameters of {ident['arm']} (DH {ident['dh_hash']}, "
-          f"firmware {ident['firmware']}) to {args.file}")
+          f"firmware {ident['firmware']}) to {args.file}"
+          + (", angles in degrees" if args.deg else ", in the device's units (SI)"))
     return 0
 
 
@@ -179,7 +241,8 @@ def _restore(args):
     backup = read_backup(args.file)
     with open_device(args) as dev:
         r = restore(dev, backup, args.file, skip_unknown=args.skip_unknown)
-        print(f"restored {len(r['set'])} parameters ({r['unchanged']} already equal)")
+        print(f"restored {len(r['set'])} parameters ({r['unchanged']} already equal)"
+              + (f"; converted from {', '.join(r['converted'])}" if r["converted"] else ""))
         for name in r["unknown"]:
             print(f"  skipped, not on this device: {name}")
         if args.save:
@@ -194,6 +257,8 @@ def register(sub):
     p = sub.add_parser("backup", parents=[common], help="all parameters and the id to a JSON file",
                        description=__doc__)
     p.add_argument("file", metavar="FILE")
+    p.add_argument("--deg", action="store_true",
+                   help="write angles in degrees (deg, deg/s), as the arm files; the file says so")
     p.set_defaults(func=_backup)
     p = sub.add_parser("restore", parents=[common], help="set all parameters from a backup",
                        description=__doc__)
