@@ -180,10 +180,13 @@ def _value_text(v) -> str:
     return str(v)
 
 
-def parameter_marks(events) -> list:
+def parameter_marks(events, unit_of=None) -> list:
     """[(t_ms, label)] of the parameter changes among `events`: one `param`
-    event each, and a whole `settings` replacement once (the host's `params`
-    record that follows it adds nothing to show)."""
+    event each ("j2.max = 0.1 rad (5.73 deg)" with the units of `unit_of`,
+    {name: unit} from the log's table), and a whole `settings` replacement
+    once (the host's `params` record that follows it adds nothing)."""
+    from wiiarm import units
+    unit_of = unit_of or {}
     out = []
     for ev in events or ():
         t = event_time_ms(ev)
@@ -191,7 +194,12 @@ def parameter_marks(events) -> list:
             continue
         kind = ev.get("event")
         if kind == "param" and "param" in ev:
-            out.append((t, f"{ev['param']} = {_value_text(ev.get('value'))}"))
+            value, unit = ev.get("value"), unit_of.get(ev["param"], "")
+            label = f"{ev['param']} = {_value_text(value)}" + (f" {unit}" if unit else "")
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and units.degree_unit(unit):
+                label += f" ({units.from_si(float(value), unit, units.degree_unit(unit)):.3g} " \
+                         f"{units.degree_unit(unit)})"
+            out.append((t, label))
         elif kind == "settings":
             out.append((t, f"settings: {ev.get('source', 'replaced')}"))
         elif kind == "params" and not any(k == "settings" for k in (e.get("event") for e in events)):
@@ -254,12 +262,24 @@ def _line(ax, x, y, **kw):
     return ax.plot(x, y, **kw)[0]
 
 
-def _state_axes(ax, s: Session, events, arm, other_flags=None):
+def _labels(ax, xs, texts, y, dy, span):
+    """Text beside markers, leaving out a label that would run into the
+    previous one (the marker stays): 1/14 of the time axis apart."""
+    last = -math.inf
+    for x, text in zip(xs, texts):
+        if x - last < span / 14:
+            continue
+        ax.annotate(text, (x, y), xytext=(4, dy), textcoords="offset points", fontsize=8,
+                    color="0.15", clip_on=True, annotation_clip=True)
+        last = x
+
+
+def _state_axes(ax, s: Session, events, arm, other_flags=None, unit_of=None):
     """One track per flag, then event rows; returns the row labels."""
     rows = []   # (label, gid)
     for bit, name in enumerate(FLAG_NAMES):
         rows.append((name.replace("_", " ").replace("ik ", "IK "), f"state:{name}"))
-    marks = parameter_marks(events)
+    marks = parameter_marks(events, unit_of)
     hits = limit_hits(s.limit_mask)
     rumbles = [ev for ev in events or () if ev.get("event") == "rumble" and event_time_ms(ev) is not None]
     rows.append((f"parameter change ({len(marks)})" if len(marks) > MAX_EVENT_LABELS else
@@ -281,24 +301,20 @@ def _state_axes(ax, s: Session, events, arm, other_flags=None):
             c = ax.broken_barh(xr, (y[gid] - 0.45, 0.12), color=OTHER, lw=0)
             c.set_gid(f"{gid}:other")
 
+    span = max(s.end(), 1e-9)
     ym = y["event:param"]
     xs = [(t - s.t0_ms) / 1000.0 for t, _ in marks]
     m = ax.plot(xs, [ym] * len(xs), ls="none", marker="D", ms=5, color="0.2", zorder=3)[0]
     m.set_gid("event:param")
-    if len(marks) <= MAX_EVENT_LABELS:
-        for k, (x, (_, label)) in enumerate(zip(xs, marks)):
-            ax.annotate(label, (x, ym), xytext=(4, 5 if k % 2 == 0 else -11), textcoords="offset points",
-                        fontsize=8, color="0.15", clip_on=True, annotation_clip=True)
+    if len(marks) <= MAX_EVENT_LABELS:   # named above their row
+        _labels(ax, xs, [label for _, label in marks], ym, 5, span)
     ym = y["event:limit"]
     xs = [s.t[i] for i, _ in hits]
     m = ax.plot(xs, [ym] * len(xs), ls="none", marker="v", ms=6, color=FLAG_COLORS["at_limit"], zorder=3)[0]
     m.set_gid("event:limit")
-    if len(hits) <= MAX_EVENT_LABELS:
+    if len(hits) <= MAX_EVENT_LABELS:   # the joint, below its row
         names = [j.name for j in arm.joints] if arm is not None else []
-        for k, (x, (_, joint)) in enumerate(zip(xs, hits)):
-            label = names[joint] if joint < len(names) else f"j{joint}"
-            ax.annotate(label, (x, ym), xytext=(4, 5 if k % 2 == 0 else -11), textcoords="offset points",
-                        fontsize=8, color="0.15", clip_on=True, annotation_clip=True)
+        _labels(ax, xs, [names[j] if j < len(names) else f"j{j}" for _, j in hits], ym, -12, span)
     if rumbles:
         ym = y["event:rumble"]
         xs = [(event_time_ms(ev) - s.t0_ms) / 1000.0 for ev in rumbles]
@@ -306,20 +322,21 @@ def _state_axes(ax, s: Session, events, arm, other_flags=None):
         m.set_gid("event:rumble")
 
     ax.set_yticks([y[gid] for _, gid in rows], [label for label, _ in rows])
-    ax.set_ylim(-0.7, n - 0.3)
+    ax.set_ylim(-1.0, n - 0.3)
     ax.grid(True, axis="x", alpha=0.5)
     ax.tick_params(axis="y", length=0)
     return [label for label, _ in rows]
 
 
 def session_figure(ticks, arm, title, other=None, other_label="replay", *, events=(), params=None,
-                   held_until_tick=None):
+                   held_until_tick=None, unit_of=None):
     """The figure (see the module doc) of `ticks`; `other`: a second run of
     the same inputs to overlay (placed by its own t_ms, so it may cover only
     part of the recording). `events`: event dicts (a log's, or a device's E lines) for the
     markers. `params`: [(t_ms, {name: value})] (logfile.params_over_time) to
     draw the joint limits in effect. `held_until_tick`: the replay followed
-    the recorded pose before this tick (hatched band)."""
+    the recorded pose before this tick (hatched band). `unit_of`: {name:
+    unit} (a log's table) for the parameter-change labels."""
     if not ticks:
         raise UserError("nothing to plot: the run has no ticks")
     s = Session.from_ticks(ticks)
@@ -361,7 +378,7 @@ def session_figure(ticks, arm, title, other=None, other_label="replay", *, event
         ax = fig.add_subplot(gs[2, :], sharex=time_axes[0])
         ax.set_label("states")
         time_axes.append(ax)
-        _state_axes(ax, s, events, arm, (o, o.flags) if o is not None else None)
+        _state_axes(ax, s, events, arm, (o, o.flags) if o is not None else None, unit_of)
         ax.set_title("states (telemetry flags" + (f"; thin: {other_label}" if o is not None else "")
                      + ") and events", loc="left")
 

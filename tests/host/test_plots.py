@@ -197,7 +197,7 @@ def test_replay_plot_draws_the_whole_recording(twin_log, saved, tmp_path):
     (params,) = by_gid(states, "event:param")
     assert len(params.get_xdata()) == sum(1 for e in events if e["event"] == "param")
     labels = [t.get_text() for t in states.texts]
-    assert "j2.max = 0.1" in labels
+    assert "j2.max = 0.1 rad (5.73 deg)" in labels, labels
     # The elbow's upper limit drawn as it was in effect: 15 deg, then 0.1 rad.
     (upper,) = by_gid(axes_named(fig, "joint:elbow"), "limit:max")
     assert upper.get_ydata()[0] == pytest.approx(15.0, abs=1e-4)

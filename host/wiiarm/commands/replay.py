@@ -89,7 +89,8 @@ def _replay(args):
         plots.plot_session(ticks, arm, args.plot, f"replay of {args.log}", other=replayed,
                            other_label="replay", events=events,
                            params=params_over_time(header, events),
-                           held_until_tick=result.free_from if result.free_from > 1 else None)
+                           held_until_tick=result.free_from if result.free_from > 1 else None,
+                           unit_of={name: table.unit(name) for name in table.names()})
         print(f"wrote {args.plot}")
     if not overrides and args.tolerance is not None and diff["max_q_diff"] > args.tolerance:
         print(f"replay differs from the recording by more than {args.tolerance}")
@@ -110,8 +111,11 @@ def _tune_offline(args):
     say(f"log {args.log}: {len(ticks)} ticks; sweeping {name} over {len(values)} values")
     if stress:
         say(f"stress: {stress.summary()}; the suggestion is based on these only:")
-        for st in stress.stretches:
+        shown = 10
+        for st in stress.stretches[:shown]:
             say(f"  {st.describe()}")
+        if len(stress.stretches) > shown:
+            say(f"  ... and {len(stress.stretches) - shown} more (--json lists them all, --plot draws them)")
     say(f"{'':10s}{'whole log':^42s}   {'stress stretches':^16s}")
     say(f"{name:>10s}{replay.Metrics.HEADER}     rms mm   osc/s")
     rows, stress_rows = [], []
