@@ -447,7 +447,7 @@ def session_figure(ticks, arm, title, other=None, other_label="replay", *, event
         if held:
             bands.append(Patch(facecolor="none", edgecolor="0.55", hatch="///",
                                label=f"{other_label} held on the recorded pose (state not yet known)"))
-        fig.suptitle(f"{title}\n{len(s)} ticks, {end:.2f} s, arm {arm.name}", y=1 - 0.06 / height, va="top")
+        fig.suptitle(f"{title}\n{len(s)} tick{'s' if len(s) != 1 else ''}, {end:.2f} s, arm {arm.name}", y=1 - 0.06 / height, va="top")
         for row, handles in enumerate((lines, bands)):
             legend = fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False,
                                 bbox_to_anchor=(0.5, 1 - (0.55 + 0.27 * row) / height),
