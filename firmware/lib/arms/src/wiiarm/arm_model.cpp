@@ -1,5 +1,7 @@
 #include "wiiarm/arm_model.h"
 
+#include <cmath>
+
 namespace wiiarm {
 
 JointLimits mechanicalLimits(const ArmDescriptor& arm) {
@@ -18,6 +20,17 @@ uint8_t ikActiveMask(const ArmDescriptor& arm) {
   return mask;
 }
 
+float armReach(const ArmDescriptor& arm) {
+  float reach = std::sqrt(arm.tool[0] * arm.tool[0] + arm.tool[1] * arm.tool[1] + arm.tool[2] * arm.tool[2]);
+  for (int i = 0; i < arm.joints; ++i) {
+    const JointSpec& j = arm.joint[i];
+    reach += std::fabs(j.dh.a) + std::fabs(j.dh.d);
+    if (j.dh.type == JointType::Prismatic && j.limited)
+      reach += std::fmax(std::fabs(j.min), std::fabs(j.max));
+  }
+  return reach;
+}
+
 IkParams defaultIkParams(const ArmDescriptor& arm, float dt) {
   IkParams p{};
   p.lambda = arm.defaults.lambda;
@@ -25,7 +38,32 @@ IkParams defaultIkParams(const ArmDescriptor& arm, float dt) {
   p.limits = mechanicalLimits(arm);
   p.active_mask = ikActiveMask(arm);
   for (int i = 0; i < arm.joints; ++i) p.max_step[i] = arm.joint[i].max_speed * dt;
+  const float axis_weight = 0.25f * armReach(arm);
+  p.task_weight = {1.f, 1.f, 1.f, axis_weight, axis_weight};
+  if (p.max_target_distance > 0.f && axis_weight > 0.f)
+    p.max_axis_angle = std::asin(std::fmin(1.f, p.max_target_distance / axis_weight));
   return p;
+}
+
+bool hasWrist(const ArmDescriptor& arm) {
+  const uint8_t mask = ikActiveMask(arm);
+  int last = -1;
+  for (int i = 0; i < arm.joints; ++i)
+    if ((mask >> i) & 1u) last = i;
+  if (last < 0 || arm.joint[last].dh.type != JointType::Revolute) return false;
+  ArmSolver solver(arm);
+  JointArray home{};
+  for (int i = 0; i < arm.joints; ++i) home[i] = arm.joint[i].home;
+  Frame tool, frames[kMaxJoints];
+  solver.engine().forwardFrames(home, tool, frames);
+  // |z_last x z_tool|^2 = sin^2 of the angle between the two axes. It is set
+  // by the DH twists after the joint, so the pose (home) does not matter.
+  const float zl[3] = {frames[last].R[0][2], frames[last].R[1][2], frames[last].R[2][2]};
+  const float zt[3] = {tool.R[0][2], tool.R[1][2], tool.R[2][2]};
+  const float c[3] = {zl[1] * zt[2] - zl[2] * zt[1], zl[2] * zt[0] - zl[0] * zt[2],
+                      zl[0] * zt[1] - zl[1] * zt[0]};
+  const float cross2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  return cross2 > 0.25f;  // more than 30 deg apart
 }
 
 namespace {

@@ -21,13 +21,30 @@ Chain<N> chainOf(const ArmDescriptor& arm) {
 // The mechanical ranges of the arm file are the default (and widest) limits.
 JointLimits mechanicalLimits(const ArmDescriptor& arm);
 
-// Joints the position IK moves: all but the wrist-rotate joint, which the
-// operator turns with the d-pad and which cannot move the tool point anyway.
+// Joints the IK moves: all but the wrist-rotate joint, which the operator
+// turns with the d-pad and which moves neither the tool point nor the tool
+// axis (it spins about that axis).
 uint8_t ikActiveMask(const ArmDescriptor& arm);
 
+// Length scale of the arm: every link length and offset of the DH table, the
+// longest prismatic travel and the tool offset, summed (m). Lynx 6 0.44,
+// Workpartner 0.8, Kesla 10.5.
+float armReach(const ArmDescriptor& arm);
+
 // Solver parameters from the arm file defaults for a control period dt (s):
-// per-joint speed limits become per-step limits.
+// per-joint speed limits become per-step limits. Pose task: position rows
+// weight 1, axis rows armReach/4 m/rad (on the Lynx 6, 1 deg of axis counts
+// like 1.9 mm of tool point), and the axis clamp is the angle whose weighted
+// error equals the position clamp (about 27 deg on the Lynx 6).
 IkParams defaultIkParams(const ArmDescriptor& arm, float dt);
+
+// Whether the arm has a wrist that points the tool: the last joint the IK
+// moves is revolute and its axis lies across the tool axis, so turning it
+// tilts the tool axis (Lynx 6: wrist; Workpartner: wrist_pitch). The Kesla
+// crane has none (its last joint is the telescopic extension along the tool
+// axis): the pose task still runs there and steers the jib direction, but a
+// user interface should not offer it as tool orientation.
+bool hasWrist(const ArmDescriptor& arm);
 
 // Owns one WdlsSolver<N> for the arm's joint count in fixed storage.
 class ArmSolver {

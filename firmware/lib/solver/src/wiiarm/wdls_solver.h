@@ -1,16 +1,25 @@
-// One weighted damped least squares step for a position-only task
-// (SPEC section 2, eqs. 3.14 and 3.24):
+// One weighted damped least squares step (SPEC section 2, eqs. 3.14 and 3.24)
+// for a task of M rows, M a template parameter:
 //
-//   dq = W^-1 J^T (J W^-1 J^T + lambda^2 I3)^-1 dX
+//   dq = W^-1 J^T (J W^-1 J^T + lambda^2 I_M)^-1 dX
 //
-// with Chan-Dubey direction-aware weights, a clamp of the target distance,
-// optional adaptive damping and per-joint step limits, and a final clamp
-// that makes the limits a guarantee. Compile-time N, float, fixed-size Eigen:
-// nothing here touches the heap.
+//   M = 3: position only, J = dp/dq (3 x N): the teleop's task since day one,
+//          its code and cost unchanged.
+//   M = 5: position plus the tool axis direction (axis_task.h derives the two
+//          extra rows). Rows are scaled by the task weights first (KDL's Mx):
+//          J <- Mx J, dX <- Mx dX, which minimises |Mx (dX - J dq)|^2 +
+//          lambda^2 |dq|^2_W.
+//
+// Both with Chan-Dubey direction-aware joint weights W, a clamp of the target
+// distance (and of the axis angle), optional adaptive damping and per-joint
+// step limits, and a final clamp that makes the limits a guarantee. Inputs
+// that are not finite are rejected, and so is any step that is not.
+// Compile-time N and M, float, fixed-size Eigen: nothing here touches the heap.
 #pragma once
 
 #include <cmath>
 
+#include "wiiarm/axis_task.h"
 #include "wiiarm/eigen_compat.h"
 #include "wiiarm/ik_engine.h"
 #include "wiiarm/joint_limit_weights.h"
@@ -53,11 +62,51 @@ class WdlsSolver final : public IkEngine {
     }
   }
 
+  void forwardFrames(const JointArray& q, Frame& tool, Frame* joint_frames = nullptr,
+                     float* jac6 = nullptr) const override {
+    FrameT<float> t;
+    FrameT<float> frames[N];
+    Jacobian6<N> J;
+    wiiarm::forwardFrames<N, float>(chain_, toVec(q), t, joint_frames ? frames : nullptr,
+                                    jac6 ? &J : nullptr);
+    copyFrame(t, tool);
+    if (joint_frames)
+      for (int i = 0; i < N; ++i) copyFrame(frames[i], joint_frames[i]);
+    if (jac6) {
+      for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < N; ++c) jac6[r * N + c] = J(r, c);
+    }
+  }
+
   StepReport step(JointArray& q, const float target[3], const IkParams& prm) override {
+    return solve<3>(q, target, nullptr, prm);
+  }
+
+  StepReport stepPose(JointArray& q, const float target[3], const float axis[3],
+                      const IkParams& prm) override {
+    return solve<5>(q, target, axis, prm);
+  }
+
+  // The step for a task of M rows (3: position, 5: position + tool axis;
+  // axis is read only for M = 5).
+  template <int M>
+  StepReport solve(JointArray& q, const float target[3], [[maybe_unused]] const float* axis,
+                   const IkParams& prm) {
+    static_assert(M == 3 || M == 5, "tasks: 3 (position) or 5 (position + tool axis)");
+    using VecM = Eigen::Matrix<float, M, 1>;
+    using MatM = Eigen::Matrix<float, M, M>;
+    using JacM = Eigen::Matrix<float, M, N>;
     StepReport rep;
     if (!inputsValid(q, target, prm)) {
       rep.flags |= kRejectedInput;
       return rep;
+    }
+    [[maybe_unused]] float a[3];
+    if constexpr (M == 5) {
+      if (!normalizeAxis(axis, a) || !poseParamsValid(prm)) {
+        rep.flags |= kRejectedInput;
+        return rep;
+      }
     }
     // Work on a clamped copy: a q outside its limits would flip the sign of
     // the limit gradient and the weights would push the wrong way. The same
@@ -79,33 +128,88 @@ class WdlsSolver final : public IkEngine {
       winv[i] = wi;
     }
 
-    Vec3 x;
-    Jacobian<N> J;
-    forwardKinematics<N>(chain_, qv, x, &J);
+    JacM J;
+    VecM dx;
+    [[maybe_unused]] ChainPose<N> cp;  // M = 5: the tool frame and joint axes for the axis rows
+    if constexpr (M == 3) {
+      Vec3 x;
+      forwardKinematics<N>(chain_, qv, x, &J);
+      dx = Vec3(target[0], target[1], target[2]) - x;
+    } else {
+      chainPose<N, float>(chain_, qv, cp);
+      positionJacobian<N, float>(chain_, cp.axis, cp.origin, cp.tool, J);
+      for (int i = 0; i < N; ++i) {
+        // Rows x^T J_w and y^T J_w: a prismatic joint does not turn the tool.
+        const bool prismatic = chain_.rows[i].type == JointType::Prismatic;
+        const float* w = cp.axis[i];
+        J(kRowTiltX, i) = prismatic ? 0.f : cp.x[0] * w[0] + cp.x[1] * w[1] + cp.x[2] * w[2];
+        J(kRowTiltY, i) = prismatic ? 0.f : cp.y[0] * w[0] + cp.y[1] * w[1] + cp.y[2] * w[2];
+      }
+      for (int k = 0; k < 3; ++k) dx[k] = target[k] - cp.tool[k];
+    }
 
-    Vec3 dx = Vec3(target[0], target[1], target[2]) - x;
-    float dist = dx.norm();
+    auto dp = dx.template head<3>();
+    float dist = dp.norm();
     if (prm.max_target_distance > 0.f && dist > prm.max_target_distance) {
-      dx *= prm.max_target_distance / dist;
+      // |dp| overflows float for targets beyond ~1e19 m: keep the direction.
+      if (std::isinf(dist)) {
+        dp /= dp.cwiseAbs().maxCoeff();
+        dist = dp.norm();
+      }
+      dp *= prm.max_target_distance / dist;
       dist = prm.max_target_distance;
       rep.flags |= kTargetClamped;
     }
     rep.error = dist;
 
-    // A = J W^-1 J^T: symmetric, so only its 6 distinct entries are formed
+    if constexpr (M == 5) {
+      updateAxisClamp(prm.max_axis_angle);
+      AxisError ae = axisError(cp.x, cp.y, cp.z, a, cos_c_, sin_c_);
+      rep.axis_error = ae.angle;
+      if (ae.clamped) rep.flags |= kAxisClamped;
+      dx[kRowTiltX] = ae.e[0];
+      dx[kRowTiltY] = ae.e[1];
+      for (int r = 0; r < M; ++r) {
+        J.row(r) *= prm.task_weight[r];
+        dx[r] *= prm.task_weight[r];
+      }
+      if (ae.opposite) {
+        // z x a has no direction: turn about the tool row the arm can turn
+        // best (the larger weighted row of J W^-1/2), by the clamp angle.
+        float s[2] = {0.f, 0.f};
+        for (int i = 0; i < N; ++i)
+          for (int r = 0; r < 2; ++r) s[r] += winv[i] * J(kRowTiltX + r, i) * J(kRowTiltX + r, i);
+        const int r = s[1] > s[0] ? 1 : 0;
+        dx[kRowTiltX + r] = prm.task_weight[kRowTiltX + r] * sin_c_;
+        rep.flags |= kAxisOpposite;
+      }
+    }
+
+    // A = J W^-1 J^T: symmetric, so only its distinct entries are formed
     // (half the multiplications of the general product on this hot path).
-    Jacobian<N> WJ;  // J W^-1, column i scaled by w_i^-1
+    JacM WJ;  // J W^-1, column i scaled by w_i^-1
     for (int i = 0; i < N; ++i) WJ.col(i) = J.col(i) * winv[i];
-    Mat3 A;
-    for (int r = 0; r < 3; ++r)
-      for (int c = r; c < 3; ++c) A(r, c) = A(c, r) = WJ.row(r).dot(J.row(c));
+    MatM A;
+    for (int r = 0; r < M; ++r)
+      for (int c = r; c < M; ++c) A(r, c) = A(c, r) = WJ.row(r).dot(J.row(c));
     float lambda2 = prm.lambda * prm.lambda;
     if (prm.lambda_max > 0.f && prm.sigma_threshold > 0.f) {
       // Chiaverini-style: raise damping as the smallest singular value of
-      // J W^-1/2 falls below the threshold. computeDirect: closed form, no heap.
-      Eigen::SelfAdjointEigenSolver<Mat3> eig;
-      eig.computeDirect(A, Eigen::EigenvaluesOnly);
-      const float smin = std::sqrt(std::fmax(eig.eigenvalues()[0], 0.f));
+      // J W^-1/2 falls below the threshold. Fixed-size eigen solvers: no heap.
+      float smallest;
+      if constexpr (M == 3) {
+        Eigen::SelfAdjointEigenSolver<Mat3> eig;
+        eig.computeDirect(A, Eigen::EigenvaluesOnly);  // closed form
+        smallest = eig.eigenvalues()[0];
+      } else {
+        // A 5-row task on an arm with fewer free joints (the Lynx 6 has 4
+        // for the IK) is rank deficient by design: those structural zeros
+        // are not a singularity. Skip them and watch the smallest of the
+        // rest, M - rank(J) places up the ascending list.
+        Eigen::SelfAdjointEigenSolver<MatM> eig(A, Eigen::EigenvaluesOnly);
+        smallest = eig.eigenvalues()[M - structuralRank<M>(prm)];
+      }
+      const float smin = std::sqrt(std::fmax(smallest, 0.f));
       if (smin < prm.sigma_threshold) {
         const float r = smin / prm.sigma_threshold;
         lambda2 += (1.f - r * r) * prm.lambda_max * prm.lambda_max;
@@ -115,7 +219,12 @@ class WdlsSolver final : public IkEngine {
     rep.lambda_used = (rep.flags & kDampingRaised) ? std::sqrt(lambda2) : prm.lambda;
     A.diagonal().array() += lambda2;
 
-    const Vec3 y = solveSymmetric3(A, dx);
+    VecM y;
+    if constexpr (M == 3) {
+      y = solveSymmetric3(A, dx);
+    } else {
+      y = solveLdlt<M>(A, dx);
+    }
     VecN<N> dq = WJ.transpose() * y;
 
     // Per-joint speed limits: scale the whole step so its direction is kept.
@@ -175,6 +284,69 @@ class WdlsSolver final : public IkEngine {
                 c02 * b[0] + c12 * b[1] + c22 * b[2]) * inv_det;
   }
 
+  // A y = b for symmetric positive definite A by A = L D L^T: M divisions,
+  // no square roots (the ESP32 has no hardware for either), no pivoting
+  // (every pivot of an SPD matrix is positive; here >= lambda^2).
+  template <int M>
+  static Eigen::Matrix<float, M, 1> solveLdlt(const Eigen::Matrix<float, M, M>& A,
+                                              const Eigen::Matrix<float, M, 1>& b) {
+    float L[M][M];   // strictly lower part; L[i][k] for k < i
+    float LD[M][M];  // L[i][k] * d[k]
+    float dinv[M];
+    for (int j = 0; j < M; ++j) {
+      float djj = A(j, j);
+      for (int k = 0; k < j; ++k) djj -= L[j][k] * LD[j][k];
+      dinv[j] = 1.f / djj;
+      for (int i = j + 1; i < M; ++i) {
+        float t = A(i, j);
+        for (int k = 0; k < j; ++k) t -= L[i][k] * LD[j][k];
+        LD[i][j] = t;
+        L[i][j] = t * dinv[j];
+      }
+    }
+    Eigen::Matrix<float, M, 1> y;
+    for (int i = 0; i < M; ++i) {  // L z = b
+      float t = b[i];
+      for (int k = 0; k < i; ++k) t -= L[i][k] * y[k];
+      y[i] = t;
+    }
+    for (int i = 0; i < M; ++i) y[i] *= dinv[i];  // D
+    for (int i = M - 1; i >= 0; --i) {  // L^T y = z
+      float t = y[i];
+      for (int k = i + 1; k < M; ++k) t -= L[k][i] * y[k];
+      y[i] = t;
+    }
+    return y;
+  }
+
+  // Rank J W^-1/2 can have at most: rows with a weight, joints that may move.
+  template <int M>
+  static int structuralRank(const IkParams& p) {
+    int joints = 0, rows = 0;
+    for (int i = 0; i < N; ++i) joints += (p.active_mask >> i) & 1u;
+    for (int r = 0; r < M; ++r) rows += p.task_weight[r] > 0.f;
+    const int rank = joints < rows ? joints : rows;
+    return rank < 1 ? 1 : rank;
+  }
+
+  // cos and sin of the axis clamp angle, recomputed only when it changes
+  // (the parameter is tuned rarely; sin/cos are costly on the ESP32).
+  void updateAxisClamp(float angle) {
+    constexpr float kHalfPi = 1.57079633f;
+    if (!(angle > 0.f && angle < kHalfPi)) angle = kHalfPi;
+    if (angle == clamp_angle_) return;
+    clamp_angle_ = angle;
+    cos_c_ = angle == kHalfPi ? 0.f : std::cos(angle);
+    sin_c_ = angle == kHalfPi ? 1.f : std::sin(angle);
+  }
+
+  static void copyFrame(const FrameT<float>& f, Frame& out) {
+    for (int r = 0; r < 3; ++r) {
+      out.p[r] = f.p[r];
+      for (int c = 0; c < 3; ++c) out.R[r][c] = f.R(r, c);
+    }
+  }
+
   static VecN<N> toVec(const JointArray& q) {
     VecN<N> v;
     for (int i = 0; i < N; ++i) v[i] = q[i];
@@ -184,7 +356,7 @@ class WdlsSolver final : public IkEngine {
   static bool inputsValid(const JointArray& q, const float target[3], const IkParams& p) {
     for (int r = 0; r < 3; ++r)
       if (!std::isfinite(target[r])) return false;
-    if (!(std::isfinite(p.lambda) && p.lambda > 0.f)) return false;
+    if (!(p.lambda >= kMinLambda && p.lambda <= kMaxLambda)) return false;  // false for NaN too
     if (!std::isfinite(p.lambda_max) || !std::isfinite(p.max_target_distance)) return false;
     for (int i = 0; i < N; ++i) {
       if (!std::isfinite(q[i]) || !std::isfinite(p.max_step[i])) return false;
@@ -193,9 +365,18 @@ class WdlsSolver final : public IkEngine {
     return true;
   }
 
+  static bool poseParamsValid(const IkParams& p) {
+    for (float w : p.task_weight)
+      if (!(std::isfinite(w) && w >= 0.f)) return false;
+    return std::isfinite(p.max_axis_angle);
+  }
+
   Chain<N> chain_{};
   std::array<float, N> prev_grad_{};
   std::array<float, N> last_winv_{};
+  float clamp_angle_ = 0.f;  // the angle cos_c_/sin_c_ belong to (0: none yet)
+  float cos_c_ = 0.f;
+  float sin_c_ = 1.f;
 };
 
 }  // namespace wiiarm
