@@ -4,9 +4,17 @@
 // can compare the firmware's own kinematics with any other library.
 //
 //   program fk ARM Q0 .. Qn-1
-//   program ik ARM STEPS LAMBDA X Y Z Q0 .. Qn-1      (LAMBDA <= 0: arm default)
-//   program batch ARM          requests "fk Q.." / "ik STEPS LAMBDA X Y Z Q.." on stdin
+//   program ik ARM STEPS LAMBDA X Y Z Q0 .. Qn-1             position task
+//   program ik-axis ARM STEPS LAMBDA X Y Z AX AY AZ Q0 .. Qn-1   pose task
+//   program batch ARM     requests "fk Q.." / "ik STEPS .." / "ik-axis STEPS .." on stdin
+//
+// LAMBDA <= 0 means the arm's default. The output is strict JSON (RFC 8259)
+// for every input: a number that is not finite, which JSON cannot carry, is
+// written as null (the solver never produces one for accepted input; a
+// residual is computed in double so that it cannot overflow). A request that
+// cannot be served answers {"error": "..."} and the program exits 2.
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,18 +29,61 @@ using namespace wiiarm;
 
 namespace {
 
-bool parseFloat(const char* s, float& out) {
+enum class Parse { Ok, Invalid, Overflow, Underflow };
+
+// Text to float32, the solver's number type. Underflow (|v| < FLT_MIN, which
+// becomes 0 or a subnormal) is reported separately so that callers may accept
+// it where it is harmless (a coordinate) and refuse it where it is not (lambda).
+Parse parseFloat(const char* s, float& out) {
   char* end = nullptr;
   errno = 0;
   const float v = std::strtof(s, &end);
-  if (end == s || *end != '\0' || errno == ERANGE) return false;
+  if (end == s || *end != '\0') return Parse::Invalid;
+  if (errno == ERANGE) {
+    out = v;
+    return std::isinf(v) ? Parse::Overflow : Parse::Underflow;
+  }
   out = v;
-  return true;
+  return Parse::Ok;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += char(c);
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += char(c);
+    }
+  }
+  return out + "\"";
+}
+
+void printNumber(double v) {
+  if (std::isfinite(v)) std::printf("%.9g", v);
+  else std::printf("null");
 }
 
 void printArray(const float* v, int n) {
   std::printf("[");
-  for (int i = 0; i < n; ++i) std::printf(i ? ", %.9g" : "%.9g", double(v[i]));
+  for (int i = 0; i < n; ++i) {
+    if (i) std::printf(", ");
+    printNumber(double(v[i]));
+  }
+  std::printf("]");
+}
+
+void printRows(const float* m, int rows, int cols) {
+  std::printf("[");
+  for (int r = 0; r < rows; ++r) {
+    if (r) std::printf(", ");
+    printArray(m + r * cols, cols);
+  }
   std::printf("]");
 }
 
@@ -40,7 +91,8 @@ void printFlags(uint16_t flags) {
   static const struct { uint16_t bit; const char* name; } kNames[] = {
       {kTargetClamped, "target_clamped"}, {kAtLimit, "at_limit"},
       {kStepLimited, "step_limited"}, {kRejectedInput, "rejected_input"},
-      {kDampingRaised, "damping_raised"}};
+      {kDampingRaised, "damping_raised"}, {kAxisClamped, "axis_clamped"},
+      {kAxisOpposite, "axis_opposite"}};
   std::printf("[");
   bool first = true;
   for (const auto& f : kNames) {
@@ -51,42 +103,101 @@ void printFlags(uint16_t flags) {
   std::printf("]");
 }
 
-void printError(const std::string& msg) {
-  std::printf("{\"error\": \"%s\"}\n", msg.c_str());
+void printError(const std::string& msg) { std::printf("{\"error\": %s}\n", jsonString(msg).c_str()); }
+
+// One number of a request, with a message naming it when it is unusable.
+bool parseValue(const std::string& text, const std::string& what, float& out, std::string& err) {
+  switch (parseFloat(text.c_str(), out)) {
+    case Parse::Ok:
+    case Parse::Underflow:  // rounds to 0 or a subnormal: harmless as a coordinate
+      if (std::isfinite(out)) return true;
+      err = what + " '" + text + "' is not a finite number";
+      return false;
+    case Parse::Overflow:
+      err = what + " '" + text + "' overflows float32, the solver's number type (largest " +
+            "finite value 3.4e38)";
+      return false;
+    default:
+      err = what + " '" + text + "' is not a number";
+      return false;
+  }
+}
+
+std::string shortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// Lambda: 0 or less selects the arm's default; a positive value must survive
+// as a float32 and so must its square (the damping term lambda^2).
+bool parseLambda(const std::string& text, float& out, std::string& err) {
+  const Parse r = parseFloat(text.c_str(), out);
+  if (r == Parse::Underflow && !std::signbit(out)) {
+    err = "lambda '" + text + "' underflows float32, the solver's number type (smallest normal value " +
+          shortNumber(FLT_MIN) + "); lambda must be at least " + shortNumber(kMinLambda) +
+          " so that lambda^2 does not underflow too";
+    return false;
+  }
+  if (r == Parse::Underflow) out = 0.f;  // -1e-50: "arm default", like any value <= 0
+  else if (!parseValue(text, "lambda", out, err)) return false;
+  if (out > 0.f && out < kMinLambda) {
+    err = "lambda '" + text + "' is too small: lambda^2 underflows float32, the solver's number type; " +
+          "lambda must be at least " + shortNumber(kMinLambda);
+    return false;
+  }
+  if (out > kMaxLambda) {
+    err = "lambda '" + text + "' is too large: lambda^2 overflows float32, the solver's number type; " +
+          "lambda must be at most " + shortNumber(kMaxLambda);
+    return false;
+  }
+  return true;
 }
 
 // Parses joint values from args; false (with a message) on any problem.
 bool parseJoints(const ArmDescriptor& arm, const std::vector<std::string>& args, size_t from,
                  JointArray& q, std::string& err) {
-  if (args.size() - from != arm.joints) {
+  if (args.size() < from || args.size() - from != arm.joints) {
     err = "expected " + std::to_string(arm.joints) + " joint values for " + arm.name + ", got " +
-          std::to_string(args.size() - from);
+          std::to_string(args.size() < from ? 0 : args.size() - from);
     return false;
   }
   q.fill(0.f);
-  for (size_t i = from; i < args.size(); ++i) {
-    if (!parseFloat(args[i].c_str(), q[i - from]) || !std::isfinite(q[i - from])) {
-      err = "joint value '" + args[i] + "' is not a finite number";
-      return false;
-    }
-  }
+  for (size_t i = from; i < args.size(); ++i)
+    if (!parseValue(args[i], "joint value", q[i - from], err)) return false;
   return true;
 }
 
 void printPose(ArmSolver& solver, const JointArray& q) {
   const int n = solver.arm().joints;
-  float p[3], J[3 * kMaxJoints];
-  solver.engine().forward(q, p, J);
+  float J6[6 * kMaxJoints];
+  Frame tool, frames[kMaxJoints];
+  solver.engine().forwardFrames(q, tool, frames, J6);
   std::printf("\"q\": ");
   printArray(q.data(), n);
   std::printf(", \"p\": ");
-  printArray(p, 3);
-  std::printf(", \"jacobian\": [");
-  for (int r = 0; r < 3; ++r) {
-    if (r) std::printf(", ");
-    printArray(J + r * n, n);
+  printArray(tool.p, 3);
+  std::printf(", \"R\": ");
+  printRows(&tool.R[0][0], 3, 3);
+  std::printf(", \"jacobian\": ");
+  printRows(J6, 3, n);
+  std::printf(", \"angular_jacobian\": ");
+  printRows(J6 + 3 * n, 3, n);
+  std::printf(", \"frames\": [");
+  for (int i = 0; i < n; ++i) {
+    std::printf(i ? ", {\"p\": " : "{\"p\": ");
+    printArray(frames[i].p, 3);
+    std::printf(", \"R\": ");
+    printRows(&frames[i].R[0][0], 3, 3);
+    std::printf("}");
   }
   std::printf("]");
+}
+
+double distance(const float* a, const float* b) {
+  double s = 0;
+  for (int k = 0; k < 3; ++k) s += (double(a[k]) - b[k]) * (double(a[k]) - b[k]);
+  return std::sqrt(s);
 }
 
 // One request (args without the arm); returns false on a usage error.
@@ -98,25 +209,37 @@ bool handle(ArmSolver& solver, const std::vector<std::string>& args) {
     printError("empty request");
     return false;
   }
+  const std::string head = "{\"arm\": " + jsonString(arm.name) + ", \"dh_hash\": \"";
   if (args[0] == "fk") {
     if (!parseJoints(arm, args, 1, q, err)) return printError(err), false;
-    std::printf("{\"arm\": \"%s\", \"dh_hash\": \"%08x\", ", arm.name, unsigned(arm.dh_hash));
+    std::printf("%s%08x\", ", head.c_str(), unsigned(arm.dh_hash));
     printPose(solver, q);
     std::printf("}\n");
     return true;
   }
-  if (args[0] == "ik") {
-    float steps_f = 0, lambda = 0, target[3];
-    if (args.size() < 6 || !parseFloat(args[1].c_str(), steps_f) || steps_f < 1 ||
+  if (args[0] == "ik" || args[0] == "ik-axis") {
+    const bool pose = args[0] == "ik-axis";
+    const size_t first_q = pose ? 9 : 6;
+    float steps_f = 0, lambda = 0, target[3], axis_in[3] = {0, 0, 1}, axis[3] = {0, 0, 1};
+    if (args.size() < first_q || parseFloat(args[1].c_str(), steps_f) != Parse::Ok || steps_f < 1 ||
         steps_f > 1e6f || steps_f != std::floor(steps_f)) {
-      return printError("ik needs STEPS (1..1000000) LAMBDA X Y Z and the joint values"), false;
+      return printError(pose ? "ik-axis needs STEPS (1..1000000) LAMBDA X Y Z AX AY AZ and the joint values"
+                             : "ik needs STEPS (1..1000000) LAMBDA X Y Z and the joint values"),
+             false;
     }
+    if (!parseLambda(args[2], lambda, err)) return printError(err), false;
+    static const char* kCoord[] = {"target x", "target y", "target z"};
     for (int i = 0; i < 3; ++i)
-      if (!parseFloat(args[3 + i].c_str(), target[i]) || !std::isfinite(target[i]))
-        return printError("target coordinate '" + args[3 + i] + "' is not a finite number"), false;
-    if (!parseFloat(args[2].c_str(), lambda) || !std::isfinite(lambda))
-      return printError("lambda '" + args[2] + "' is not a finite number"), false;
-    if (!parseJoints(arm, args, 6, q, err)) return printError(err), false;
+      if (!parseValue(args[3 + i], kCoord[i], target[i], err)) return printError(err), false;
+    if (pose) {
+      static const char* kAxis[] = {"axis x", "axis y", "axis z"};
+      for (int i = 0; i < 3; ++i)
+        if (!parseValue(args[6 + i], kAxis[i], axis_in[i], err)) return printError(err), false;
+      if (!normalizeAxis(axis_in, axis))
+        return printError("axis (" + args[6] + ", " + args[7] + ", " + args[8] +
+                          ") is the zero vector: it has no direction"), false;
+    }
+    if (!parseJoints(arm, args, first_q, q, err)) return printError(err), false;
     IkParams prm = defaultIkParams(arm, 0.01f);
     prm.max_step.fill(0.f);  // a script asks for the solver, not the teleop speed limits
     if (lambda > 0) prm.lambda = lambda;
@@ -125,26 +248,34 @@ bool handle(ArmSolver& solver, const std::vector<std::string>& args) {
     uint16_t all_flags = 0;
     const int steps = int(steps_f);
     for (int k = 0; k < steps; ++k) {
-      rep = solver.engine().step(q, target, prm);
+      rep = pose ? solver.engine().stepPose(q, target, axis, prm) : solver.engine().step(q, target, prm);
       all_flags |= rep.flags;
       if (rep.flags & kRejectedInput) break;
     }
-    float p[3];
-    solver.engine().forward(q, p);
-    const float e = std::sqrt((p[0] - target[0]) * (p[0] - target[0]) +
-                              (p[1] - target[1]) * (p[1] - target[1]) +
-                              (p[2] - target[2]) * (p[2] - target[2]));
-    std::printf("{\"arm\": \"%s\", \"dh_hash\": \"%08x\", \"lambda\": %.9g, \"steps\": %d, ",
-                arm.name, unsigned(arm.dh_hash), double(prm.lambda), steps);
+    Frame tool;
+    solver.engine().forwardFrames(q, tool);
+    std::printf("%s%08x\", \"lambda\": ", head.c_str(), unsigned(arm.dh_hash));
+    printNumber(prm.lambda);
+    std::printf(", \"steps\": %d, ", steps);
     printPose(solver, q);
     std::printf(", \"target\": ");
     printArray(target, 3);
-    std::printf(", \"residual\": %.9g, \"flags\": ", double(e));
+    std::printf(", \"residual\": ");
+    printNumber(distance(tool.p, target));
+    if (pose) {
+      double c = 0;
+      for (int k = 0; k < 3; ++k) c += double(tool.R[k][2]) * axis[k];
+      std::printf(", \"axis\": ");
+      printArray(axis, 3);
+      std::printf(", \"axis_error\": ");
+      printNumber(std::acos(std::fmax(-1.0, std::fmin(1.0, c))));
+    }
+    std::printf(", \"flags\": ");
     printFlags(all_flags);
     std::printf(", \"limit_mask\": %u}\n", unsigned(rep.limit_mask));
     return true;
   }
-  printError("unknown request '" + args[0] + "' (fk, ik)");
+  printError("unknown request '" + args[0] + "' (fk, ik, ik-axis)");
   return false;
 }
 
@@ -166,7 +297,7 @@ std::vector<std::string> split(const char* line) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s fk|ik|batch ARM ...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s fk|ik|ik-axis|batch ARM ...\n", argv[0]);
     return 2;
   }
   const ArmDescriptor* arm = findArm(argv[2]);
