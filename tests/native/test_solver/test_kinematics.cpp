@@ -135,3 +135,111 @@ TEST(Jacobian, Lynx6WristRotateColumnIsZero) {
     EXPECT_LT(J.col(4).norm(), 1e-12);
   }
 }
+
+// ---- Frames: tool rotation and every joint frame, from the same pass ----
+
+TEST(Frames, Lynx6ToolRotationAtZeroAndAtThePublishedAnchor) {
+  // RTB (and PyKDL, Pinocchio, ikpy) on the Lynx 6 MDH table: identity at
+  // q = 0, and this rotation at q1 (research notes, "IK anchors" section 3).
+  ArmSolver s(arm("lynx6"));
+  Frame t;
+  s.engine().forwardFrames(JointArray{}, t);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(t.R[r][c], r == c ? 1.f : 0.f, 1e-7f);
+  const JointArray q1{0.3f, 1.2f, -1.0f, -0.8f, 0.2f};
+  s.engine().forwardFrames(q1, t);
+  const float R1[3][3] = {{0.714045f, -0.446275f, 0.539424f},
+                          {0.428838f, 0.887837f, 0.166863f},
+                          {-0.553387f, 0.112177f, 0.825336f}};
+  const float p1[3] = {0.233934f, 0.072364f, 0.307315f};
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_NEAR(t.p[r], p1[r], 2e-6f);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(t.R[r][c], R1[r][c], 2e-6f) << r << "," << c;
+  }
+}
+
+template <int N>
+void checkFrames(const ArmDescriptor& a) {
+  std::mt19937 rng(99);
+  ArmSolver s(a);
+  for (int trial = 0; trial < 100; ++trial) {
+    const JointArray q = randomQ(a, rng);
+    Frame tool, f[kMaxJoints];
+    float J6[6 * N], J3[3 * N], p[3];
+    s.engine().forwardFrames(q, tool, f, J6);
+    s.engine().forward(q, p, J3);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(p[k], tool.p[k]) << "forward() and forwardFrames() differ";
+    for (int k = 0; k < 3 * N; ++k) EXPECT_EQ(J3[k], J6[k]) << "position rows differ";
+    for (int i = 0; i < N; ++i) {
+      // Orthonormal, right-handed.
+      Eigen::Matrix3f R;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R(r, c) = f[i].R[r][c];
+      EXPECT_LT((R.transpose() * R - Eigen::Matrix3f::Identity()).norm(), 1e-5f) << a.name << " frame " << i;
+      EXPECT_NEAR(R.determinant(), 1.f, 1e-5f);
+      // z of frame i is joint i's axis: the angular Jacobian column (revolute),
+      // the position column (prismatic); a revolute column is z x (p - o).
+      const Eigen::Vector3f z = R.col(2), o(f[i].p[0], f[i].p[1], f[i].p[2]), pt(p[0], p[1], p[2]);
+      const Eigen::Vector3f lin(J6[0 * N + i], J6[1 * N + i], J6[2 * N + i]);
+      const Eigen::Vector3f ang(J6[3 * N + i], J6[4 * N + i], J6[5 * N + i]);
+      if (a.joint[i].dh.type == JointType::Prismatic) {
+        EXPECT_LT((lin - z).norm(), 1e-6f);
+        EXPECT_LT(ang.norm(), 1e-9f);
+      } else {
+        EXPECT_LT((ang - z).norm(), 1e-6f);
+        EXPECT_LT((lin - z.cross(pt - o)).norm(), 1e-5f);
+      }
+    }
+    // The tool frame is the last joint frame moved to the tool point.
+    const Frame& last = f[N - 1];
+    for (int r = 0; r < 3; ++r) {
+      float moved = last.p[r];
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(tool.R[r][c], last.R[r][c]);
+        moved += last.R[r][c] * a.tool[c];
+      }
+      EXPECT_NEAR(tool.p[r], moved, 1e-6f);
+    }
+    // Consecutive frames obey the MDH link transform: frame i's origin is
+    // frame i-1's plus a(i-1) along x(i-1) plus d(i) along z(i).
+    for (int i = 1; i < N; ++i) {
+      const DhRow& row = a.joint[i].dh;
+      const float d = row.type == JointType::Prismatic ? row.d + q[i] : row.d;
+      for (int r = 0; r < 3; ++r)
+        EXPECT_NEAR(f[i].p[r], f[i - 1].p[r] + row.a * f[i - 1].R[r][0] + d * f[i].R[r][2], 1e-5f)
+            << a.name << " frame " << i;
+    }
+  }
+}
+
+TEST(Frames, JointFramesAgreeWithTheJacobianAndTheDhTable) {
+  for (const ArmDescriptor* a : kAllArms) {
+    if (a->joints == 4) checkFrames<4>(*a);
+    else if (a->joints == 5) checkFrames<5>(*a);
+    else checkFrames<6>(*a);
+  }
+}
+
+template <int N>
+void checkJacobian6(const ArmDescriptor& a) {
+  std::mt19937 rng(4321);
+  ArmSolver s(a);
+  for (int trial = 0; trial < 200; ++trial) {
+    const JointArray q = randomQ(a, rng);
+    const Eigen::Matrix<double, 6, N> fd = finiteDifferenceJacobian6<N>(a, q);
+    Frame tool;
+    float J6[6 * N];
+    s.engine().forwardFrames(q, tool, nullptr, J6);
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < N; ++c)
+        EXPECT_NEAR(J6[r * N + c], fd(r, c), 2e-5 * (1 + std::abs(fd(r, c)))) << a.name << " row " << r << " col " << c;
+  }
+}
+
+TEST(Jacobian, GeometricJacobianMatchesFiniteDifferencesOfTheFrames) {
+  for (const ArmDescriptor* a : kAllArms) {
+    if (a->joints == 4) checkJacobian6<4>(*a);
+    else if (a->joints == 5) checkJacobian6<5>(*a);
+    else checkJacobian6<6>(*a);
+  }
+}

@@ -45,6 +45,14 @@ TEST(NoHeap, StepAllocatesNothing) {
       s.engine().step(q, targets[k % 64], prm);
       float p[3], J[3 * kMaxJoints];
       s.engine().forward(q, p, J);
+      // The pose task, with its 5x5 eigen solve (adaptive damping) and the
+      // opposite-axis branch, and the full forward kinematics.
+      s.engine().stepPose(q, targets[k % 64], targets[(k + 1) % 64], prm);
+      Frame tool, frames[kMaxJoints];
+      float J6[6 * kMaxJoints];
+      s.engine().forwardFrames(q, tool, frames, J6);
+      const float opposite[3] = {-tool.R[0][2], -tool.R[1][2], -tool.R[2][2]};
+      s.engine().stepPose(q, targets[k % 64], opposite, prm);
     }
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(g_allocations.load(), before) << a->name;
