@@ -1,4 +1,5 @@
-"""`wiiarm bench`: the solver benchmark (not a test). Per arm: host time and
+"""`wiiarm bench`: the solver benchmark (not a test). Per arm and task
+(position: 3 rows; pose: position + tool axis, 5 rows): host time and
 instruction count (valgrind's callgrind) of one full WDLS step, ours next to
 Orocos KDL's ChainIkSolverVel_wdls made to compute the same step, plus the
 solver's state size. --write updates docs/benchmarks.md."""
@@ -18,6 +19,7 @@ from wiiarm.paths import REPO
 
 ARMS = ("lynx6", "kesla2024", "workpartner")
 CALLGRIND_STEPS = 2000
+POSE_BUDGET = 2.0  # instructions of a pose step / a position step, at most
 
 
 def _json(binary, *args):
@@ -25,13 +27,13 @@ def _json(binary, *args):
     return json.loads(out)
 
 
-def _instructions(binary, which, arm):
+def _instructions(binary, which, arm, *extra):
     """Instructions per step inside the step loop only (--toggle-collect)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "cg.out"
         run = subprocess.run(
             ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-             f"--toggle-collect=*{which}Steps*", str(binary), which, arm, str(CALLGRIND_STEPS)],
+             f"--toggle-collect=*{which}Steps*", str(binary), which, arm, str(CALLGRIND_STEPS), *extra],
             capture_output=True, text=True)
         m = re.search(r"Collected : (\d+)", run.stderr)
         if run.returncode != 0 or not m:
@@ -49,12 +51,16 @@ def measure():
     rows = []
     for arm in ARMS:
         t = _json(binary, "time", arm, "200000")
-        check = _json(binary, "check", arm)
-        ours_ir = _instructions(binary, "ours", arm)
-        kdl_ir = _instructions(binary, "kdl", arm)
         rows.append({"arm": arm, "ours_ns": t["ours_ns"], "kdl_ns": t["kdl_ns"],
-                     "ours_ir": ours_ir, "kdl_ir": kdl_ir,
-                     "dq_diff": check["max_abs_dq_difference"]})
+                     "ours5_ns": t["ours5_ns"], "kdl5_ns": t["kdl5_ns"],
+                     "ours_ir": _instructions(binary, "ours", arm),
+                     "kdl_ir": _instructions(binary, "kdl", arm),
+                     "ours5_ir": _instructions(binary, "ours5", arm),
+                     "kdl5_ir": _instructions(binary, "kdl5", arm),
+                     "ours_ad_ir": _instructions(binary, "ours", arm, "adaptive"),
+                     "ours5_ad_ir": _instructions(binary, "ours5", arm, "adaptive"),
+                     "dq_diff": _json(binary, "check", arm)["max_abs_dq_difference"],
+                     "dq5_diff": _json(binary, "check5", arm)["max_abs_dq_difference"]})
     return rows, _json(binary, "state")
 
 
@@ -138,13 +144,21 @@ def render(rows, state, tlm=None, rep=None):
     lines = [
         "# Solver benchmark",
         "",
-        "One full control step — FK, Jacobian, Chan–Dubey weights, 3×3 solve, clamps —",
+        "One full control step — FK, Jacobian, Chan–Dubey weights, solve, clamps —",
         "of the firmware's fixed-size float WDLS solver, next to Orocos KDL 1.5.1's",
         "`ChainIkSolverVel_wdls` (Debian `liborocos-kdl-dev`) set up to compute the same",
         "step: chain padded with a dummy 6th joint (KDL issue #403), `Mq = W^-1/2`",
-        "re-sent every step, `Mx = diag(1,1,1,0,0,0)`, `eps = 1e6` so every singular",
-        "value is damped, the same λ, plus KDL's recursive FK for the error. Both sides",
-        "get the same 256 (q, target) pairs near the home pose.",
+        "re-sent every step, `eps = 1e6` so every singular value is damped, the same λ,",
+        "plus KDL's recursive FK for the error. Two tasks:",
+        "",
+        "- **position** (3 rows): `Mx = diag(1,1,1,0,0,0)`;",
+        "- **pose** (5 rows: position + tool axis): `Mx = blockdiag(diag(w_p), w_o (I − z zᵀ))`",
+        "  re-sent every step (z the tool axis: the projector keeps the two angular rows",
+        "  across the axis, as ours does, and is symmetric as KDL requires), twist",
+        "  `(p_target − p, z × a)`; the arm's default task weights.",
+        "",
+        "Both sides get the same 256 (q, target, axis) triples near the home pose (axes",
+        "about 10° off the tool's). Adaptive damping is off, as by default.",
         "",
         "Made with `wiiarm bench --write` (program: `firmware/src/tools/bench`, built by",
         "`pio run -e bench`, `-O2`). Instructions are counted by valgrind's callgrind",
@@ -153,6 +167,8 @@ def render(rows, state, tlm=None, rep=None):
         "",
         f"Machine: {cpu}, {platform.system()} {platform.machine()}, "
         f"{datetime.date.today().isoformat()}.",
+        "",
+        "## Position task (3 rows)",
         "",
         "| arm | ours: instr/step | KDL: instr/step | ratio | ours: ns/step | KDL: ns/step | max \\|dq ours − dq KDL\\| |",
         "|---|---:|---:|---:|---:|---:|---:|",
@@ -163,10 +179,43 @@ def render(rows, state, tlm=None, rep=None):
                      f"{r['dq_diff']:.2g} |")
     lines += [
         "",
+        "## Pose task (5 rows)",
+        "",
+        f"Budget: a pose step costs at most {POSE_BUDGET:g}× a position step.",
+        "",
+        "| arm | ours: instr/step | × position step | KDL: instr/step | ratio | ours: ns/step | KDL: ns/step | max \\|dq ours − dq KDL\\| |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(f"| {r['arm']} | {r['ours5_ir']:.0f} | {r['ours5_ir'] / r['ours_ir']:.2f}× | "
+                     f"{r['kdl5_ir']:.0f} | {r['kdl5_ir'] / r['ours5_ir']:.1f}× | {r['ours5_ns']:.0f} | "
+                     f"{r['kdl5_ns']:.0f} | {r['dq5_diff']:.2g} |")
+    over = [r["arm"] for r in rows if r["ours5_ir"] > POSE_BUDGET * r["ours_ir"]]
+    lines += [
+        "",
+        ("Within budget on every arm." if not over else
+         f"**Over budget** on {', '.join(over)}."),
+        "The pose step adds the two axis rows of the Jacobian (2N dot products),",
+        "the axis error (one sqrt, one atan2 for the reported angle), a 5×5 instead",
+        "of a 3×3 system (15 instead of 6 distinct entries of J W⁻¹ Jᵀ) and its",
+        "LDLᵀ solve (5 divisions, no square root, fully unrolled).",
+        "",
+        "With adaptive damping on (`ik.lambda_max` > 0) the smallest singular value",
+        "is computed every step: closed form for the 3×3 system, Eigen's iterative",
+        "`SelfAdjointEigenSolver` for the 5×5 one, which then dominates the pose step:",
+        "",
+        "| arm | position step, adaptive | pose step, adaptive | × |",
+        "|---|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(f"| {r['arm']} | {r['ours_ad_ir']:.0f} | {r['ours5_ad_ir']:.0f} | "
+                     f"{r['ours5_ad_ir'] / r['ours_ad_ir']:.2f}× |")
+    lines += [
+        "",
         "Solver state (bytes, `sizeof`): " + ", ".join(f"`{k}` {v}" for k, v in state.items()) + ".",
         "The goal was at least 20× fewer instructions than KDL and under 1 KiB of state per arm.",
         "",
-        "The last column is the agreement of the two on single steps (float vs double).",
+        "The last columns are the agreement of the two on single steps (float vs double).",
         "These are x86 numbers: on the ESP32 (no double FPU, slow libm sin/cos) the",
         "cycle count per step must be measured on the device (`esp_cpu_get_cycle_count`).",
         "",

@@ -1,16 +1,23 @@
 // Solver benchmark (not a test): one full WDLS control step — FK, Jacobian,
-// Chan-Dubey weights, 3x3 solve, clamps — of our fixed-size float solver next
-// to Orocos KDL's ChainIkSolverVel_wdls made to compute the same step
-// (padded to 6 joints, Mq = W^-1/2, Mx = diag(1,1,1,0,0,0), eps = 1e6 so every
-// singular value is damped; see ../shared/research/ik_anchors.md section 1).
+// Chan-Dubey weights, solve, clamps — of our fixed-size float solver next to
+// Orocos KDL's ChainIkSolverVel_wdls made to compute the same step (padded to
+// 6 joints, Mq = W^-1/2, eps = 1e6 so every singular value is damped), for
+// both tasks:
+//   position (3 rows): Mx = diag(1,1,1,0,0,0);
+//   pose (5 rows):     Mx = blockdiag(diag(w_p), w_o (I - z z^T)), z the tool
+//                      axis: the projector keeps exactly the two angular rows
+//                      across the tool axis, as ours does, and is symmetric
+//                      as KDL requires; twist (p_target - p, z x a).
 //
-//   program time ARM STEPS       host time per step, ours and KDL (ns)
-//   program ours ARM STEPS       STEPS steps of ours only  (for callgrind)
-//   program kdl ARM STEPS        STEPS steps of KDL only   (for callgrind)
+//   program time ARM STEPS       host time per step, ours and KDL, both tasks (ns)
+//   program ours|ours5 ARM STEPS [adaptive]
+//                                STEPS steps of ours only (for callgrind);
+//                                adaptive: with adaptive damping on (lambda_max 0.1)
+//   program kdl|kdl5 ARM STEPS   STEPS steps of KDL only   (for callgrind)
 //   program state                solver state sizes in bytes
-//   program check ARM            largest |dq_ours - dq_kdl| over 1000 steps
+//   program check|check5 ARM     largest |dq_ours - dq_kdl| over 1000 steps
 //
-// `wiiarm bench` runs these and callgrind (--toggle-collect on the two step
+// `wiiarm bench` runs these and callgrind (--toggle-collect on the step
 // loops) and writes docs/benchmarks.md.
 #include <chrono>
 #include <cmath>
@@ -18,6 +25,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <kdl/chain.hpp>
@@ -34,12 +42,13 @@ namespace {
 struct Inputs {
   std::vector<JointArray> q;
   std::vector<std::array<float, 3>> target;
+  std::vector<std::array<float, 3>> axis;  // pose task: the tool axis tilted by ~10 deg
 };
 
 // Reproducible inputs: poses near home and targets a few cm away.
 Inputs makeInputs(const ArmDescriptor& arm, int n) {
-  std::mt19937 rng(42);
-  std::normal_distribution<float> dq(0.f, 0.2f), dx(0.f, 0.02f);
+  std::mt19937 rng(42), rng_axis(43);  // two streams: the position inputs stay as they were
+  std::normal_distribution<float> dq(0.f, 0.2f), dx(0.f, 0.02f), da(0.f, 0.1f);
   ArmSolver s(arm);
   Inputs in;
   for (int k = 0; k < n; ++k) {
@@ -53,6 +62,11 @@ Inputs makeInputs(const ArmDescriptor& arm, int n) {
     s.engine().forward(q, p);
     in.q.push_back(q);
     in.target.push_back({p[0] + dx(rng), p[1] + dx(rng), p[2] + dx(rng)});
+    Frame tool;
+    s.engine().forwardFrames(q, tool);
+    float a[3] = {tool.R[0][2] + da(rng_axis), tool.R[1][2] + da(rng_axis), tool.R[2][2] + da(rng_axis)}, u[3];
+    normalizeAxis(a, u);
+    in.axis.push_back({u[0], u[1], u[2]});
   }
   return in;
 }
@@ -97,8 +111,42 @@ class KdlStepper {
 
   // The same control step as WdlsSolver::step, with KDL doing the linear algebra.
   void step(JointArray& q, const float target[3]) {
-    for (int i = 0; i < 6; ++i) q_(i) = i < arm_.joints ? q[i] : 0.0;
     KDL::Frame f;
+    prepare(q, f);
+    ik_.setWeightJS(Mq_);
+    if (pose_weights_) ik_.setWeightTS(Mx_), pose_weights_ = false;
+    const KDL::Twist dx(KDL::Vector(target[0] - f.p.x(), target[1] - f.p.y(), target[2] - f.p.z()),
+                        KDL::Vector::Zero());
+    ik_.CartToJnt(q_, dx, qdot_);
+    integrate(q);
+  }
+
+  // The same control step as WdlsSolver::stepPose (axis within 90 deg of the
+  // tool's, no clamps: the bench's inputs).
+  void step5(JointArray& q, const float target[3], const float axis[3]) {
+    KDL::Frame f;
+    prepare(q, f);
+    ik_.setWeightJS(Mq_);
+    const KDL::Vector z = f.M.UnitZ(), a(axis[0], axis[1], axis[2]);
+    Eigen::MatrixXd Mx = Eigen::MatrixXd::Zero(6, 6);
+    for (int r = 0; r < 3; ++r) Mx(r, r) = prm_.task_weight[r];
+    const double wo = prm_.task_weight[kRowTiltX];  // = kRowTiltY here
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) Mx(3 + r, 3 + c) = wo * ((r == c ? 1.0 : 0.0) - z(r) * z(c));
+    ik_.setWeightTS(Mx);
+    pose_weights_ = true;
+    const KDL::Twist dx(KDL::Vector(target[0] - f.p.x(), target[1] - f.p.y(), target[2] - f.p.z()),
+                        z * a);
+    ik_.CartToJnt(q_, dx, qdot_);
+    integrate(q);
+  }
+
+  const IkParams& params() const { return prm_; }
+
+ private:
+  // q into KDL, FK, and Mq = W^-1/2 from the same Chan-Dubey weights as ours.
+  void prepare(const JointArray& q, KDL::Frame& f) {
+    for (int i = 0; i < 6; ++i) q_(i) = i < arm_.joints ? q[i] : 0.0;
     fk_.JntToCart(q_, f);
     for (int i = 0; i < arm_.joints; ++i) {
       float winv = ((prm_.active_mask >> i) & 1u) ? 1.f : 0.f;
@@ -109,10 +157,9 @@ class KdlStepper {
       }
       Mq_(i, i) = std::sqrt(winv);  // KDL minimises qdot' Mq^-2 qdot: Mq = W^-1/2
     }
-    ik_.setWeightJS(Mq_);
-    const KDL::Twist dx(KDL::Vector(target[0] - f.p.x(), target[1] - f.p.y(), target[2] - f.p.z()),
-                        KDL::Vector::Zero());
-    ik_.CartToJnt(q_, dx, qdot_);
+  }
+
+  void integrate(JointArray& q) const {
     for (int i = 0; i < arm_.joints; ++i) {
       float v = q[i] + static_cast<float>(qdot_(i));
       if (prm_.limits.limited[i]) v = std::fmin(std::fmax(v, prm_.limits.min[i]), prm_.limits.max[i]);
@@ -120,7 +167,6 @@ class KdlStepper {
     }
   }
 
- private:
   const ArmDescriptor& arm_;
   KDL::Chain chain_;
   KDL::ChainFkSolverPos_recursive fk_;
@@ -129,6 +175,7 @@ class KdlStepper {
   Eigen::MatrixXd Mq_, Mx_;
   IkParams prm_;
   std::array<float, kMaxJoints> prev_grad_;
+  bool pose_weights_ = false;
 };
 
 // The two loops callgrind measures (--toggle-collect=oursSteps / kdlSteps).
@@ -148,6 +195,23 @@ __attribute__((noinline)) void kdlSteps(KdlStepper& s, const Inputs& in, int ste
   }
 }
 
+// The pose task's loops (--toggle-collect=ours5Steps / kdl5Steps).
+__attribute__((noinline)) void ours5Steps(IkEngine& e, const IkParams& prm, const Inputs& in, int steps) {
+  for (int k = 0; k < steps; ++k) {
+    JointArray q = in.q[k % in.q.size()];
+    e.stepPose(q, in.target[k % in.q.size()].data(), in.axis[k % in.q.size()].data(), prm);
+    asm volatile("" ::"r"(q.data()) : "memory");
+  }
+}
+
+__attribute__((noinline)) void kdl5Steps(KdlStepper& s, const Inputs& in, int steps) {
+  for (int k = 0; k < steps; ++k) {
+    JointArray q = in.q[k % in.q.size()];
+    s.step5(q, in.target[k % in.q.size()].data(), in.axis[k % in.q.size()].data());
+    asm volatile("" ::"r"(q.data()) : "memory");
+  }
+}
+
 template <typename F>
 double nsPerStep(F&& run, int steps) {
   double best = 1e30;
@@ -161,7 +225,7 @@ double nsPerStep(F&& run, int steps) {
 }
 
 int usage(const char* argv0) {
-  std::fprintf(stderr, "usage: %s time|ours|kdl|check ARM [STEPS] | state\n", argv0);
+  std::fprintf(stderr, "usage: %s time|ours|kdl|ours5|kdl5|check|check5 ARM [STEPS [adaptive]] | state\n", argv0);
   return 2;
 }
 
@@ -188,30 +252,56 @@ int main(int argc, char** argv) {
   IkParams prm = defaultIkParams(*arm, 0.01f);
   prm.max_step.fill(0.f);
   prm.max_target_distance = 0.f;
+  prm.max_axis_angle = 0.f;  // the inputs are within 90 deg: no clamp acts
+  if (argc >= 5 && std::strcmp(argv[4], "adaptive") == 0) prm.lambda_max = 0.1f;
   KdlStepper kdl(*arm);
 
-  if (std::strcmp(argv[1], "ours") == 0) {
+  const std::string mode = argv[1];
+  if (mode == "ours") {
     oursSteps(ours.engine(), prm, in, steps);
-  } else if (std::strcmp(argv[1], "kdl") == 0) {
+  } else if (mode == "kdl") {
     kdlSteps(kdl, in, steps);
-  } else if (std::strcmp(argv[1], "time") == 0) {
+  } else if (mode == "ours5") {
+    ours5Steps(ours.engine(), prm, in, steps);
+  } else if (mode == "kdl5") {
+    kdl5Steps(kdl, in, steps);
+  } else if (mode == "time") {
     const double a = nsPerStep([&](int n) { oursSteps(ours.engine(), prm, in, n); }, steps);
     const double b = nsPerStep([&](int n) { kdlSteps(kdl, in, n); }, steps / 10 + 1);
-    std::printf("{\"arm\": \"%s\", \"ours_ns\": %.1f, \"kdl_ns\": %.1f}\n", arm->name, a, b);
-  } else if (std::strcmp(argv[1], "check") == 0) {
+    const double a5 = nsPerStep([&](int n) { ours5Steps(ours.engine(), prm, in, n); }, steps);
+    const double b5 = nsPerStep([&](int n) { kdl5Steps(kdl, in, n); }, steps / 10 + 1);
+    std::printf("{\"arm\": \"%s\", \"ours_ns\": %.1f, \"kdl_ns\": %.1f, \"ours5_ns\": %.1f, "
+                "\"kdl5_ns\": %.1f}\n", arm->name, a, b, a5, b5);
+  } else if (mode == "check" || mode == "check5") {
     // Same inputs through both from the same weight history: the steps must agree.
+    const bool pose = mode == "check5";
     double worst = 0;
     ArmSolver fresh(*arm);
     KdlStepper kdl2(*arm);
     JointArray qa = in.q[0], qb = in.q[0];
     for (int k = 0; k < 1000; ++k) {
-      const float* t = in.target[k % in.target.size()].data();
-      fresh.engine().step(qa, t, prm);
-      kdl2.step(qb, t);
+      const size_t j = k % in.target.size();
+      const float* t = in.target[j].data();
+      if (pose) {
+        // The axis relative to where the tool points now (the trajectory
+        // wanders off the inputs' poses): tilted the same way as the input.
+        Frame now, ref;
+        fresh.engine().forwardFrames(qa, now);
+        fresh.engine().forwardFrames(in.q[j], ref);
+        float a[3], u[3];
+        for (int r = 0; r < 3; ++r) a[r] = now.R[r][2] + in.axis[j][r] - ref.R[r][2];
+        normalizeAxis(a, u);
+        fresh.engine().stepPose(qa, t, u, prm);
+        kdl2.step5(qb, t, u);
+      } else {
+        fresh.engine().step(qa, t, prm);
+        kdl2.step(qb, t);
+      }
       for (int i = 0; i < arm->joints; ++i) worst = std::fmax(worst, std::fabs(double(qa[i]) - qb[i]));
       qb = qa;  // compare single steps, not diverging trajectories
     }
-    std::printf("{\"arm\": \"%s\", \"max_abs_dq_difference\": %.3g}\n", arm->name, worst);
+    std::printf("{\"arm\": \"%s\", \"task\": %d, \"max_abs_dq_difference\": %.3g}\n", arm->name,
+                pose ? 5 : 3, worst);
   } else {
     return usage(argv[0]);
   }

@@ -290,33 +290,45 @@ class WdlsSolver final : public IkEngine {
   template <int M>
   static Eigen::Matrix<float, M, 1> solveLdlt(const Eigen::Matrix<float, M, M>& A,
                                               const Eigen::Matrix<float, M, 1>& b) {
-    float L[M][M];   // strictly lower part; L[i][k] for k < i
-    float LD[M][M];  // L[i][k] * d[k]
+    // Fully unrolled (M is a constant): every index is then a constant and the
+    // factor lives in registers instead of two M x M arrays on the stack.
+    float L[M][M] = {};  // strictly lower part; L[i][k] for k < i
+    float LD[M][M] = {};  // L[i][k] * d[k]
     float dinv[M];
+#pragma GCC unroll 5
     for (int j = 0; j < M; ++j) {
       float djj = A(j, j);
+#pragma GCC unroll 5
       for (int k = 0; k < j; ++k) djj -= L[j][k] * LD[j][k];
       dinv[j] = 1.f / djj;
+#pragma GCC unroll 5
       for (int i = j + 1; i < M; ++i) {
         float t = A(i, j);
+#pragma GCC unroll 5
         for (int k = 0; k < j; ++k) t -= L[i][k] * LD[j][k];
         LD[i][j] = t;
         L[i][j] = t * dinv[j];
       }
     }
-    Eigen::Matrix<float, M, 1> y;
-    for (int i = 0; i < M; ++i) {  // L z = b
+    float z[M], y[M];
+#pragma GCC unroll 5
+    for (int i = 0; i < M; ++i) {  // L z = b, then D^-1
       float t = b[i];
-      for (int k = 0; k < i; ++k) t -= L[i][k] * y[k];
-      y[i] = t;
+#pragma GCC unroll 5
+      for (int k = 0; k < i; ++k) t -= L[i][k] * z[k];
+      z[i] = t;
+      y[i] = t * dinv[i];
     }
-    for (int i = 0; i < M; ++i) y[i] *= dinv[i];  // D
+    Eigen::Matrix<float, M, 1> out;
+#pragma GCC unroll 5
     for (int i = M - 1; i >= 0; --i) {  // L^T y = z
       float t = y[i];
+#pragma GCC unroll 5
       for (int k = i + 1; k < M; ++k) t -= L[k][i] * y[k];
       y[i] = t;
+      out[i] = t;
     }
-    return y;
+    return out;
   }
 
   // Rank J W^-1/2 can have at most: rows with a weight, joints that may move.
