@@ -61,6 +61,22 @@ def test_fk_and_jacobian_match_robotics_toolbox(arm, capsys):
         np.testing.assert_allclose(np.array(ours["jacobian"]), J, atol=5e-6 * scale)
 
 
+@pytest.mark.parametrize("arm", ARMS, ids=[a.name for a in ARMS])
+def test_tool_rotation_joint_frames_and_angular_jacobian_match_robotics_toolbox(arm, capsys):
+    robot = rtb_robot(arm)
+    rng = np.random.default_rng(7)
+    for _ in range(25):
+        q = random_q(arm, rng)
+        ours = solver_fk(capsys, arm, q)
+        scale = 1 + np.abs(robot.fkine(q).t).max()
+        np.testing.assert_allclose(np.array(ours["R"]), robot.fkine(q).R, atol=2e-6)
+        # fkine_all: the base, then frame 1..n (ours: frames[0..n-1], joint i's axis as z)
+        for mine, ref in zip(ours["frames"], robot.fkine_all(q)[1:], strict=True):
+            np.testing.assert_allclose(np.array(mine["R"]), ref.R, atol=2e-6)
+            np.testing.assert_allclose(mine["p"], ref.t, atol=5e-6 * scale)
+        np.testing.assert_allclose(np.array(ours["angular_jacobian"]), robot.jacob0(q)[3:, :], atol=2e-6)
+
+
 def test_fk_rejects_wrong_joint_count(capsys):
     assert main(["fk", "--arm", "lynx6", "--q", "0", "0"]) == 2
     assert "expected 5 joint values" in capsys.readouterr().err
