@@ -73,10 +73,14 @@ void checkAgainstFiniteDifferences(const ArmDescriptor& a) {
       for (int i = 0; i < N; ++i) winv[i] = solver.lastInverseWeights()[i];
       const VecN<N, double> dq_ref =
           referencePoseStep<N>(a, q_before, target, axis, winv, prm.task_weight, prm.lambda);
+      // float against double: the step's own conditioning (up to ~(sigma_max /
+      // lambda)^2) costs up to ~3e-3 of its size on the Kesla, measured over
+      // 20000 random cases; a wrong sign or weight costs all of it.
+      const double tol = 5e-5 + 5e-3 * dq_ref.cwiseAbs().maxCoeff();
       for (int i = 0; i < N; ++i) {
         if (rep.limit_mask & (1u << i)) continue;  // the final clamp acted there
         const double dq = double(q[i]) - double(q_before[i]);
-        EXPECT_NEAR(dq, dq_ref[i], 5e-5 + 2e-3 * std::abs(dq_ref[i])) << a.name << " joint " << i;
+        EXPECT_NEAR(dq, dq_ref[i], tol) << a.name << " joint " << i;
       }
     }
   }
@@ -423,5 +427,34 @@ TEST(PoseStep, PositionClampKeepsTheDirectionOfAHugeTarget) {
     toolPointAndAxis(s.engine(), q, p1, z);
     const float d[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
     EXPECT_GT(d[0] - d[1] + d[2], 1e-3f) << (pose ? "pose" : "position") << " step went nowhere";
+  }
+}
+
+TEST(PoseStep, SmallLambdaStaysUsableWithFewerJointsThanTaskRows) {
+  // 5 rows, 4 IK joints: the task-space matrix J W^-1 J^T is singular by
+  // construction, so solving it would leave lambda^2 plus float noise on a
+  // pivot (13 of 2000 random steps rejected on the Lynx 6 at lambda 1e-5,
+  // 88 on the Workpartner). The joint-space form has no such zero.
+  for (const char* name : {"lynx6", "workpartner"}) {
+    const ArmDescriptor& a = arm(name);
+    ArmSolver s(a);
+    std::mt19937 rng(1);
+    std::normal_distribution<float> n(0.f, 1.f);
+    for (float lam : {1e-4f, 1e-5f, 1e-6f, 1e-8f}) {
+      int rejected = 0;
+      for (int t = 0; t < 2000; ++t) {
+        JointArray q = randomQ(a, rng, 0.05f);
+        IkParams prm = bare(a);
+        prm.lambda = lam;
+        float p[3], z[3];
+        toolPointAndAxis(s.engine(), q, p, z);
+        const float target[3] = {p[0] + 0.01f * n(rng), p[1] + 0.01f * n(rng), p[2] + 0.01f * n(rng)};
+        const float axis[3] = {n(rng), n(rng), n(rng)};
+        s.engine().reset();
+        if (s.engine().stepPose(q, target, axis, prm).flags & kRejectedInput) ++rejected;
+        for (int i = 0; i < a.joints; ++i) ASSERT_TRUE(std::isfinite(q[i]));
+      }
+      EXPECT_EQ(rejected, 0) << name << " lambda " << lam;
+    }
   }
 }

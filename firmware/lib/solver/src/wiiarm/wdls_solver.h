@@ -190,10 +190,17 @@ class WdlsSolver final : public IkEngine {
     JacM WJ;  // J W^-1, column i scaled by w_i^-1
     for (int i = 0; i < N; ++i) WJ.col(i) = J.col(i) * winv[i];
     MatM A;
-    for (int r = 0; r < M; ++r)
-      for (int c = r; c < M; ++c) A(r, c) = A(c, r) = WJ.row(r).dot(J.row(c));
     float lambda2 = prm.lambda * prm.lambda;
-    if (prm.lambda_max > 0.f && prm.sigma_threshold > 0.f) {
+    // The task-space matrix is needed by the task-space solve, and by the
+    // adaptive damping in either form.
+    constexpr bool kTaskSpace = M == 3 || N > M;
+    const bool adaptive = prm.lambda_max > 0.f && prm.sigma_threshold > 0.f;
+    if constexpr (kTaskSpace) {
+      formTaskMatrix<M>(WJ, J, A);
+    } else {
+      if (adaptive) formTaskMatrix<M>(WJ, J, A);
+    }
+    if (adaptive) {
       // Chiaverini-style: raise damping as the smallest singular value of
       // J W^-1/2 falls below the threshold. Fixed-size eigen solvers: no heap.
       float smallest;
@@ -217,15 +224,46 @@ class WdlsSolver final : public IkEngine {
       }
     }
     rep.lambda_used = (rep.flags & kDampingRaised) ? std::sqrt(lambda2) : prm.lambda;
-    A.diagonal().array() += lambda2;
 
-    VecM y;
-    if constexpr (M == 3) {
-      y = solveSymmetric3(A, dx);
+    VecN<N> dq;
+    if constexpr (kTaskSpace) {
+      A.diagonal().array() += lambda2;
+      VecM y;
+      if constexpr (M == 3) {
+        y = solveSymmetric3(A, dx);
+      } else {
+        y = solveLdlt<M>(A, dx);
+      }
+      dq.noalias() = WJ.transpose() * y;
     } else {
-      y = solveLdlt<M>(A, dx);
+      // Fewer joints than task rows (every arm here in the pose task): the
+      // same step from the joint-space normal equations,
+      //   (J^T J + lambda^2 W) dq = J^T dX,
+      // equal to the task-space form by the push-through identity. The
+      // task-space matrix is singular by construction here (rank <= N < M),
+      // so its LDL^T pivots would be lambda^2 plus float noise: with a small
+      // lambda that breaks down (steps rejected from lambda ~1e-4 on). The
+      // N x N matrix has no such zero. A joint the IK may not move gets a
+      // zero column and weight 1: exactly dq_i = 0.
+      JacM Ja;
+      VecN<N> wdiag;
+      for (int i = 0; i < N; ++i) {
+        const bool moves = winv[i] > 0.f;
+        if (moves) Ja.col(i) = J.col(i);
+        else Ja.col(i).setZero();
+        // W = diag(1/w^-1) = 1 + |dH/dq| where penalised; capped so that
+        // lambda^2 W stays finite (a joint at 1e30 is frozen either way).
+        const float w = moves && winv[i] < 1.f ? 1.f + grad[i] : 1.f;
+        const float d = lambda2 * w;
+        wdiag[i] = d < 1e30f ? d : 1e30f;
+      }
+      Eigen::Matrix<float, N, N> H;
+      for (int r = 0; r < N; ++r)
+        for (int c = r; c < N; ++c) H(r, c) = H(c, r) = Ja.col(r).dot(Ja.col(c));
+      H.diagonal() += wdiag;
+      const VecN<N> rhs = Ja.transpose() * dx;
+      dq = solveLdlt<N>(H, rhs);
     }
-    VecN<N> dq = WJ.transpose() * y;
 
     // Per-joint speed limits: scale the whole step so its direction is kept.
     float scale = 1.f;
@@ -329,6 +367,13 @@ class WdlsSolver final : public IkEngine {
       out[i] = t;
     }
     return out;
+  }
+
+  template <int M>
+  static void formTaskMatrix(const Eigen::Matrix<float, M, N>& WJ, const Eigen::Matrix<float, M, N>& J,
+                             Eigen::Matrix<float, M, M>& A) {
+    for (int r = 0; r < M; ++r)
+      for (int c = r; c < M; ++c) A(r, c) = A(c, r) = WJ.row(r).dot(J.row(c));
   }
 
   // Rank J W^-1/2 can have at most: rows with a weight, joints that may move.
