@@ -10,6 +10,11 @@
 //          J <- Mx J, dX <- Mx dX, which minimises |Mx (dX - J dq)|^2 +
 //          lambda^2 |dq|^2_W.
 //
+// When the arm has fewer joints than the task has rows (the pose task on
+// every arm here) the same step is computed from the joint-space normal
+// equations (J^T J + lambda^2 W) dq = J^T dX instead: J W^-1 J^T is singular
+// by construction there, which float cannot afford at small lambda.
+//
 // Both with Chan-Dubey direction-aware joint weights W, a clamp of the target
 // distance (and of the axis angle), optional adaptive damping and per-joint
 // step limits, and a final clamp that makes the limits a guarantee. Inputs
