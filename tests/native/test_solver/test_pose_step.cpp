@@ -458,3 +458,53 @@ TEST(PoseStep, SmallLambdaStaysUsableWithFewerJointsThanTaskRows) {
     }
   }
 }
+
+namespace {
+
+// A 6-joint arm (PUMA 560 geometry, modified DH, no limits) for the other
+// form of the pose step: more joints than rows, solved in task space.
+ArmDescriptor puma() {
+  ArmDescriptor a{};
+  a.name = "puma";
+  a.title = "PUMA 560 (test only)";
+  a.joints = 6;
+  const float h = 90 * kDeg;
+  const DhRow rows[6] = {{0, 0, 0, 0, JointType::Revolute},          {-h, 0, 0, 0, JointType::Revolute},
+                         {0, 0.4318f, 0.15f, 0, JointType::Revolute}, {-h, 0.0203f, 0.4318f, 0, JointType::Revolute},
+                         {h, 0, 0, 0, JointType::Revolute},          {-h, 0, 0, 0, JointType::Revolute}};
+  const float home[6] = {0, -0.5f, 0.8f, 0, 0.7f, 0};
+  for (int i = 0; i < 6; ++i) {
+    a.joint[i].name = "j";
+    a.joint[i].dh = rows[i];
+    a.joint[i].limited = false;
+    a.joint[i].home = home[i];
+  }
+  a.tool[2] = 0.1f;
+  a.defaults.lambda = 0.05f;
+  a.defaults.max_target_distance = 0.05f;
+  a.defaults.wrist_rotate = -1;
+  return a;
+}
+
+}  // namespace
+
+TEST(PoseStep, SixJointArmTakesTheTaskSpaceFormAndAgreesWithItsDefinition) {
+  const ArmDescriptor a = puma();
+  checkAgainstFiniteDifferences<6>(a);
+  ArmSolver s(a);
+  std::mt19937 rng(8);
+  int reached = 0;
+  for (int t = 0; t < 50; ++t) {
+    const JointArray goal = reachableGoal(a, rng, 0.5f);
+    float gp[3], gz[3];
+    toolPointAndAxis(s.engine(), goal, gp, gz);
+    JointArray q = homeQ(a);
+    IkParams prm = bare(a);
+    s.engine().reset();
+    for (int k = 0; k < 2000; ++k) s.engine().stepPose(q, gp, gz, prm);
+    float p[3], z[3];
+    toolPointAndAxis(s.engine(), q, p, z);
+    if (norm3(p, gp) < 1e-3 && angleBetween(z, gz) < 1 * kDeg) ++reached;
+  }
+  EXPECT_GE(reached, 45);
+}
