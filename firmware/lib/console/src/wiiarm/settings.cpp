@@ -35,7 +35,7 @@ const char* armName(const uint8_t* payload, size_t plen, char (&name)[kArmNameSi
 // The arm named by a record whose framing and CRC are good (any version,
 // any content): its defaults are what the user's servos are wired for.
 const ArmDescriptor* recordArm(const uint8_t* buf, size_t len, ArmFinder find) {
-  Frame f;
+  record_frame::Frame f;
   if (read(buf, len, kSettingsMagic, f) != FrameResult::kOk || find == nullptr) return nullptr;
   char name[kArmNameSize];
   return armName(f.payload, f.plen, name) ? find(name) : nullptr;
@@ -207,7 +207,7 @@ LoadResult decodeSettings(const uint8_t* buf, size_t len, ArmFinder find, Settin
   LoadDetail scratch;
   LoadDetail& d = detail ? *detail : scratch;
   d = LoadDetail{};
-  Frame f;
+  record_frame::Frame f;
   const FrameResult fr = read(buf, len, kSettingsMagic, f);
   if (fr != FrameResult::kOk) return resultOf(fr);
   d.version = f.version;
@@ -245,7 +245,7 @@ size_t encodePairing(bool paired, uint8_t* buf, size_t cap) {
 }
 
 LoadResult decodePairing(const uint8_t* buf, size_t len, bool& paired) {
-  Frame f;
+  record_frame::Frame f;
   const FrameResult fr = read(buf, len, kPairingMagic, f);
   if (fr != FrameResult::kOk) return resultOf(fr);
   if (f.version > kPairingVersion) return LoadResult::kNewerVersion;
