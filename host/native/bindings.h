@@ -9,6 +9,7 @@ namespace wiiarm::host {
 
 void bindSolver(nanobind::module_& m);  // solver_bindings.cpp
 void bindApp(nanobind::module_& m);     // app_bindings.cpp
+void bindRemote(nanobind::module_& m);   // remote_bindings.cpp
 nanobind::dict armInfo(const ArmDescriptor& arm);
 
 }  // namespace wiiarm::host

@@ -14,4 +14,5 @@ NB_MODULE(_native, m) {
   m.attr("CONSOLE_BAUD") = wiiarm::kConsoleBaud;
   wiiarm::host::bindSolver(m);
   wiiarm::host::bindApp(m);
+  wiiarm::host::bindRemote(m);
 }
