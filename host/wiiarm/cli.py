@@ -39,6 +39,7 @@ COMMANDS = {
     "hold": ("status", "console emergency hold on/off"),
     "tune": ("tune", "interactive console with completion"),
     "urdf": ("urdf", "write a URDF of an arm (from its arm file)"),
+    "view": ("view", "the arm live in the browser: a board, the twin, or a log"),
 }
 
 

@@ -1,0 +1,90 @@
+"""`wiiarm view`: the arm live in a browser, from one source:
+
+  --twin [--arm NAME]  the firmware's loop in this process, driven by a virtual
+                       Wii Remote in the page (no hardware needed)
+  --port DEV           a board's telemetry, live (any pyserial URL)
+  --log FILE           a recorded session, with a timeline
+
+It prints the address to open (http://127.0.0.1:8080 by default) and runs
+until Ctrl-C. With --twin the twin's console is also on a pty, so the other
+commands work on it (`wiiarm record --port /dev/pts/N`)."""
+
+import argparse
+import sys
+
+from wiiarm.cli import UserError
+
+DEFAULT_HTTP = 8080
+
+
+def _run(args):
+    from wiiarm.native import NativeBuildError, extension
+    chosen = [name for name, on in (("--twin", args.twin), ("--port", args.port), ("--log", args.log)) if on]
+    if len(chosen) != 1:
+        raise UserError("give one source: --twin, --port DEV or --log FILE"
+                        + (f" (not {' and '.join(chosen)})" if chosen else ""))
+    if args.arm and not args.twin:
+        raise UserError("--arm is for --twin (a board and a log name their arm)")
+    if args.settings and not args.twin:
+        raise UserError("--settings is for --twin (a board keeps its own)")
+    try:
+        native = extension()
+    except NativeBuildError as err:
+        raise UserError(str(err)) from err
+    remote = console = None
+    if args.twin:
+        from wiiarm.view.pty_console import PtyConsole
+        from wiiarm.view.remote import VirtualRemote
+        from wiiarm.view.twin_source import TwinSource
+        remote = VirtualRemote(native.accel_for_tilt)
+        console = None if args.no_console else PtyConsole()
+        source = TwinSource(native, args.arm or "lynx6", remote, settings=args.settings, pty=console)
+    elif args.port:
+        from wiiarm.view.device_source import DeviceSource
+        source = DeviceSource(args.port, timeout=args.timeout)
+    else:
+        from wiiarm.view.log_source import LogSource
+        source = LogSource(args.log)
+    from wiiarm.view.app import ViewApp
+    try:
+        app = ViewApp(source, native, host=args.host, port=args.http, fps=args.fps,
+                      console_path=console.path if console else None,
+                      say=lambda text: print(f"wiiarm view: {text}", flush=True))
+    except BaseException:
+        if hasattr(source, "dev") and source.dev is not None:
+            source.dev.close()
+        raise
+    app.start()
+    print(f"wiiarm view: {source.describe()}", flush=True)
+    if console is not None:
+        print(f"console: {console.path}  (e.g. wiiarm status --port {console.path})", flush=True)
+    print(f"open {app.url}  (Ctrl-C to stop)", flush=True)
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"wiiarm view: warning: listening on {args.host}: anyone who can reach it can move the arm",
+              file=sys.stderr)
+    try:
+        app.wait()
+    finally:
+        app.stop()
+        print(f"wiiarm view: {app.summary()}", flush=True)
+    return 0
+
+
+def register(sub):
+    p = sub.add_parser("view", help="the arm live in the browser: a board, the twin, or a log",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    src = p.add_argument_group("source (one of)")
+    src.add_argument("--twin", action="store_true",
+                     help="the firmware's loop in this process, driven by the virtual remote in the page")
+    src.add_argument("--port", "-p", metavar="DEV", help="a board (serial port or pyserial URL)")
+    src.add_argument("--log", metavar="FILE", help="a recorded session (wiiarm record)")
+    p.add_argument("--arm", help="with --twin: the arm (default lynx6)")
+    p.add_argument("--settings", metavar="FILE",
+                   help="with --twin: its flash (read at start, written by Save; default: in memory)")
+    p.add_argument("--no-console", action="store_true", help="with --twin: no console pty")
+    p.add_argument("--timeout", type=float, default=2.0, metavar="S", help="with --port: reply timeout")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine)")
+    p.add_argument("--http", type=int, default=DEFAULT_HTTP, metavar="PORT",
+                   help=f"web port (default {DEFAULT_HTTP}; the next free one if taken; 0: any)")
+    p.add_argument("--fps", type=float, default=30.0, help="frames drawn per second (default 30)")
+    p.set_defaults(func=_run)

@@ -1,0 +1,133 @@
+"""--log FILE: a recorded session (wiiarm.logfile), played back.
+
+The whole log is read and checked first (a bad log is an error naming its
+line, before the page opens). The playhead is a time in the log's clock;
+the record shown is the last one at or before it, so the arm is always in
+a pose the device recorded. Playing moves the playhead with the wall clock
+times the speed; scrubbing sets it. Nothing is thinned out: the trail
+shows every record up to the playhead.
+"""
+
+import bisect
+import threading
+import time
+
+import numpy as np
+
+from wiiarm.logfile import params_over_time, read_log
+from wiiarm.view.sources import Update
+
+SPEEDS = (0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 10.0)
+STEP_S = 0.02
+
+
+class LogSource:
+    kind = "log"
+    writable = False
+    stick_supported = False
+
+    def __init__(self, path, clock=time.monotonic):
+        self.path = path
+        self.log = read_log(path)
+        header, ticks, events = self.log
+        if not ticks:
+            from wiiarm.cli import UserError
+            raise UserError(f"{path}: the log has no tick records: nothing to show")
+        self.header = header
+        self.ticks = ticks
+        self.events = events
+        self.arm = header["arm"]
+        self.joints = header["joints"]
+        self.dh_hash = header.get("dh_hash")
+        self.t_ms = [t["t_ms"] for t in ticks]
+        self.ee = np.array([t["ee"] for t in ticks], dtype=np.float32).reshape(-1, 3)
+        self._changes = params_over_time(header, events)
+        self._change_t = [t for t, _ in self._changes]
+        table = header.get("table")
+        values = header.get("params") or {}
+        self.entries = [dict(e, value=values.get(e["name"])) for e in table] if table else \
+            [{"name": k, "value": v} for k, v in values.items()]
+        self.values = dict(values)
+        self._clock = clock
+        self._lock = threading.Lock()
+        self.playing = False
+        self.speed = 1.0
+        self.playhead = float(self.t_ms[0])    # log ms
+        self._played_at = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="wiiarm-view-log", daemon=True)
+        self._sent_status = False
+
+    # --- the source interface ---------------------------------------------------
+
+    def start(self):
+        self._thread.start()
+
+    def stop(self):
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=2)
+
+    def poll(self) -> Update:
+        if not self._sent_status:
+            self._sent_status = True
+            return Update(status=f"log {self.path}")
+        return Update()
+
+    def describe(self):
+        return f"the log {self.path}"
+
+    def request(self, line, timeout=None):
+        from wiiarm.cli import UserError
+        raise UserError("a log is read-only: tune a board (--port) or the twin (--twin)")
+
+    # --- playback ---------------------------------------------------------------
+
+    @property
+    def start_ms(self):
+        return self.t_ms[0]
+
+    @property
+    def end_ms(self):
+        return self.t_ms[-1]
+
+    def index(self):
+        """The record at the playhead (the last one at or before it)."""
+        with self._lock:
+            t = self.playhead
+        return max(0, bisect.bisect_right(self.t_ms, t) - 1)
+
+    def seek(self, t_ms):
+        with self._lock:
+            self.playhead = float(min(max(t_ms, self.start_ms), self.end_ms))
+            self._played_at = self._clock()
+
+    def play(self, on=True):
+        with self._lock:
+            if on and self.playhead >= self.end_ms:
+                self.playhead = float(self.start_ms)   # play again from the start
+            self.playing = on
+            self._played_at = self._clock()
+
+    def set_speed(self, speed):
+        if not speed > 0:
+            raise ValueError("speed must be positive")
+        with self._lock:
+            self.speed = float(speed)
+
+    def params_at(self, t_ms):
+        """{name: value} in effect at t_ms (the header's, then every change)."""
+        k = bisect.bisect_right(self._change_t, t_ms) - 1
+        return self._changes[max(k, 0)][1]
+
+    def _run(self):
+        while not self._stop.wait(STEP_S):
+            with self._lock:
+                if not self.playing:
+                    continue
+                now = self._clock()
+                self.playhead += (now - self._played_at) * 1000.0 * self.speed
+                self._played_at = now
+                if self.playhead >= self.end_ms:
+                    self.playhead = float(self.end_ms)
+                    self.playing = False

@@ -1,0 +1,141 @@
+"""The status panel's HTML: mode, the remote's LEDs, the arm's state, and
+one bar per joint between its limits. Pure functions of a record, so they
+are cheap to call and to test; app.py sends the HTML only when it changed.
+"""
+
+import html
+import math
+
+from wiiarm import units
+from wiiarm.telemetry import FLAG_NAMES, MODE_NAMES
+
+# How each TeleopFlag reads in the panel: (text, colour). A flag the
+# firmware adds later shows under its own name.
+FLAG_LOOK = {
+    "hold": ("EMERGENCY HOLD", "#c0392b"),
+    "homing": ("GOING HOME", "#2471a3"),
+    "input_lost": ("INPUT LOST", "#d35400"),
+    "disconnected": ("DISCONNECTED", "#7f8c8d"),
+    "no_accel": ("NO ACCELEROMETER", "#7f8c8d"),
+    "target_clamped": ("TARGET CLAMPED", "#e67e22"),
+    "at_limit": ("AT A LIMIT", "#c0392b"),
+    "step_limited": ("SPEED LIMITED", "#8e44ad"),
+    "ik_rejected": ("IK REJECTED", "#c0392b"),
+    "ramping": ("RAMPING", "#b7950b"),
+}
+# Flags that stop the operator's motion: the big label above the arm.
+STOPPING = ("disconnected", "input_lost", "hold", "ramping", "homing")
+# The telemetry flag for "the tool's orientation is held" (issue 10), once
+# the firmware has one: any flag named so.
+ORIENTATION_FLAGS = tuple(n for n in FLAG_NAMES if n.startswith(("orient", "axis_hold", "tool_axis")))
+MODE_COLOR = {"cartesian": "#1f77b4", "spherical": "#2ca02c", "joint": "#9467bd"}
+
+
+def flag_set(flags):
+    return [FLAG_NAMES[i] if i < len(FLAG_NAMES) else f"flag{i}" for i in range(16) if flags >> i & 1]
+
+
+def orientation_held(flags) -> bool:
+    return any(flags >> FLAG_NAMES.index(n) & 1 for n in ORIENTATION_FLAGS)
+
+
+def state_text(flags) -> str:
+    """The label above the arm: what stops it, or nothing."""
+    names = flag_set(flags)
+    for n in STOPPING:
+        if n in names:
+            return FLAG_LOOK[n][0]
+    return ""
+
+
+def derived_leds(led_rows, rec) -> int:
+    """The LEDs the firmware shows for a record's state, from its LED table
+    (state name -> mask), for sources that do not report the LEDs: the
+    hold, then going home, then the mode (the order the firmware uses)."""
+    table = {state: mask for state, mask, _ in led_rows}
+    names = flag_set(rec["flags"])
+    if "disconnected" in names:
+        return 0
+    if "hold" in names:
+        return table.get("emergency hold", 0)
+    if "homing" in names:
+        return table.get("going home", 0)
+    return table.get(MODE_NAMES[rec["mode"]], 0)
+
+
+def _badge(text, color):
+    return (f'<span style="display:inline-block;margin:2px 3px 2px 0;padding:1px 7px;border-radius:9px;'
+            f'background:{color};color:white;font-size:0.78em;font-weight:600">{html.escape(text)}</span>')
+
+
+def leds_html(mask, accel_mode, exact=True):
+    """Four LEDs as on the remote; LED 3 lit dim in accelerometer mode (the
+    Bluepad32 driver forces it on)."""
+    dots = []
+    for i in range(4):
+        on = mask >> i & 1
+        forced = i == 2 and accel_mode
+        color = "#3498db" if on else ("#9ec9ea" if forced else "#dfe3e6")
+        glow = "box-shadow:0 0 6px #3498db;" if on else ""
+        dots.append(f'<span title="LED {i + 1}" style="display:inline-block;width:14px;height:14px;'
+                    f'border-radius:7px;margin-right:5px;background:{color};{glow}"></span>')
+    note = "" if exact else ' <span style="color:#999;font-size:0.75em">(from mode and flags)</span>'
+    return "".join(dots) + note
+
+
+def status_html(rec, leds, exact_leds, flash, link_text, link_ok, stats):
+    """The panel's top: link, mode, LEDs, badges, numbers."""
+    mode = MODE_NAMES[rec["mode"]] if rec is not None and rec["mode"] < len(MODE_NAMES) else "?"
+    parts = [f'<div style="font-size:0.8em;color:{"#27ae60" if link_ok else "#c0392b"}">'
+             f'● {html.escape(link_text)}</div>']
+    if rec is None:
+        parts.append('<div style="color:#888">waiting for the first record…</div>')
+        return "".join(parts)
+    bg = "#fdecea" if flash else "transparent"
+    parts.append(f'<div style="background:{bg};border-radius:6px;padding:4px 0;transition:background 0.1s">')
+    parts.append(f'<span style="font-size:1.25em;font-weight:700;color:{MODE_COLOR.get(mode, "#333")}">'
+                 f'{mode}</span>&nbsp;&nbsp;{leds_html(leds, rec["accel_valid"], exact_leds)}')
+    if flash:
+        parts.append(_badge("RUMBLE", "#e74c3c"))
+    parts.append("</div><div>")
+    for n in flag_set(rec["flags"]):
+        text, color = FLAG_LOOK.get(n, (n.upper().replace("_", " "), "#555"))
+        parts.append(_badge(text, color))
+    parts.append("</div>")
+    ee = rec["ee"]
+    parts.append(f'<div style="font-size:0.78em;color:#555;margin-top:2px">tip '
+                 f'{ee[0] * 1000:.0f}, {ee[1] * 1000:.0f}, {ee[2] * 1000:.0f} mm · gripper '
+                 f'{rec["gripper"] * 100:.0f} % closed · λ {rec["lambda"]:.3g} · t {rec["t_ms"] / 1000:.2f} s'
+                 f'<br>{html.escape(stats)}</div>')
+    return "".join(parts)
+
+
+def _shown(value, unit):
+    if units.degree_unit(unit):
+        return f"{math.degrees(value):.1f}°"
+    return f"{value * 1000:.0f} mm" if unit == "m" else f"{value:.3g}"
+
+
+def joints_html(names, kinds, q, limits, mask, states):
+    """One bar per joint: its range, where it is, coloured near a limit."""
+    rows = []
+    for i, name in enumerate(names):
+        lo, hi = limits[i]
+        unit = "m" if kinds[i] == "prismatic" else "rad"
+        st = states[i]
+        color = {"at": "#e03c3c", "near": "#ebaa14"}.get(st, "#4a90d9")
+        if lo is not None and hi is not None and hi > lo:
+            frac = min(1.0, max(0.0, (q[i] - lo) / (hi - lo)))
+            rng = f"{_shown(lo, unit)} … {_shown(hi, unit)}"
+        else:
+            frac, rng = 0.5, "unlimited"
+        rows.append(
+            f'<div style="display:flex;align-items:center;font-size:0.78em;margin:1px 0" title="{html.escape(rng)}">'
+            f'<span style="width:92px;overflow:hidden;white-space:nowrap">{html.escape(name)}</span>'
+            f'<span style="position:relative;flex:1;height:10px;background:#eceff1;border-radius:5px;'
+            f'margin:0 6px;border-left:3px solid #f1948a;border-right:3px solid #f1948a">'
+            f'<span style="position:absolute;left:calc({frac * 100:.1f}% - 5px);top:-1px;width:10px;'
+            f'height:12px;border-radius:3px;background:{color}"></span></span>'
+            f'<span style="width:62px;text-align:right;color:{color if st else "#333"}">'
+            f'{_shown(q[i], unit)}</span></div>')
+    return "".join(rows)

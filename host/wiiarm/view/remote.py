@@ -1,0 +1,192 @@
+"""The virtual Wii Remote: what the page's controls and the keyboard hold,
+turned into one remote sample per control tick for the in-process twin.
+
+Held, as on the real remote: a page button is pressed while the mouse
+holds it down (viser sends hold messages at HOLD_HZ while it is down; the
+button is released HOLD_MISSES periods after the last one) and a key while
+it is held down (the browser repeats the key; the first press lasts
+KEY_FIRST_S, long enough to reach the first repeat, each repeat KEY_REPEAT_S).
+A tap of a key therefore presses for KEY_FIRST_S: a nudge of the d-pad,
+one mode change for -. A page button's click (the mouse let go over it)
+releases it at once, after at least MIN_PRESS_S, so two quick clicks are
+two presses. And every press is in at least MIN_PRESS_REPORTS reports
+whatever the wall clock did meanwhile: a control thread that was late (a
+busy machine) still sees a click that was shorter than its lateness.
+
+Tilt is an attitude, not a button: the sliders stay where they are put
+(the remote stays tilted), the keys I K J L tilt by KEY_TILT_DEG while held.
+The accelerometer counts for a tilt are the scripted remote's model
+(wiiarm._native.accel_for_tilt); reports come every REPORT_MS in
+accelerometer mode (a real remote's 100 Hz), on a change only without it.
+"""
+
+import threading
+import time
+
+from wiiarm.telemetry import BUTTON_NAMES
+
+REPORT_MS = 10
+HOLD_HZ = 20.0
+HOLD_MISSES = 3
+KEY_FIRST_S = 0.6
+KEY_REPEAT_S = 0.15
+MIN_PRESS_S = 0.03     # two control ticks at 100 Hz: the firmware sees every click
+MIN_PRESS_REPORTS = 2
+KEY_TILT_DEG = 25.0
+TILT_RANGE_DEG = 45.0
+STICK_FULL = 511       # the input sample's axes: signed, full scale +-511
+NUNCHUK = 2            # InputDevice::kWiiNunchuk
+WII_REMOTE = 1         # InputDevice::kWiiRemote
+
+# The remote's buttons in the page, in the order they are laid out, with the
+# key that holds them. viser's page moves the camera with W A S D Q E and the
+# arrows, so none of those: tilt on I K J L, the d-pad on T G F H, A and B
+# on O and C (open, close), Home on X and the Home key.
+BUTTONS = (("up", "T"), ("down", "G"), ("left", "F"), ("right", "H"),
+           ("a", "O"), ("b", "C"), ("one", "1"), ("two", "2"),
+           ("minus", "M"), ("plus", "P"), ("home", "X"))
+EXTRA_KEYS = (("home", "home"),)
+TILT_KEYS = (("I", "pitch", +1), ("K", "pitch", -1), ("J", "roll", +1), ("L", "roll", -1))
+
+
+def bit(name: str) -> int:
+    return 1 << BUTTON_NAMES.index(name)
+
+
+class VirtualRemote:
+    """The remote's state; thread-safe (the page's callbacks and the twin's
+    control thread)."""
+
+    def __init__(self, accel_for_tilt, clock=time.monotonic):
+        self._accel_for_tilt = accel_for_tilt
+        self._clock = clock
+        self._lock = threading.Lock()
+        self._until = {}            # button -> monotonic time it is held until
+        self._since = {}            # button -> when this press began
+        self._owed = {}             # button -> reports that must still carry this press
+        self._key_seen = {}         # key -> time of its last event
+        self._key_tilt = {}         # ("pitch"|"roll", sign) -> held until
+        self.pitch = 0.0            # slider tilt, degrees (nose up +)
+        self.roll = 0.0             # degrees (left side down +)
+        self.connected = True
+        self.silent = False         # connected, but out of range: no reports
+        self.accel_mode = True      # connected holding A: accelerometer reports
+        self.nunchuk = False        # a Nunchuk plugged in (where the firmware takes one)
+        self.stick = (0.0, 0.0)     # Nunchuk stick, -1..1
+        self._last_report = None
+        self._last_sent = None
+
+    # --- what the page and the keys do -------------------------------------
+
+    def hold(self, name, seconds=HOLD_MISSES / HOLD_HZ):
+        """Holds a button for `seconds` from now (a hold message, a test)."""
+        if name not in BUTTON_NAMES:
+            raise ValueError(f"the Wii Remote has no button {name!r}")
+        now = self._clock()
+        with self._lock:
+            if self._until.get(name, 0.0) <= now:
+                self._since[name] = now
+                self._owed[name] = MIN_PRESS_REPORTS
+            self._until[name] = max(self._until.get(name, 0.0), now + seconds)
+
+    def let_go(self, name):
+        """The mouse let go of a page button (a click): released now, but
+        only after it was held MIN_PRESS_S. A click without a hold message
+        before it (the page sends none on some presses) is a press of its
+        own: a click always presses."""
+        now = self._clock()
+        with self._lock:
+            if self._until.get(name, 0.0) > now:
+                self._until[name] = max(now, self._since.get(name, now) + MIN_PRESS_S)
+            else:
+                self._since[name] = now
+                self._until[name] = now + MIN_PRESS_S
+                self._owed[name] = MIN_PRESS_REPORTS
+
+    def release(self, name):
+        with self._lock:
+            self._until.pop(name, None)
+
+    def key(self, key, target):
+        """A key event (down or a repeat) for a button or a tilt target."""
+        now = self._clock()
+        with self._lock:
+            last = self._key_seen.get(key)
+            self._key_seen[key] = now
+            repeat = last is not None and now - last < KEY_FIRST_S + 0.1
+            until = now + (KEY_REPEAT_S if repeat else KEY_FIRST_S)
+            if isinstance(target, tuple):
+                self._key_tilt[target] = max(self._key_tilt.get(target, 0.0), until)
+            else:
+                self._until[target] = max(self._until.get(target, 0.0), until)
+
+    def set_tilt(self, pitch=None, roll=None):
+        with self._lock:
+            if pitch is not None:
+                self.pitch = max(-90.0, min(90.0, float(pitch)))
+            if roll is not None:
+                self.roll = max(-90.0, min(90.0, float(roll)))
+
+    def level(self):
+        with self._lock:
+            self.pitch = self.roll = 0.0
+            self._key_tilt.clear()
+
+    # --- what the control loop reads ------------------------------------------
+
+    def held(self):
+        """Names of the buttons held now."""
+        now = self._clock()
+        with self._lock:
+            return [n for n, until in self._until.items() if until > now]
+
+    def tilt(self):
+        """(pitch, roll) in degrees: the sliders plus the arrow keys held."""
+        now = self._clock()
+        with self._lock:
+            pitch, roll = self.pitch, self.roll
+            for (axis, sign), until in self._key_tilt.items():
+                if until > now:
+                    if axis == "pitch":
+                        pitch += sign * KEY_TILT_DEG
+                    else:
+                        roll += sign * KEY_TILT_DEG
+        return max(-90.0, min(90.0, pitch)), max(-90.0, min(90.0, roll))
+
+    def sample(self, t_ms):
+        """The remote's state for a control tick at t_ms: connected, fresh,
+        accel_valid, buttons, accel (and, with the Nunchuk, device and axes)."""
+        buttons = 0
+        for name in self.held():
+            buttons |= bit(name)
+        pitch, roll = self.tilt()
+        with self._lock:
+            connected, silent, accel_mode = self.connected, self.silent, self.accel_mode
+            nunchuk, stick = self.nunchuk, self.stick
+            owed = [n for n, k in self._owed.items() if k > 0]
+        for name in owed:
+            buttons |= bit(name)
+        accel = tuple(self._accel_for_tilt(pitch, roll)) if accel_mode else (0, 0, 0)
+        axes = (round(stick[0] * STICK_FULL), round(stick[1] * STICK_FULL), 0, 0, 0, 0) if nunchuk \
+            else (0,) * 6
+        state = (buttons, accel, axes)
+        if not connected:
+            self._last_report, self._last_sent = None, None
+            fresh = False
+        elif silent:
+            fresh = False
+        elif accel_mode:
+            fresh = self._last_report is None or t_ms - self._last_report >= REPORT_MS
+        else:
+            fresh = state != self._last_sent
+        if fresh:
+            self._last_report, self._last_sent = t_ms, state
+            with self._lock:
+                for name in owed:
+                    self._owed[name] -= 1
+        elif self._last_sent is not None:
+            buttons, accel, axes = self._last_sent   # between reports the firmware has the last one
+        return {"connected": connected, "fresh": fresh, "accel_valid": connected and accel_mode,
+                "buttons": buttons if connected else 0, "accel": accel if connected else (0, 0, 0),
+                "axes": axes if connected else (0,) * 6,
+                "device": (NUNCHUK if nunchuk else WII_REMOTE) if connected else 0}

@@ -1,0 +1,193 @@
+"""The arm in the 3D scene, drawn from the firmware's own kinematics.
+
+Every pose here comes from `Solver.frames(q)` of the native core: the
+modified DH frame of every joint (its z axis is the joint's axis) and the
+tool frame, in the base frame. The links are the segments the URDF
+(wiiarm/urdf.py) draws -- base origin to the first joint, joint to joint,
+last joint to the tool point -- with its radius and colour, here placed
+between the frame origins the solver returns (so a prismatic joint's link
+stretches as the joint moves).
+
+Nodes (viser scene names):
+    /arm/link{k}        the links (cylinders), coloured by the arm's state
+    /arm/joint{i}       joint frame i; child "axis": the joint's axis (a barrel along
+                        z, red on a limit, amber near one), "triad": x y z (optional)
+    /arm/tool           the tool frame; children: fingers (gripper opening), the tool
+                        z axis (highlighted while the orientation is held), rumble flash
+    /target             the target; amber and joined to the tip while clamped
+    /clamp              the reach the target may lead the tip by (ik.max_dist)
+    /trail              the tip's trail (trail.py)
+    /state              a label above the arm: HOLD, INPUT LOST, DISCONNECTED, ...
+"""
+
+import numpy as np
+
+from wiiarm.urdf import LINK_COLOR, link_radius
+from wiiarm.view.geometry import segment_pose, wxyz_of
+from wiiarm.view.trail import TrailDrawing
+
+LINK = tuple(int(round(255 * c)) for c in LINK_COLOR)   # the URDF's link colour
+LINK_HELD = (176, 72, 64)       # emergency hold: the arm is stopped on purpose
+LINK_LOST = (150, 150, 150)     # no remote (disconnected, input lost): the arm holds
+JOINT = (64, 68, 80)
+NEAR = (235, 170, 20)           # within NEAR_FRACTION of the range of a limit
+AT_LIMIT = (220, 40, 40)        # the firmware's limit_mask bit
+TARGET = (30, 170, 80)
+CLAMPED = (240, 140, 0)
+TRAIL = (0, 140, 170)
+TOOL_AXIS = (60, 90, 200)
+TOOL_AXIS_HELD = (200, 40, 200)
+FLASH = (255, 40, 40)
+NEAR_FRACTION = 0.08
+
+
+def limit_state(q, lo, hi, at_limit):
+    """"at", "near" or "" for one joint (lo/hi None: unlimited)."""
+    if at_limit:
+        return "at"
+    if lo is None or hi is None or not hi > lo:
+        return ""
+    margin = NEAR_FRACTION * (hi - lo)
+    return "near" if q - lo < margin or hi - q < margin else ""
+
+
+class ArmScene:
+    """Builds the nodes once, then `draw(record, look)` moves them."""
+
+    def __init__(self, server, solver, arm, info):
+        self.server = server
+        self.scene = server.scene
+        self.solver = solver
+        self.n = len(info["joints"])
+        self.info = info
+        r = link_radius(arm)
+        self.r = r
+        self.reach = sum(abs(j["dh"]["a"]) + abs(j["dh"]["d"]) for j in info["joints"]) + float(
+            np.linalg.norm(info["tool"]))
+        s = self.scene
+        s.set_up_direction("+z")
+        s.add_grid("/ground", width=4 * self.reach, height=4 * self.reach, cell_size=self.reach / 10,
+                   section_size=self.reach / 2, plane="xy", cell_color=(225, 225, 225),
+                   section_color=(180, 180, 180))
+        s.add_cylinder("/base", radius=3 * r, height=r, color=JOINT, position=(0.0, 0.0, r / 2))
+        self.links = [s.add_cylinder(f"/arm/link{k}", radius=r, height=1e-3, color=LINK)
+                      for k in range(self.n + 1)]
+        self.link_len = [None] * (self.n + 1)
+        self.joints, self.barrels, self.triads = [], [], []
+        for i, j in enumerate(info["joints"]):
+            frame = s.add_frame(f"/arm/joint{i}", show_axes=False)
+            # A prismatic joint slides along z: a long thin rail; a revolute one turns
+            # about it: a short fat barrel.
+            prismatic = j["type"] == "prismatic"
+            self.barrels.append(s.add_cylinder(
+                f"/arm/joint{i}/axis", radius=(0.8 if prismatic else 1.7) * r,
+                height=(6 if prismatic else 3.2) * r, color=JOINT))
+            self.triads.append(s.add_frame(f"/arm/joint{i}/triad", axes_length=5 * r,
+                                           axes_radius=r / 5, visible=False))
+            self.joints.append(frame)
+        self.tool = s.add_frame("/arm/tool", show_axes=False)
+        finger = (0.6 * r, 1.6 * r, 3.5 * r)
+        self.fingers = [s.add_box(f"/arm/tool/finger{k}", color=JOINT, dimensions=finger,
+                                  position=(0.0, 0.0, -finger[2] / 2)) for k in range(2)]
+        self.finger_open = 2.6 * r      # half the opening of an open gripper, drawn
+        self.has_gripper = bool(info.get("gripper", {}).get("present", False))
+        for f in self.fingers:
+            f.visible = self.has_gripper
+        axis_len = 5 * r
+        self.tool_axis = s.add_cylinder("/arm/tool/z_axis", radius=r / 3, height=axis_len, color=TOOL_AXIS,
+                                        position=(0.0, 0.0, axis_len / 2), opacity=0.8)
+        self.tool_tip = s.add_icosphere("/arm/tool/z_tip", radius=r / 1.5, color=TOOL_AXIS,
+                                        position=(0.0, 0.0, axis_len))
+        self.flash = s.add_icosphere("/arm/tool/flash", radius=4 * r, color=FLASH, opacity=0.35, visible=False)
+        self.target = s.add_icosphere("/target", radius=1.1 * r, color=TARGET)
+        self.clamp_line = s.add_line_segments("/clamp/line", np.zeros((1, 2, 3), np.float32), CLAMPED,
+                                              thickness=3.0, thickness_units="screen", visible=False)
+        self.clamp_reach = s.add_icosphere("/clamp/reach", radius=1.0, color=CLAMPED, opacity=0.12,
+                                           visible=False)
+        self.trail = TrailDrawing(s, "/trail", TRAIL, thickness=3.0)
+        self.state_label = s.add_label("/state", "", position=(0.0, 0.0, 1.05 * self.reach),
+                                       font_screen_scale=1.4, visible=False)
+        self._last = {}
+        self.frames = None     # the latest Solver.frames(q), (n + 1, 4, 4)
+        self.link_color = LINK
+
+    def camera(self):
+        """(position, look_at) of the starting view: from the front left, a
+        little above, the arm filling the middle of the page."""
+        d = self.reach
+        return (0.95 * d, -1.15 * d, 0.75 * d), (0.3 * d, 0.0, 0.28 * d)
+
+    def set_camera(self):
+        cam = self.server.initial_camera
+        cam.position, cam.look_at = self.camera()
+        cam.up = (0.0, 0.0, 1.0)
+
+    def show_triads(self, on):
+        for t in self.triads:
+            t.visible = on
+
+    def _changed(self, key, value):
+        """True (and remembers it) when value differs from what was drawn."""
+        if key in self._last:
+            old = self._last[key]
+            same = np.array_equal(old, value) if isinstance(value, np.ndarray) else old == value
+            if same:
+                return False
+        self._last[key] = value.copy() if isinstance(value, np.ndarray) else value
+        return True
+
+    def draw(self, rec, look):
+        """Moves every node to `rec` (a telemetry record). look: a dict with
+        limits [(lo, hi)] per joint, max_dist, link colour, flash, axis_held,
+        state text."""
+        q = np.asarray(rec["q"][:self.n], dtype=np.float64)
+        if self._changed("q", q):
+            F = np.asarray(self.solver.frames(q))
+            self.frames = F
+            origins = [np.zeros(3)] + [F[i, :3, 3] for i in range(self.n + 1)]
+            for k, link in enumerate(self.links):
+                wxyz, mid, length = segment_pose(origins[k], origins[k + 1])
+                link.wxyz, link.position = wxyz, mid
+                if self.link_len[k] is None or abs(length - self.link_len[k]) > 1e-4:
+                    link.height = max(length, 1e-4)
+                    link.visible = length > 1e-4
+                    self.link_len[k] = length
+            for i, frame in enumerate(self.joints):
+                frame.wxyz, frame.position = wxyz_of(F[i, :3, :3]), F[i, :3, 3]
+            self.tool.wxyz, self.tool.position = wxyz_of(F[self.n, :3, :3]), F[self.n, :3, 3]
+        if self.has_gripper and self._changed("gripper", float(rec["gripper"])):
+            half = self.finger_open * (1.0 - 0.8 * float(rec["gripper"])) + self.r * 0.3
+            self.fingers[0].position = (half, 0.0, self.fingers[0].position[2])
+            self.fingers[1].position = (-half, 0.0, self.fingers[1].position[2])
+        if self._changed("link_color", tuple(look["link_color"])):
+            for link in self.links:
+                link.color = look["link_color"]
+        limits, mask = look["limits"], rec["limit_mask"]
+        states = tuple(limit_state(q[i], *limits[i], mask >> i & 1) for i in range(self.n))
+        if self._changed("limits", states):
+            for barrel, st in zip(self.barrels, states):
+                barrel.color = AT_LIMIT if st == "at" else NEAR if st == "near" else JOINT
+        clamped = bool(look["clamped"])
+        target = np.asarray(rec["target"], dtype=np.float64)
+        if self._changed("target", np.r_[target, clamped, look["max_dist"]]):
+            self.target.position = target
+            self.target.color = CLAMPED if clamped else TARGET
+            ee = np.asarray(rec["ee"], dtype=np.float64)
+            self.clamp_line.visible = clamped
+            self.clamp_reach.visible = clamped and look["max_dist"] > 0
+            if clamped:
+                self.clamp_line.points = np.array([[ee, target]], dtype=np.float32)
+                self.clamp_reach.position = ee
+                self.clamp_reach.scale = max(look["max_dist"], 1e-4)
+        held = bool(look["axis_held"])
+        if self._changed("axis_held", held):
+            color = TOOL_AXIS_HELD if held else TOOL_AXIS
+            self.tool_axis.color = self.tool_tip.color = color
+            self.tool_axis.radius = self.r / (1.6 if held else 3)
+        if self._changed("flash", bool(look["flash"])):
+            self.flash.visible = bool(look["flash"])
+        text = look["state_text"]
+        if self._last.get("state_text") != text:
+            self._last["state_text"] = text
+            self.state_label.text = text or " "
+            self.state_label.visible = bool(text)

@@ -1,0 +1,205 @@
+"""The live view's parts without a browser: the trail keeps every record
+and resends little, the virtual remote's held buttons and report cadence,
+the button labels from the firmware's control table, the panel's states."""
+
+import numpy as np
+import pytest
+
+from wiiarm.native import extension
+from wiiarm.telemetry import FLAG_NAMES
+from wiiarm.view import panels, remote_panel
+from wiiarm.view.remote import (HOLD_HZ, HOLD_MISSES, KEY_FIRST_S, KEY_REPEAT_S, MIN_PRESS_S,
+                                VirtualRemote, bit)
+from wiiarm.view.trail import BIG, SMALL, PointStore, TrailDrawing
+from wiiarm.view.tuning import shown_text
+
+
+class FakeHandle:
+    def __init__(self, scene, name, points):
+        self.scene, self.name, self._points, self.visible = scene, name, points, True
+        scene.sent += len(points)
+
+    @property
+    def points(self):
+        return self._points
+
+    @points.setter
+    def points(self, p):
+        self._points = p
+        self.scene.sent += len(p)
+
+    def remove(self):
+        self.scene.nodes.pop(self.name)
+
+
+class FakeScene:
+    def __init__(self):
+        self.nodes, self.sent = {}, 0
+
+    def add_line_segments(self, name, points, color, **kw):
+        h = FakeHandle(self, name, np.asarray(points))
+        self.nodes[name] = h
+        return h
+
+
+def drawn(scene):
+    """Every segment visible, as a set of (x0, x1) pairs."""
+    out = set()
+    for h in scene.nodes.values():
+        if h.visible:
+            out |= {(float(s[0, 0]), float(s[1, 0])) for s in h.points}
+    return out
+
+
+def test_the_trail_draws_every_record_and_resends_at_most_a_short_tail():
+    n = 3 * BIG + 5 * SMALL + 17
+    pts = np.zeros((n, 3), np.float32)
+    pts[:, 0] = np.arange(n)
+    scene, trail = FakeScene(), TrailDrawing(FakeScene(), "/t", (0, 0, 0))
+    trail.scene = scene
+    store = PointStore(capacity=8)
+    worst = 0
+    for k in range(0, n, 7):                 # records arrive a few per frame
+        store.append(pts[k:k + 7])
+        before = scene.sent
+        trail.show(store.view(), len(store))
+        # Each frame sends the new blocks once plus a tail of at most SMALL segments.
+        worst = max(worst, scene.sent - before)
+    assert drawn(scene) == {(float(i), float(i + 1)) for i in range(n - 1)}   # every record, no gap
+    assert worst <= BIG + SMALL
+    frames = len(range(0, n, 7))
+    assert scene.sent <= 2 * n + frames * SMALL         # each segment twice in blocks, plus the tails
+    assert len(scene.nodes) <= 3 + BIG // SMALL + 1       # big blocks, small blocks, the tail
+
+
+def test_the_trail_follows_a_playhead_back_and_forth():
+    n = 2 * BIG + 3 * SMALL + 9
+    pts = np.zeros((n, 3), np.float32)
+    pts[:, 0] = np.arange(n)
+    scene = FakeScene()
+    trail = TrailDrawing(scene, "/t", (0, 0, 0))
+    for k in (n, 10, BIG + 1, 2 * BIG + SMALL, 1, n, 2):
+        trail.show(pts, k)
+        assert drawn(scene) == {(float(i), float(i + 1)) for i in range(k - 1)}, k
+
+
+def test_a_button_held_in_the_page_lasts_while_hold_messages_come():
+    t = [100.0]
+    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    r.hold("a")
+    assert r.held() == ["a"]
+    t[0] += HOLD_MISSES / HOLD_HZ - 0.01
+    r.hold("a")                              # the next message keeps it held
+    t[0] += HOLD_MISSES / HOLD_HZ - 0.01
+    assert r.held() == ["a"]
+    t[0] += 0.02                             # messages stopped: released
+    assert r.held() == []
+    with pytest.raises(ValueError):
+        r.hold("c")                          # not a Wii Remote button
+
+
+def test_letting_go_of_a_page_button_releases_it_at_once_but_never_before_a_tick_saw_it():
+    t = [10.0]
+    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    r.hold("minus")
+    t[0] += 0.005
+    r.let_go("minus")                        # a very quick click
+    assert r.held() == ["minus"]
+    t[0] += MIN_PRESS_S
+    assert r.held() == []
+    r.hold("minus")                          # the second click is a second press
+    for _ in range(4):                       # held long: hold messages keep coming ...
+        t[0] += 1 / HOLD_HZ
+        r.hold("minus")
+    r.let_go("minus")                        # ... and it is released when let go
+    assert r.held() == []
+
+
+def test_a_click_reaches_the_firmware_even_when_the_control_loop_was_late():
+    t = [10.0]
+    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    assert r.sample(0)["buttons"] == 0
+    r.hold("minus")
+    t[0] += 0.01
+    r.let_go("minus")
+    t[0] += 0.5                              # the loop comes back long after the click
+    reports = [r.sample(ms)["buttons"] for ms in range(10, 60, 10)]
+    assert reports == [bit("minus"), bit("minus"), 0, 0, 0]
+    r.let_go("plus")                          # a click the page sent no hold message for
+    t[0] += 0.5
+    assert [r.sample(ms)["buttons"] for ms in range(60, 100, 10)] == [bit("plus"), bit("plus"), 0, 0]
+
+
+def test_a_key_held_down_holds_its_button_and_a_tap_is_a_short_press():
+    t = [0.0]
+    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    r.key("M", "minus")                      # a tap
+    t[0] += KEY_FIRST_S - 0.01
+    assert r.held() == ["minus"]
+    t[0] += 0.02
+    assert r.held() == []
+    r.key("arrowup", ("pitch", 1))           # held: the browser repeats it
+    t[0] += 0.5
+    r.key("arrowup", ("pitch", 1))
+    t[0] += KEY_REPEAT_S - 0.01
+    assert r.tilt()[0] > 0
+    t[0] += 0.02
+    assert r.tilt() == (0.0, 0.0)
+
+
+def test_the_remote_reports_every_10_ms_in_accelerometer_mode_and_on_change_without():
+    native = extension()
+    r = VirtualRemote(native.accel_for_tilt, clock=lambda: 0.0)
+    r.set_tilt(pitch=20)
+    fresh = [r.sample(t)["fresh"] for t in range(0, 100, 5)]      # a 200 Hz control loop
+    assert fresh == [True, False] * 10
+    s = r.sample(100)
+    assert s["accel"] == native.accel_for_tilt(20, 0) and s["accel_valid"]
+    r.accel_mode = False
+    assert [r.sample(t)["fresh"] for t in (200, 210, 220)] == [True, False, False]
+    r.hold("b", 1e9)
+    assert r.sample(230)["fresh"] and r.sample(230)["buttons"] == bit("b")
+    r.silent = True
+    r.release("b")
+    s = r.sample(240)
+    assert not s["fresh"] and s["buttons"] == bit("b")   # out of range: the last report stands
+    r.connected = False
+    s = r.sample(250)
+    assert s == {**s, "connected": False, "fresh": False, "buttons": 0, "accel_valid": False}
+
+
+def test_button_labels_come_from_the_firmwares_control_table():
+    native = extension()
+    info = native.arm_info("lynx6")
+    names = [j["name"] for j in info["joints"]]
+    labels = remote_panel.action_labels(native.controls()["buttons"],
+                                        [names[k] for k in info["defaults"]["joint_mode"]])
+    assert labels["cartesian"]["up"] == "x: forward +" and labels["cartesian"]["down"] == "back -"
+    assert labels["cartesian"]["right"] == "wrist rotate +" and labels["cartesian"]["left"] == "wrist rotate -"
+    assert labels["cartesian"]["b"] == "gripper close"
+    assert labels["cartesian"]["two"] == ""                      # "-": nothing in this mode
+    assert labels["joint"]["one"] == f"{names[info['defaults']['joint_mode'][3]]} -"
+    assert labels["spherical"]["minus"] == "next mode: joint"
+
+
+def test_the_panel_says_what_stops_the_arm_and_derives_the_leds():
+    native = extension()
+    rows = native.controls()["leds"]
+    f = {n: 1 << i for i, n in enumerate(FLAG_NAMES)}
+    rec = {"flags": 0, "mode": 1}
+    assert panels.derived_leds(rows, rec) == dict((s, m) for s, m, _ in rows)["spherical"]
+    assert panels.derived_leds(rows, {"flags": f["hold"] | f["homing"], "mode": 0}) == \
+        dict((s, m) for s, m, _ in rows)["emergency hold"]
+    assert panels.derived_leds(rows, {"flags": f["disconnected"], "mode": 0}) == 0
+    assert panels.state_text(f["input_lost"] | f["at_limit"]) == "INPUT LOST"
+    assert panels.state_text(f["at_limit"]) == ""
+    assert "RAMPING" in panels.status_html({**rec, "flags": f["ramping"], "accel_valid": True,
+                                            "ee": [0, 0, 0], "gripper": 0, "lambda": 0.05, "t_ms": 0},
+                                           1, True, False, "twin", True, "")
+
+
+def test_tuning_fields_show_angles_in_degrees_with_their_unit():
+    assert shown_text({"type": "float", "unit": "rad/s"}, 0.5235988) == "30 deg/s"
+    assert shown_text({"type": "float", "unit": "m"}, 0.05) == "0.05 m"
+    assert shown_text({"type": "int", "unit": "Hz"}, 100) == "100 Hz"
+    assert shown_text({"type": "enum", "unit": ""}, "pwm") == "pwm"

@@ -1,0 +1,202 @@
+"""`wiiarm view --twin` in a real browser (headless chromium): the page
+connects, draws the arm, and its virtual remote drives the in-process
+firmware loop; tuning from the page reaches the twin (read back over the
+twin's console pty with the device client, as `wiiarm get` does) and a
+refused value shows the device's own words.
+
+One view and one browser for the module (chromium's first WebGL frame takes
+seconds on SwiftShader); each test leaves the twin as it found it."""
+
+import numpy as np
+import pytest
+
+from twin_fixtures import twin_binary  # noqa: F401  (the pty tests build the twin program)
+from view_fixtures import (LINK, link_pixels, make_twin_source, need_browser, page_text,
+                           wait_until)
+from wiiarm.device import Device
+from wiiarm.native import extension
+from wiiarm.view.app import ViewApp
+
+
+@pytest.fixture(scope="module")
+def view():
+    app = ViewApp(make_twin_source(), extension(), port=0).start()
+    yield app
+    app.stop()
+
+
+@pytest.fixture(scope="module")
+def page(view):
+    need_browser()
+    from view_browser import Browser
+    b = Browser(view.url)
+    try:
+        wait_until(lambda: view.clients >= 1, "the server to see the browser", 30)
+        # The arm drawn: its links' colour in the scene (SwiftShader's first frame is slow).
+        wait_until(lambda: link_pixels(b.pixels())[0] > 300, "the arm's colour on the page", 60)
+        yield b
+    finally:
+        b.close()
+
+
+def latest(view):
+    return wait_until(lambda: view.latest, "a record from the twin")
+
+
+def ticks_later(view, n=20):
+    """Waits until the twin has run n more control ticks."""
+    start = view.source.ticks_run
+    wait_until(lambda: view.source.ticks_run >= start + n, f"{n} more control ticks")
+
+
+def test_the_browser_connects_and_the_scene_has_the_arm(view, page):
+    assert view.server.get_clients(), "the server sees no client"
+    n = view.scene.n
+    assert n == 5 and len(view.scene.links) == n + 1 and len(view.scene.joints) == n
+    count, _ = link_pixels(page.pixels())
+    assert count > 300, f"only {count} pixels of the links' colour {LINK}: a blank or broken scene"
+    text = page_text(page)
+    for joint in ("waist", "shoulder", "elbow", "wrist", "wrist_rotate"):
+        assert joint in text            # a bar per joint
+    assert "cartesian" in text and "Virtual Wii Remote" in text
+
+
+def test_tilting_with_a_key_moves_the_arm_in_the_scene_and_on_the_page(view, page):
+    rec0 = latest(view)
+    tool0 = np.array(view.scene.tool.position)
+    _, centroid0 = link_pixels(page.pixels())
+    page.key("keyDown", "i", "KeyI", 73, text="i")
+    try:
+        # Held: the browser repeats the key; the nose-up tilt drives the target up.
+        def risen():
+            page.key("keyDown", "i", "KeyI", 73, repeat=True, text="i")
+            return view.latest["ee"][2] > rec0["ee"][2] + 0.03
+        wait_until(risen, "the tip to rise 3 cm while I is held", 20)
+    finally:
+        page.key("keyUp", "i", "KeyI", 73)
+    wait_until(lambda: not view.remote.held() and view.remote.tilt() == (0.0, 0.0), "the key to let go", 5)
+    # The scene's joint frames come from the native FK of the new pose...
+    wait_until(lambda: view.scene.tool.position[2] > tool0[2] + 0.025, "the drawn tool frame to rise")
+    F = view.scene.solver.frames(np.array(view.latest["q"]))
+    wait_until(lambda: np.allclose(view.scene.joints[2].position, view.scene.frames[2, :3, 3]), "a frame drawn")
+    assert np.allclose(view.scene.frames[:, :3, 3], F[:, :3, 3], atol=0.01)
+    # ... and the browser shows it: the arm's pixels moved up the page.
+    wait_until(lambda: (link_pixels(page.pixels())[1] or centroid0)[0] < centroid0[0] - 3,
+               "the arm to move up on the page", 20)
+
+
+def test_holding_B_in_the_page_closes_the_gripper_and_letting_go_stops_it(view, page):
+    g0 = latest(view)["gripper"]
+    x, y = page.center_of_button("B —")
+    page.mouse("mouseMoved", x, y)
+    page.mouse("mousePressed", x, y)
+    try:
+        wait_until(lambda: view.latest["gripper"] > min(g0 + 0.15, 0.99), "the gripper to close while B is held")
+    finally:
+        page.mouse("mouseReleased", x, y)
+    wait_until(lambda: not view.remote.held(), "B to be let go")
+    ticks_later(view)
+    g1 = view.latest["gripper"]
+    ticks_later(view, 30)
+    assert view.latest["gripper"] == g1, "the gripper went on closing after B was let go"
+    # Open it again with A, the same way.
+    x, y = page.center_of_button("A —")
+    page.mouse("mouseMoved", x, y)
+    page.mouse("mousePressed", x, y)
+    try:
+        wait_until(lambda: view.latest["gripper"] <= 0.0, "the gripper to open while A is held")
+    finally:
+        page.mouse("mouseReleased", x, y)
+
+
+def test_the_pitch_slider_tilts_the_remote_and_level_puts_it_back(view, page):
+    x0, y, w = page.slider_track("Pitch °")
+    z0 = latest(view)["ee"][2]
+    page.click(x0 + 0.1 * w, y)           # nose well down
+    wait_until(lambda: view.remote.pitch < -20, "the slider to tilt the remote")
+    wait_until(lambda: view.latest["ee"][2] < z0 - 0.01, "the tip to go down")
+    x, y = page.center_of_button("Level the remote")
+    page.click(x, y)
+    wait_until(lambda: view.remote.pitch == 0.0, "Level to put the slider back")
+    ticks_later(view, 60)                   # the tilt filter settles; the arm stops
+    z1 = view.latest["ee"][2]
+    ticks_later(view, 30)
+    assert abs(view.latest["ee"][2] - z1) < 1e-4
+
+
+def test_minus_changes_the_mode_and_the_buttons_say_what_they_do_now(view, page):
+    x, y = page.center_of_button("− Minus")
+    page.click(x, y)
+    wait_until(lambda: view.latest["mode"] == 1, "spherical mode")
+    wait_until(lambda: "next mode: joint" in page_text(page), "the − button to name the next mode")
+    wait_until(lambda: "spherical" in page_text(page), "the mode on the page")
+    for _ in range(2):                      # round to cartesian again
+        mode = view.latest["mode"]
+        x, y = page.center_of_button("− Minus")
+        page.click(x, y)
+        wait_until(lambda: view.latest["mode"] == (mode + 1) % 3, "the next mode")
+    wait_until(lambda: "next mode: spherical" in page_text(page), "cartesian labels")
+
+
+def test_home_is_the_emergency_hold_and_the_page_shows_it(view, page):
+    x, y = page.center_of_button("⌂ Home")
+    page.click(x, y)
+    wait_until(lambda: view.latest["flags"] & 1, "the hold flag")
+    wait_until(lambda: "EMERGENCY HOLD" in page_text(page), "the hold on the page")
+    assert view.scene.state_label.text == "EMERGENCY HOLD"
+    wait_until(lambda: not view.remote.held(), "Home let go")
+    page.click(x, y)
+    wait_until(lambda: not view.latest["flags"] & 1, "the hold released")
+    wait_until(lambda: "EMERGENCY HOLD" not in page_text(page), "the page to clear the hold")
+
+
+def test_unplugging_the_virtual_remote_shows_disconnected(view, page):
+    page.click(*page.center_of_text("Connection"))
+
+    def click_checkbox():
+        x, y, w, h = page._near_label("Remote connected", "input", "a checkbox")
+        page.click(x + w / 2, y + h / 2)
+    wait_until(lambda: page.evaluate("document.body.innerText.includes('Remote connected')"), "the folder open")
+    click_checkbox()
+    wait_until(lambda: not view.remote.connected, "the checkbox to disconnect the remote")
+    wait_until(lambda: "DISCONNECTED" in page_text(page), "DISCONNECTED on the page")
+    assert view.scene.state_label.text == "DISCONNECTED"
+    click_checkbox()
+    wait_until(lambda: view.remote.connected and not view.latest["flags"] & 8, "connected again")
+
+
+def test_a_tuning_change_in_the_page_reaches_the_twin(view, page):
+    port = view.source.pty.path
+    with Device(port) as dev:
+        before = dev.get("ik.lambda")
+        new = "0.125" if before != "0.125" else "0.0625"
+        page.fill("ik.lambda", new)
+        page.enter()
+        wait_until(lambda: dev.get("ik.lambda") == new, f"`get ik.lambda` on {port} to say {new}")
+        wait_until(lambda: f"ik.lambda = {new} m" in page_text(page), "the page to say what was set")
+        # In degrees with a unit, as `wiiarm set` takes it.
+        page.fill("speed.angular", "45deg/s")
+        page.enter()
+        wait_until(lambda: abs(float(dev.get("speed.angular")) - 0.7853982) < 1e-6, "speed.angular 45 deg/s")
+
+
+def test_a_refused_value_shows_the_devices_error_and_changes_nothing(view, page):
+    port = view.source.pty.path
+    with Device(port) as dev:
+        before = dev.get("tilt.full")
+        page.fill("tilt.full", "3 deg")      # below tilt.deadzone + 0.5: only the firmware knows that rule
+        page.enter()
+        wait_until(lambda: "must be at least 0.5 deg above tilt.deadzone" in page_text(page),
+                   "the device's error text on the page")
+        assert dev.get("tilt.full") == before
+        page.fill("ik.lambda", "-5")          # out of the table's range: refused before sending
+        page.enter()
+        wait_until(lambda: "is outside" in page_text(page), "the range error on the page")
+
+
+def test_save_in_the_page_saves_the_twins_settings(view, page):
+    saves = view.source.app.saves
+    page.click(*page.center_of_button("Save on the device"))
+    wait_until(lambda: view.source.app.saves > saves, "a save")
+    wait_until(lambda: "saved" in page_text(page), "the page to say it saved")
+    assert view.source.app.settings is not None
