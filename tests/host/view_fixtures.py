@@ -104,4 +104,9 @@ def open_browser():
 
 
 def page_text(browser):
-    return browser.evaluate("document.body.innerText")
+    """The page's text ("" while it is still loading)."""
+    from view_browser import BrowserError
+    try:
+        return browser.evaluate("document.body.innerText") or ""
+    except BrowserError:
+        return ""

@@ -108,7 +108,7 @@ class ViewApp:
         if src.kind == "log":
             from wiiarm.view.timeline import TimelinePanel
             with tabs.add_tab("Timeline"):
-                self.timeline = TimelinePanel(self.server, src)
+                self.timeline = TimelinePanel(self.server, src, self.info)
         if src.kind == "twin":
             from wiiarm.view.remote_panel import RemotePanel
             panel = gui.add_panel()
@@ -278,8 +278,11 @@ class ViewApp:
             self._rate = (now, self.records, rate)
         self._last_panel = now
         rec = self.latest
-        stats = f"{rate:.0f} records/s · {self.records} records · {self.clients} browser" \
-                f"{'s' if self.clients != 1 else ''}"
+        browsers = f"{self.clients} browser{'s' if self.clients != 1 else ''}"
+        if self.source.kind == "log":
+            stats = f"{len(self.source.ticks)} records in the log · {browsers}"
+        else:
+            stats = f"{rate:.0f} records/s · {self.records} records · {browsers}"
         gaps = getattr(self.source, "gaps", 0)
         if gaps:
             stats += f" · {gaps} lost on the link"

@@ -105,8 +105,8 @@ class ArmScene:
         self.clamp_reach = s.add_icosphere("/clamp/reach", radius=1.0, color=CLAMPED, opacity=0.12,
                                            visible=False)
         self.trail = TrailDrawing(s, "/trail", TRAIL, thickness=3.0)
-        self.state_label = s.add_label("/state", "", position=(0.0, 0.0, 1.05 * self.reach),
-                                       font_screen_scale=1.4, visible=False)
+        self.state_label = s.add_label("/state", "", font_screen_scale=1.4, visible=False,
+                                       anchor="bottom-center")
         self._last = {}
         self.frames = None     # the latest Solver.frames(q), (n + 1, 4, 4)
         self.link_color = LINK
@@ -191,3 +191,7 @@ class ArmScene:
             self._last["state_text"] = text
             self.state_label.text = text or " "
             self.state_label.visible = bool(text)
+        if text:    # above the tip: it is the arm that is stopped
+            above = np.asarray(rec["ee"], dtype=np.float64) + (0.0, 0.0, 0.12 * self.reach)
+            if self._changed("label_at", np.round(above, 3)):
+                self.state_label.position = above

@@ -5,7 +5,7 @@ playhead (read-only: a log is what happened)."""
 import html
 
 from wiiarm.view.log_source import SPEEDS
-from wiiarm.view.tuning import TUNED, shown_text
+from wiiarm.view.tuning import TUNED, shown_text, tuned_names
 
 
 def speed_label(s):
@@ -13,9 +13,10 @@ def speed_label(s):
 
 
 class TimelinePanel:
-    def __init__(self, server, source):
+    def __init__(self, server, source, arm_info):
         gui = server.gui
         self.source = source
+        self.names = tuned_names(TUNED, arm_info)
         duration = (source.end_ms - source.start_ms) / 1000.0
         self.play = gui.add_button("▶ Play", color="blue")
         self.play.on_click(lambda _: self.toggle())
@@ -67,12 +68,12 @@ class TimelinePanel:
         self.readout.content = (f"**{rel:.2f} s** of {(src.end_ms - src.start_ms) / 1000:.2f} s · record "
                                 f"{i + 1} of {len(src.ticks)} · tick {src.ticks[i]['tick']}")
         values = src.params_at(t)
-        key = tuple(values.get(n) for n in TUNED)
+        key = tuple(values.get(n) for n in self.names)
         if key != self._params_key:
             self._params_key = key
             entries = {e["name"]: e for e in src.entries}
             rows = []
-            for n in TUNED:
+            for n in self.names:
                 if n in values:
                     e = entries.get(n, {"type": "float", "unit": ""})
                     rows.append(f"<tr><td>{html.escape(n)}</td><td style='text-align:right'>"

@@ -1,0 +1,112 @@
+"""`wiiarm view --port`: a board's telemetry live. The board is the native
+twin program on a pty (the device tests' twin), reached through a TCP relay
+(pyserial's socket:// URL) that the test can pull like a cable and plug
+back: the page says the link is gone, the view keeps what it has, and
+picks the board up again when it is back."""
+
+import os
+import select
+import socket
+import threading
+import tty
+
+import pytest
+
+from twin_fixtures import twin_factory  # noqa: F401
+from view_fixtures import link_pixels, open_browser, page_text, view_factory, wait_until  # noqa: F401
+from wiiarm.cli import UserError
+from wiiarm.view.device_source import DeviceSource
+
+
+class Relay:
+    """TCP port <-> the twin's pty, one connection at a time; unplug() drops
+    the connection and stops listening, plug() listens again on the same port."""
+
+    def __init__(self, pty_path):
+        self.pty = os.open(pty_path, os.O_RDWR | os.O_NOCTTY)
+        tty.setraw(self.pty)
+        probe = socket.socket()
+        probe.bind(("127.0.0.1", 0))
+        self.port = probe.getsockname()[1]
+        probe.close()
+        self._stop = None
+        self.plug()
+
+    def plug(self):
+        self._stop = threading.Event()
+        listener = socket.socket()
+        listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        listener.bind(("127.0.0.1", self.port))
+        listener.listen(1)
+        self._thread = threading.Thread(target=self._serve, args=(listener, self._stop), daemon=True)
+        self._thread.start()
+
+    def unplug(self):
+        self._stop.set()
+        self._thread.join(5)
+
+    def _serve(self, listener, stop):
+        conn = None
+        try:
+            while not stop.is_set():
+                socks = [listener] + ([conn, self.pty] if conn else [])
+                readable, _, _ = select.select(socks, [], [], 0.05)
+                if listener in readable:
+                    if conn:
+                        conn.close()
+                    conn, _ = listener.accept()
+                if conn and conn in readable:
+                    data = conn.recv(4096)
+                    if not data:
+                        conn.close()
+                        conn = None
+                        continue
+                    os.write(self.pty, data)
+                if conn and self.pty in readable:
+                    conn.sendall(os.read(self.pty, 4096))
+        finally:
+            if conn:
+                conn.close()
+            listener.close()
+
+    def close(self):
+        self.unplug()
+        os.close(self.pty)
+
+
+def test_a_board_live_in_the_page_through_a_link_that_goes_and_comes_back(twin_factory, view_factory,
+                                                                           open_browser):
+    board = twin_factory()                     # connects, tilts 20 deg nose up from 0.5 s, A at 1.5 s
+    relay = Relay(board.port)
+    try:
+        url = f"socket://127.0.0.1:{relay.port}"
+        app = view_factory(DeviceSource(url))
+        page = open_browser(app.url)
+        wait_until(lambda: app.clients >= 1, "the browser")
+        wait_until(lambda: app.records > 150, "telemetry from the board")
+        z0 = 0.171
+        wait_until(lambda: app.latest["ee"][2] > z0 + 0.02, "the board's arm to rise")
+        wait_until(lambda: f"board on {url}" in page_text(page), "the link on the page")
+        wait_until(lambda: link_pixels(page.pixels())[0] > 300, "the arm on the page", 60)
+        # Tuning the board from the page, as `wiiarm set` would.
+        page.fill("ik.lambda", "0.2")
+        page.enter()
+        wait_until(lambda: app.source.request("get ik.lambda") == "ik.lambda 0.2", "the board to take λ 0.2")
+        # Pull the cable: the page says so, nothing is lost, the view lives on.
+        records = app.records
+        relay.unplug()
+        wait_until(lambda: "gone" in page_text(page) or "lost" in page_text(page), "the lost link on the page")
+        assert app.records >= records and app.link_ok is False
+        # Plug it back: picked up again, telemetry flows.
+        relay.plug()
+        wait_until(lambda: "back" in page_text(page), "the link back on the page")
+        again = app.records
+        wait_until(lambda: app.records > again + 50, "telemetry again after the link came back")
+        assert app.source.request("get ik.lambda") == "ik.lambda 0.2"    # the board kept it
+    finally:
+        relay.close()
+
+
+def test_a_port_that_does_not_open_is_an_error_naming_it(tmp_path):
+    with pytest.raises(UserError, match="cannot open"):
+        DeviceSource(str(tmp_path / "no-such-port"))

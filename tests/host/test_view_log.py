@@ -1,0 +1,139 @@
+"""`wiiarm view --log`: a recorded session on a timeline. Scrubbing in the
+page moves the arm to the recorded pose (the native FK of the recorded q is
+the recorded tip), play moves on, the panel shows the parameters in effect
+at the playhead; a log with one tick, and a long one, still work."""
+
+import json
+
+import numpy as np
+import pytest
+
+from view_fixtures import link_pixels, need_browser, open_browser, page_text, view_factory, wait_until  # noqa: F401
+from wiiarm.logfile import read_log
+from wiiarm.native import extension
+from wiiarm.view.app import ViewApp
+from wiiarm.view.log_source import LogSource
+from wiiarm.view.trail import BIG, SMALL
+
+
+@pytest.fixture(scope="module")
+def log_view(session_log):
+    app = ViewApp(LogSource(session_log), extension(), port=0).start()
+    yield app
+    app.stop()
+
+
+@pytest.fixture(scope="module")
+def page(log_view):
+    need_browser()
+    from view_browser import Browser
+    b = Browser(log_view.url)
+    try:
+        wait_until(lambda: log_view.clients >= 1, "the server to see the browser")
+        src = log_view.source     # a connected moment (the recording starts before the remote connects)
+        src.seek(src.t_ms[len(src.ticks) // 2])
+        wait_until(lambda: link_pixels(b.pixels())[0] > 300, "the arm on the page", 60)
+        yield b
+    finally:
+        b.close()
+
+
+def drawn_at_record(app, i):
+    """The scene shows record i: the native FK of its q, whose tool point is its tip."""
+    rec = app.source.ticks[i]
+    if app.latest is not rec or app.scene.frames is None:
+        return False
+    F = app.scene.solver.frames(np.array(rec["q"]))
+    return np.allclose(app.scene.tool.position, F[-1, :3, 3], atol=1e-6)
+
+
+def test_scrubbing_in_the_page_moves_the_arm_to_the_recorded_pose(log_view, page):
+    src = log_view.source
+    x0, y, w = page.slider_track("Time s")
+    page.click(x0 + 0.7 * w, y)
+    target = src.start_ms + 0.7 * (src.end_ms - src.start_ms)
+    wait_until(lambda: abs(src.t_ms[src.index()] - target) < 0.05 * (src.end_ms - src.start_ms),
+               "the playhead to go where the slider was clicked")
+    i = src.index()
+    wait_until(lambda: drawn_at_record(log_view, i), f"the scene to show record {i}")
+    rec = src.ticks[i]
+    assert np.allclose(log_view.scene.tool.position, rec["ee"], atol=2e-4)   # FK(recorded q) = recorded tip
+    wait_until(lambda: f"record {i + 1} of {len(src.ticks)}" in page_text(page), "the readout")
+    # The trail is the recording up to the playhead: every record, no more.
+    assert log_view.scene.trail.shown == i
+    page.click(x0 + 0.05 * w, y)                 # back near the start
+    wait_until(lambda: src.index() < i // 5, "the playhead back near the start")
+    j = src.index()
+    wait_until(lambda: drawn_at_record(log_view, j) and log_view.scene.trail.shown == j, "the scene back")
+
+
+def test_play_moves_on_and_stops_at_the_end(log_view, page):
+    src = log_view.source
+    src.seek(src.start_ms)
+    page.click(*page.center_of_button("▶ Play"))
+    wait_until(lambda: src.playing, "playing")
+    page.click(*page.center_of_text("Speed"))       # the dropdown: 10x
+    page.click(*page.center_of_text("10×"))
+    wait_until(lambda: src.speed == 10.0, "10x")
+    wait_until(lambda: not src.playing and src.index() == len(src.ticks) - 1, "the end of the log", 60)
+    wait_until(lambda: "▶ Play" in page_text(page), "the button to say Play again")
+
+
+def test_stepping_a_record_at_a_time_and_the_parameters_at_the_playhead(log_view, page):
+    src = log_view.source
+    change = next(e for e in src.events if e.get("event") == "param" and e["param"] == "ik.lambda")
+    before = max(k for k, t in enumerate(src.t_ms) if t < change["t_ms"])
+    src.seek(src.t_ms[before])
+    wait_until(lambda: "0.05 m" in page_text(page) and f"record {before + 1} " in page_text(page),
+               "λ before the change")
+    for _ in range(3):
+        k = src.index()
+        page.click(*page.center_of_button("one record ▶"))
+        wait_until(lambda: src.index() == k + 1, "one record on")
+    wait_until(lambda: f"{change['value']:g} m" in page_text(page), "λ after the change")
+    page.click(*page.center_of_button("◀ one record"))
+    wait_until(lambda: src.index() == before + 2, "one record back")
+
+
+def test_a_log_with_one_tick(session_log, tmp_path, view_factory, open_browser):
+    lines = session_log.read_text().splitlines()
+    first_tick = next(line for line in lines if json.loads(line).get("type") == "tick")
+    one = tmp_path / "one.ndjson"
+    one.write_text(lines[0] + "\n" + first_tick + "\n")
+    app = view_factory(LogSource(one))
+    page = open_browser(app.url)
+    wait_until(lambda: "record 1 of 1" in page_text(page), "the readout of a one-record log")
+    page.click(*page.center_of_button("▶ Play"))
+    wait_until(lambda: app.source.index() == 0 and not app.source.playing, "play to end at once")
+    assert app.scene.trail.shown == 0 and app.frames > 0
+    assert app.scene.state_label.text == "DISCONNECTED"    # that tick: before the remote connected
+
+
+def test_a_log_without_ticks_is_an_error(session_log, tmp_path):
+    empty = tmp_path / "header_only.ndjson"
+    empty.write_text(session_log.read_text().splitlines()[0] + "\n")
+    from wiiarm.cli import UserError
+    with pytest.raises(UserError, match="no tick records"):
+        LogSource(empty)
+
+
+def test_a_long_log_draws_every_record_in_few_nodes(session_log, tmp_path, view_factory):
+    header, ticks, events = read_log(session_log)
+    n = 3 * BIG + 1000
+    lines = [json.dumps({**header, "type": "header"})]
+    base = ticks[-1]
+    for k in range(n):
+        rec = dict(base, tick=base["tick"] + k, t_ms=base["t_ms"] + 10 * k,
+                   ee=[base["ee"][0], base["ee"][1] + 1e-5 * k, base["ee"][2]])
+        lines.append(json.dumps({"type": "tick", **rec}))
+    big = tmp_path / "long.ndjson"
+    big.write_text("\n".join(lines) + "\n")
+    app = view_factory(LogSource(big))
+    src = app.source
+    src.seek(src.end_ms)
+    wait_until(lambda: app.scene.trail.shown == n - 1, "the whole trail drawn")
+    t = app.scene.trail
+    assert len(t.big) == (n - 1) // BIG and len(t.small) <= BIG // SMALL
+    src.seek(src.start_ms + (src.end_ms - src.start_ms) / 2)
+    wait_until(lambda: app.scene.trail.shown == src.index(), "half the trail")
+    assert sum(h.visible for h in t.big.values()) == src.index() // BIG
