@@ -2,6 +2,8 @@
 and resends little, the virtual remote's held buttons and report cadence,
 the button labels from the firmware's control table, the panel's states."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -203,3 +205,196 @@ def test_tuning_fields_show_angles_in_degrees_with_their_unit():
     assert shown_text({"type": "float", "unit": "m"}, 0.05) == "0.05 m"
     assert shown_text({"type": "int", "unit": "Hz"}, 100) == "100 Hz"
     assert shown_text({"type": "enum", "unit": ""}, "pwm") == "pwm"
+
+
+# --- the view's draw loop, on a source the test feeds ----------------------------
+
+class FedSource:
+    """A board-like source whose records the test hands over."""
+    kind, writable, stick_supported = "device", False, False
+
+    def __init__(self, native, arm="lynx6"):
+        from wiiarm.twin import param_entries
+        self.arm, self.joints = arm, len(native.arm_info(arm)["joints"])
+        self.entries = list(param_entries(arm))
+        self.values = {e["name"]: e["value"] for e in self.entries}
+        self.pending = []
+        self.extra = {}
+
+    def start(self):
+        pass
+
+    def stop(self):
+        pass
+
+    def describe(self):
+        return "a test's records"
+
+    def poll(self):
+        from wiiarm.view.sources import Update
+        out, self.pending = self.pending, []
+        upd = Update(records=out, **self.extra)
+        self.extra = {}
+        return upd
+
+
+def record(k, q, **kw):
+    return {"tick": k, "t_ms": 10 * k, "mode": 0, "connected": True, "fresh": True, "accel_valid": True,
+            "buttons": 0, "accel": [0, 0, 104], "target": [0.2, 0.0, 0.2], "ee": [0.2, 1e-4 * k, 0.2],
+            "q": list(q), "gripper": 0.0, "lambda": 0.05, "flags": 0, "limit_mask": 0, **kw}
+
+
+@pytest.fixture
+def fed_view():
+    from wiiarm.view.app import ViewApp
+    native = extension()
+    src = FedSource(native)
+    app = ViewApp(src, native, port=0)    # not started: the test calls step() itself
+    yield app, src, native
+    app.server.stop()
+
+
+def test_a_slow_frame_drops_frames_never_records(fed_view):
+    app, src, native = fed_view
+    home = [j["home"] for j in native.arm_info("lynx6")["joints"]]
+    total = 0
+    for frame in range(5):                      # each frame came late: 137 records piled up
+        src.pending = [record(total + k, home) for k in range(137)]
+        total += 137
+        app.step()
+    assert app.records == total and len(app.trail) == total
+    assert app.scene.trail.shown == total - 1      # every record's tip is in the trail
+    assert app.latest["tick"] == total - 1          # and the arm shows the newest
+    assert np.allclose(app.scene.tool.position, app.scene.solver.frames(np.array(home))[-1, :3, 3])
+
+
+def test_a_new_joint_on_a_limit_flashes_a_rumble_pulse_too(fed_view):
+    app, src, native = fed_view
+    home = [j["home"] for j in native.arm_info("lynx6")["joints"]]
+    src.pending = [record(0, home), record(1, home, limit_mask=0b10, flags=1 << FLAG_NAMES.index("at_limit"))]
+    app.step()
+    assert app.scene.flash.visible                  # a board sends no rumble: a new limit flashes
+    src.pending = [record(2, home, limit_mask=0b10)]
+    app.flash_until = 0
+    app.step()
+    assert not app.scene.flash.visible              # the same limit again: no new flash
+    src.extra = {"rumbles": [(20, 200)]}            # a rumble the twin reports: its length
+    src.pending = [record(3, home)]
+    app.step()
+    assert app.scene.flash.visible
+    assert "RUMBLE" in app.status.content
+
+
+def test_states_colour_the_arm_and_the_target_shows_its_clamp(fed_view):
+    from wiiarm.view.scene import AT_LIMIT, CLAMPED, LINK_HELD, LINK_LOST, TARGET
+    app, src, native = fed_view
+    info = native.arm_info("lynx6")
+    q = [j["home"] for j in info["joints"]]
+    q[0] = info["joints"][0]["max"]
+    f = {n: 1 << i for i, n in enumerate(FLAG_NAMES)}
+    src.pending = [record(0, q, flags=f["target_clamped"] | f["at_limit"], limit_mask=1, target=[0.3, 0, 0.3])]
+    app.step()
+    s = app.scene
+    assert s.target.color == CLAMPED and s.clamp_line.visible and s.clamp_reach.visible
+    assert np.allclose(s.clamp_line.points[0], [[0.2, 0, 0.2], [0.3, 0, 0.3]])
+    assert s.barrels[0].color == AT_LIMIT
+    src.pending = [record(1, q, flags=f["input_lost"])]
+    app.step()
+    assert s.target.color == TARGET and not s.clamp_line.visible
+    assert all(link.color == LINK_LOST for link in s.links) and s.state_label.text == "INPUT LOST"
+    src.pending = [record(2, q, flags=f["hold"])]
+    app.step()
+    assert all(link.color == LINK_HELD for link in s.links) and s.state_label.text == "EMERGENCY HOLD"
+    assert "#e03c3c" in app.joints_html.content        # waist's bar: on its limit
+
+
+def test_the_tool_axis_is_always_drawn_and_highlighted_while_the_orientation_is_held(fed_view, monkeypatch):
+    from wiiarm.view.scene import TOOL_AXIS, TOOL_AXIS_HELD
+    app, src, native = fed_view
+    home = [j["home"] for j in native.arm_info("lynx6")["joints"]]
+    src.pending = [record(0, home)]
+    app.step()
+    assert app.scene.tool_axis.visible and app.scene.tool_axis.color == TOOL_AXIS
+    # The firmware's orientation-hold flag, once telemetry has one (issue 10): bit 12 here.
+    monkeypatch.setattr(panels, "FLAG_NAMES", FLAG_NAMES + ("flag10", "flag11", "orientation_hold"))
+    monkeypatch.setattr(panels, "ORIENTATION_FLAGS", ("orientation_hold",))
+    src.pending = [record(1, home, flags=1 << 12)]
+    app.step()
+    assert app.scene.tool_axis.color == TOOL_AXIS_HELD
+
+
+def test_the_nunchuk_stick_lights_up_when_the_firmware_takes_it():
+    """A native App whose tick takes `axes` (as issue 10 will add) gets the stick."""
+    from wiiarm.view.twin_source import TwinSource
+    native = extension()
+    seen = []
+
+    class App(native.App):
+        def tick(self, t_ms, connected, fresh=True, accel_valid=True, buttons=0, accel=(0, 0, 0), console=(),
+                 axes=(0, 0, 0, 0, 0, 0), device=0):
+            """tick(self, t_ms: int, connected: bool, fresh: bool = True, accel_valid: bool = True, buttons: int = 0, accel: object = (0, 0, 0), console: list = [], axes: object = (0, 0, 0, 0, 0, 0), device: int = 0) -> dict"""
+            seen.append((tuple(axes), device))
+            return super().tick(t_ms, connected, fresh=fresh, accel_valid=accel_valid, buttons=buttons,
+                                accel=accel)
+
+    class Native:
+        def __getattr__(self, name):
+            return getattr(native, name)
+    fake = Native()
+    fake.App = App
+    remote = VirtualRemote(native.accel_for_tilt)
+    src = TwinSource(fake, "lynx6", remote)
+    assert src.stick_supported and src.device_supported
+    remote.nunchuk, remote.stick = True, (0.5, -1.0)
+    src._tick(src.app.now + 10)
+    assert seen[-1] == ((256, -511, 0, 0, 0, 0), 2)       # stick x, y in axes[0..1]; kWiiNunchuk
+    plain = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt))
+    assert not plain.stick_supported                       # today's App: no stick offered
+
+
+def test_the_twins_settings_file_is_read_at_start_and_written_by_save(tmp_path):
+    from wiiarm.view.twin_source import TwinSource
+    native = extension()
+    settings = tmp_path / "flash.bin"
+    src = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=settings)
+    src.start()
+    try:
+        assert src.request("set ik.lambda 0.15") == "ik.lambda 0.15"
+        assert not settings.exists()                        # not saved yet
+        assert src.request("save").startswith("saved")
+        assert settings.exists()
+    finally:
+        src.stop()
+    again = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=settings)
+    assert again.values["ik.lambda"] == 0.15
+
+
+def test_a_save_the_settings_file_cannot_take_is_an_error(tmp_path):
+    from wiiarm.device import DeviceError
+    from wiiarm.view.twin_source import TwinSource
+    native = extension()
+    settings = tmp_path / "flash.bin"
+    src = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=settings)
+    src.start()
+    try:
+        src.request("set ik.lambda 0.3")
+        settings.mkdir()                                    # something took the file's place
+        with pytest.raises(DeviceError, match="store_failed"):
+            src.request("save")
+        assert settings.is_dir()                            # nothing half-written over it
+    finally:
+        src.stop()
+
+
+@pytest.mark.parametrize("make", [lambda p: p.mkdir(), lambda p: os.mkfifo(p), None])
+def test_settings_that_are_not_a_file_are_refused_at_start(tmp_path, make):
+    from wiiarm.cli import UserError
+    from wiiarm.view.twin_source import TwinSource
+    native = extension()
+    path = tmp_path / "flash.bin" if make else tmp_path / "missing" / "flash.bin"
+    if make:
+        make(path)
+    with pytest.raises(UserError, match="not a regular file|does not exist"):
+        TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=path)
+    with pytest.raises(UserError, match="not a regular file"):
+        TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings="/dev/zero")

@@ -200,3 +200,72 @@ def test_save_in_the_page_saves_the_twins_settings(view, page):
     wait_until(lambda: view.source.app.saves > saves, "a save")
     wait_until(lambda: "saved" in page_text(page), "the page to say it saved")
     assert view.source.app.settings is not None
+
+
+def test_the_leds_show_the_mode_from_the_firmware(view, page):
+    assert view.exact_leds and view.leds == 1          # cartesian: LED 1 (the twin's own setLeds)
+    view.source.request("mode spherical")
+    wait_until(lambda: view.leds == 2, "LED 2 for spherical")
+    wait_until(lambda: 'title="LED 2" style="display:inline-block;width:14px;height:14px;border-radius:7px;'
+               'margin-right:5px;background:#3498db' in view.status.content, "LED 2 lit in the panel")
+    view.source.request("mode cartesian")
+    wait_until(lambda: view.leds == 1, "LED 1 again")
+
+
+def test_a_joint_reaching_its_limit_rumbles_and_the_page_flashes(view, page):
+    from wiiarm.view.scene import AT_LIMIT
+    src = view.source
+    original = src.request("get j1.min").split()[1]
+    src.request("mode joint")
+    src.request("set j1.min 1.45")                      # just below the shoulder's 90 degrees
+    try:
+        view.remote.set_tilt(pitch=-30)                 # joint mode: pitch drives the shoulder down
+        wait_until(lambda: view.latest["limit_mask"] & 0b10, "the shoulder on its limit")
+        wait_until(lambda: view.scene.flash.visible, "the rumble flash in the scene")
+        assert view.scene.barrels[1].color == AT_LIMIT
+        wait_until(lambda: "RUMBLE" in view.status.content, "RUMBLE in the panel")
+    finally:
+        view.remote.set_tilt(pitch=0)
+        src.request(f"set j1.min {original}")
+        src.request("mode cartesian")
+    wait_until(lambda: not view.scene.flash.visible, "the flash to end")
+
+
+def test_the_twins_console_on_its_pty_streams_telemetry_like_a_board(view):
+    from wiiarm.telemetry import decode
+    with Device(view.source.pty.path) as dev:
+        assert dev.telemetry_on(True) == 100
+        try:
+            wait_until(lambda: dev.pump() or len(dev.telemetry) >= 20, "20 telemetry records on the pty")
+        finally:
+            dev.telemetry_on(False)
+        recs = [decode(line) for line in list(dev.telemetry)]
+    ticks = [r["tick"] for r in recs]
+    assert ticks == sorted(ticks) and len(recs[0]["q"]) == 5
+
+
+def test_two_browsers_at_once_and_one_closing_mid_stream(view, page):
+    from view_browser import Browser
+    second = Browser(view.url)
+    try:
+        wait_until(lambda: view.clients >= 2, "the second browser")
+        wait_until(lambda: link_pixels(second.pixels())[0] > 300, "the arm in the second page", 60)
+        # A button held in the second page moves the twin both pages show.
+        g0 = view.latest["gripper"]
+        x, y = second.center_of_button("B —")
+        second.mouse("mouseMoved", x, y)
+        second.mouse("mousePressed", x, y)
+        wait_until(lambda: view.latest["gripper"] > g0 + 0.1, "B held in the second page")
+        second.mouse("mouseReleased", x, y)
+        shown = f"gripper {view.latest['gripper'] * 100:.0f} % closed"
+    finally:
+        second.close()                                   # gone mid-stream
+    wait_until(lambda: view.clients == 1, "the server to see one browser again")
+    frames = view.frames
+    wait_until(lambda: view.frames > frames + 30, "the view drawing on")
+    wait_until(lambda: "% closed" in page_text(page) and shown.split()[1] != "0", "the first page alive")
+    x, y = page.center_of_button("A —")                  # open the gripper again from the first page
+    page.mouse("mouseMoved", x, y)
+    page.mouse("mousePressed", x, y)
+    wait_until(lambda: view.latest["gripper"] <= 0.0, "A held in the first page")
+    page.mouse("mouseReleased", x, y)

@@ -51,9 +51,12 @@ class TwinSource:
         self.settings_path = Path(settings) if settings else None
         stored = {}
         if self.settings_path is not None:
-            if self.settings_path.is_dir():
-                raise UserError(f"--settings {self.settings_path}: is a directory, not a settings file")
             for key, path in self._files().items():
+                if path.exists() and not path.is_file():   # a directory, /dev/zero, a FIFO: not a flash
+                    raise UserError(f"--settings {path}: not a regular file (the twin keeps its settings "
+                                    "in a file it replaces on every save)")
+                if not path.parent.is_dir():
+                    raise UserError(f"--settings {path}: the directory {path.parent} does not exist")
                 if path.exists():
                     try:
                         stored[key] = path.read_bytes()
@@ -183,29 +186,35 @@ class TwinSource:
                         self.pty.send(r)
             if out is not None:
                 self._take(out)
+            failed = self._persist()    # before the reply: "saved" means it is in the file
+            if failed and reply.startswith("ok"):
+                reply = f"err store_failed {failed}"
             if fut is not None:
                 fut.set_result(reply)
             elif out is None and self.pty is not None:
                 self.pty.send(reply)
-            self._persist()
 
     def _persist(self):
-        """Writes the store's records to the settings file after a save."""
+        """Writes the store's records to the settings file after a save;
+        what went wrong, or None."""
         if self.app.saves == self._saves:
-            return
+            return None
         self._saves = self.app.saves
         if self.settings_path is None:
-            return
+            return None
+        failed = None
         for key, path in self._files().items():
             data = getattr(self.app, key)
             if data is not None and data != self._saved.get(key):
                 try:
                     write_bytes_atomically(path, data)
-                except (UserError, OSError) as err:
+                except (UserError, OSError) as err:   # the old file stays as it was
+                    failed = f"could not write {path}: {err}"
                     with self._lock:
-                        self._pending.status = f"could not write {path}: {err}"
+                        self._pending.status = failed
                     continue
                 self._saved[key] = data
+        return failed
 
     def _tick(self, t_ms):
         s = self.remote.sample(t_ms)
