@@ -72,9 +72,10 @@ def test_play_moves_on_and_stops_at_the_end(log_view, page):
     src.seek(src.start_ms)
     page.click(*page.center_of_button("▶ Play"))
     wait_until(lambda: src.playing, "playing")
-    page.click(*page.center_of_text("Speed"))       # the dropdown: 10x
-    page.click(*page.center_of_text("10×"))
-    wait_until(lambda: src.speed == 10.0, "10x")
+    page.click_until(lambda: page.input_for_label("Speed"),     # open the dropdown ...
+                     lambda: page.evaluate("[...document.querySelectorAll('[role=option]')]"
+                                           ".some(o => o.innerText.trim() === '10×')"), "open the speeds")
+    page.click_until(lambda: page.center_of_text("10×"), lambda: src.speed == 10.0, "choose 10×")
     wait_until(lambda: not src.playing and src.index() == len(src.ticks) - 1, "the end of the log", 60)
     wait_until(lambda: "▶ Play" in page_text(page), "the button to say Play again")
 

@@ -153,16 +153,15 @@ def test_home_is_the_emergency_hold_and_the_page_shows_it(view, page):
 def test_unplugging_the_virtual_remote_shows_disconnected(view, page):
     page.click(*page.center_of_text("Connection"))
 
-    def click_checkbox():
+    def checkbox():
         x, y, w, h = page._near_label("Remote connected", "input", "a checkbox")
-        page.click(x + w / 2, y + h / 2)
+        return x + w / 2, y + h / 2
     wait_until(lambda: page.evaluate("document.body.innerText.includes('Remote connected')"), "the folder open")
-    click_checkbox()
-    wait_until(lambda: not view.remote.connected, "the checkbox to disconnect the remote")
+    page.click_until(checkbox, lambda: not view.remote.connected, "disconnect the remote")
     wait_until(lambda: "DISCONNECTED" in page_text(page), "DISCONNECTED on the page")
     assert view.scene.state_label.text == "DISCONNECTED"
-    click_checkbox()
-    wait_until(lambda: view.remote.connected and not view.latest["flags"] & 8, "connected again")
+    page.click_until(checkbox, lambda: view.remote.connected, "connect the remote again")
+    wait_until(lambda: not view.latest["flags"] & 8, "connected again")
 
 
 def test_a_tuning_change_in_the_page_reaches_the_twin(view, page):

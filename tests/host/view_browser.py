@@ -158,8 +158,20 @@ class Browser:
 
     def input_for_label(self, label, timeout=30.0):
         """The centre of the text input labelled `label` (viser's inputs)."""
-        x, y, w, h = self._near_label(label, "input", "an input", timeout)
+        x, y, w, h = self._near_label(label, "input:not([type=hidden])", "an input", timeout)
         return x + w / 2, y + h / 2
+
+    def click_until(self, locate, done, what, tries=5, wait=3.0):
+        """Clicks where locate() says until done() holds (an element that
+        was still sliding into place takes the click elsewhere)."""
+        for _ in range(tries):
+            self.click(*locate())
+            deadline = time.monotonic() + wait
+            while time.monotonic() < deadline:
+                if done():
+                    return
+                time.sleep(0.02)
+        raise BrowserError(f"clicking did not {what}")
 
     def mouse(self, kind, x, y, button="left", clicks=1):
         self.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button=button,

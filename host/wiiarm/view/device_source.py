@@ -36,6 +36,7 @@ class DeviceSource:
         self._last_tick = None
         self._tick_step = 1
         self.dev = None
+        self.entries, self.values = [], {}   # filled by _open (events may arrive while it opens)
         self._reread = False     # a settings event: read the values again (in the pump thread)
         self._rearm = False      # the board booted: its telemetry is off again
         self._open()             # the first open must work: a wrong port is an error now
