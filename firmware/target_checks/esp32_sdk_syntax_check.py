@@ -28,7 +28,7 @@ __config_site (as xtensa_lib_check.py). Exit 0: no errors; 1: errors (every
 file's diagnostics are printed); 2: a path or tool is missing.
 
 --hal-h: a directory holding wiiarm/hal.h to use instead of the one in
-firmware/lib/app (put first on the include path), e.g. to check the ESP32
+firmware/lib/hal (put first on the include path), e.g. to check the ESP32
 sources against an interface that is about to be merged.
 
 It does not link and it is not GCC 14.2 (which ESP-IDF 5.4 ships): GCC-only
@@ -284,7 +284,7 @@ def main(argv=None):
     ap.add_argument("--arduino", help="Arduino-ESP32 (default: TEMPLATE/components/arduino)")
     ap.add_argument("--arduino-lib", action="append", default=[],
                     help="an Arduino library of platformio.ini's lib_deps (repeat; default .pio/libdeps/esp32dev/*)")
-    ap.add_argument("--hal-h", help="directory with wiiarm/hal.h to use instead of firmware/lib/app's")
+    ap.add_argument("--hal-h", help="directory with wiiarm/hal.h to use instead of firmware/lib/hal's")
     ap.add_argument("--build-dir", help="keep sdkconfig.h and the generated files here")
     ap.add_argument("--compiler", default="clang-22")
     ap.add_argument("-v", "--verbose", action="store_true", help="print warnings of passing files too")

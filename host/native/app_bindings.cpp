@@ -131,6 +131,7 @@ nb::dict outputDict(Capture&& c, std::vector<TimedLine> script_log) {
 RemoteSample sampleOf(bool connected, bool fresh, bool accel_valid, uint16_t buttons, nb::handle accel) {
   RemoteSample s;
   s.connected = connected;
+  s.device = connected ? InputDevice::kWiiRemote : InputDevice::kNone;  // the only device these inputs describe
   s.fresh = fresh;
   s.accel_valid = accel_valid;
   s.buttons = buttons;
@@ -254,6 +255,7 @@ class PyApp {
       prev = in[i].t_ms;
       RemoteSample& r = in[i].remote;
       r.connected = connected.data()[i];
+      r.device = r.connected ? InputDevice::kWiiRemote : InputDevice::kNone;
       r.fresh = fresh.data()[i];
       r.accel_valid = accel_valid.data()[i];
       r.buttons = buttons.data()[i];

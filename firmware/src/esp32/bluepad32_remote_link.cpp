@@ -175,7 +175,7 @@ void Bluepad32RemoteLink::drop(uint32_t /*now_ms*/) {
   g_report.store(-1);
 }
 
-RemoteSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
+InputSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
   BP32.update();  // fetches the latest data; fires onConnected / onDisconnected
 
   if (ctl_ != nullptr && !ctl_->isConnected()) drop(now_ms);
@@ -203,7 +203,7 @@ RemoteSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
   const int sub = g_probe_subtype.load();
   const int report = g_report.load();
   const uint8_t in_use = report >= 0 ? static_cast<uint8_t>(report) : bp32::reportInUse(sub, false);
-  const RemoteSample s = bp32::makeRemoteSample(g, memory_, now_ms, bp32::layoutOf(in_use, sub));
+  const InputSample s = bp32::makeRemoteSample(g, memory_, now_ms, bp32::layoutOf(in_use, sub));
 
   // Silent remote: request its report mode again (at most once a second).
   if (ctl_ != nullptr && g_probe_done.load() && bp32::reprobeDue(now_ms, memory_, connected_ms_, last_probe_ms_)) {

@@ -48,7 +48,7 @@ class Bluepad32RemoteLink : public RemoteLink {
   // allowNewConnections(). Already paired remotes can always reconnect.
   void begin(bool start_scanning);
 
-  RemoteSample poll(uint32_t now_ms) override;
+  InputSample poll(uint32_t now_ms) override;
   void setLeds(uint8_t mask) override;
   void rumble(uint16_t duration_ms) override;
   void allowNewConnections(bool allow) override;

@@ -73,6 +73,8 @@ bool parseReplay(const std::string& path, ReplayInput& out, std::string& err) {
       t.t_ms = static_cast<uint32_t>(v[0]);
       if (!out.ticks.empty() && t.t_ms < out.ticks.back().t_ms) return fail("time goes backwards");
       t.sample.connected = v[1] != 0;
+      // Recordings before input devices existed: a connected remote is a Wii Remote.
+      t.sample.device = t.sample.connected ? InputDevice::kWiiRemote : InputDevice::kNone;
       t.sample.fresh = v[2] != 0;
       t.sample.accel_valid = v[3] != 0;
       t.sample.buttons = static_cast<uint16_t>(v[4]);
@@ -91,8 +93,8 @@ bool parseReplay(const std::string& path, ReplayInput& out, std::string& err) {
   return true;
 }
 
-RemoteSample ReplayRemote::poll(uint32_t now_ms) {
-  RemoteSample s = in_.ticks[index_].sample;
+InputSample ReplayRemote::poll(uint32_t now_ms) {
+  InputSample s = in_.ticks[index_].sample;
   // The recording has the "a report arrived" bit per tick; the time of the
   // latest report follows from it (what the input timeout looks at).
   if (s.fresh || !have_report_) {

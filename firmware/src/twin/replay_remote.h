@@ -28,7 +28,7 @@ struct ReplayPose {
 
 struct ReplayTick {
   uint32_t t_ms;
-  RemoteSample sample;
+  InputSample sample;
   std::vector<std::string> console_before;
   bool sync = false;
   ReplayPose pose;  // when sync
@@ -48,7 +48,7 @@ class ReplayRemote final : public RemoteLink {
   explicit ReplayRemote(const ReplayInput& in) : in_(in) {}
   // The sample of the tick being run (set by the twin before each tick).
   void select(size_t index) { index_ = index; }
-  RemoteSample poll(uint32_t now_ms) override;
+  InputSample poll(uint32_t now_ms) override;
   void setLeds(uint8_t) override {}
   void rumble(uint16_t) override {}
   void allowNewConnections(bool) override {}

@@ -247,11 +247,12 @@ uint16_t ScriptedRemote::currentButtons(uint32_t now) {
   return buttons_;
 }
 
-RemoteSample ScriptedRemote::poll(uint32_t now) {
+InputSample ScriptedRemote::poll(uint32_t now) {
   while (next_ < events_.size() && events_[next_].t_ms <= now) apply(events_[next_++], now);
   now_ = now;
-  RemoteSample s;
+  InputSample s;
   s.connected = connected_;
+  s.device = connected_ ? InputDevice::kWiiRemote : InputDevice::kNone;
   if (!connected_) {
     have_polled_ = false;
     last_sent_ = s;

@@ -50,7 +50,7 @@ class ScriptedRemote final : public RemoteLink {
   ScriptedRemote(std::vector<ScriptEvent> events, std::FILE* log);
   ~ScriptedRemote() override;
 
-  RemoteSample poll(uint32_t now_ms) override;
+  InputSample poll(uint32_t now_ms) override;
   void setLeds(uint8_t mask) override;
   void rumble(uint16_t duration_ms) override;
   void allowNewConnections(bool allow) override;
@@ -91,7 +91,7 @@ class ScriptedRemote final : public RemoteLink {
   uint32_t last_report_ms_ = 0;
   uint32_t next_report_ms_ = 0;
   bool have_polled_ = false;
-  RemoteSample last_sent_{};
+  InputSample last_sent_{};
   std::vector<std::string> console_lines_;
 };
 

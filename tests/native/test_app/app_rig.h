@@ -31,9 +31,10 @@ class FakeRemote : public RemoteLink {
   float pitch_deg = 0.f, roll_deg = 0.f;
   uint16_t buttons = 0;
   uint32_t last_ms = 0;
-  RemoteSample poll(uint32_t now) override {
-    RemoteSample s;
+  InputSample poll(uint32_t now) override {
+    InputSample s;
     s.connected = connected;
+    s.device = connected ? InputDevice::kWiiRemote : InputDevice::kNone;
     s.accel_valid = true;
     s.fresh = true;
     s.buttons = buttons;

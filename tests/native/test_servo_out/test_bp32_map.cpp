@@ -61,7 +61,7 @@ TEST(Bp32Sample, DisconnectedIsEmptyAndForgetsTheConnection) {
   GamepadSnapshot g;
   g.connected = false;
   g.buttons = kButtonX;
-  const RemoteSample s = makeRemoteSample(g, mem, 1000);
+  const InputSample s = makeRemoteSample(g, mem, 1000);
   EXPECT_FALSE(s.connected);
   EXPECT_FALSE(s.fresh);
   EXPECT_EQ(s.buttons, 0);
@@ -75,7 +75,7 @@ TEST(Bp32Sample, SidewaysModeHasNoAccelerometer) {
   g.connected = true;
   g.has_data = true;
   g.dpad = kDpadLeft;
-  const RemoteSample s = makeRemoteSample(g, mem, 50);
+  const InputSample s = makeRemoteSample(g, mem, 50);
   EXPECT_TRUE(s.connected);
   EXPECT_TRUE(s.fresh);
   EXPECT_FALSE(s.accel_valid);
@@ -91,7 +91,7 @@ TEST(Bp32Sample, AccelModeReportsRawCountsAndKeepsTheLastReportTime) {
   g.accel[0] = -3;
   g.accel[1] = 2;
   g.accel[2] = 104;  // flat, buttons up: about +1 g on Z
-  RemoteSample s = makeRemoteSample(g, mem, 100);
+  InputSample s = makeRemoteSample(g, mem, 100);
   EXPECT_TRUE(s.accel_valid);
   EXPECT_EQ(s.accel[0], -3);
   EXPECT_EQ(s.accel[1], 2);
@@ -136,7 +136,7 @@ TEST(Bp32Sample, StaleButtonsBeforeTheFirstReportOfAConnectionAreIgnored) {
   // the same Controller data and no report yet.
   mem = LinkMemory{};  // what the link does on connect
   g.has_data = false;
-  RemoteSample s = makeRemoteSample(g, mem, 2000);
+  InputSample s = makeRemoteSample(g, mem, 2000);
   EXPECT_TRUE(s.connected);
   EXPECT_FALSE(s.fresh);
   EXPECT_EQ(s.buttons, 0);

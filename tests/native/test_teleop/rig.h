@@ -28,6 +28,7 @@ inline void tiltCounts(float pitch_deg, float roll_deg, int16_t out[3]) {
 struct Rig {
   explicit Rig(const ArmDescriptor& a) : arm(a), solver(a), ctl(a, solver.engine()) {
     in.connected = true;
+    in.device = InputDevice::kWiiRemote;
     in.accel_valid = true;
     tiltCounts(0.f, 0.f, in.accel);
   }
@@ -61,7 +62,7 @@ struct Rig {
   const ArmDescriptor& arm;
   ArmSolver solver;
   TeleopController ctl;
-  RemoteSample in{};
+  InputSample in{};
   uint32_t now = 1000;
   bool reporting = true;
   const TeleopOutput* out = &ctl.output();

@@ -157,7 +157,7 @@ void Application::restorePose(const JointArray& q, Mode mode, float gripper, boo
 }
 
 void Application::controlTick(uint32_t now) {
-  const RemoteSample sample = ports_.remote.poll(now);
+  const InputSample sample = ports_.remote.poll(now);
   updatePairing(sample, now);
   const TeleopOutput& out = teleop_->tick(sample, now);
   if (sample.connected) {
@@ -205,7 +205,7 @@ void Application::announceChanges(const TeleopOutput& out, uint16_t flags, uint3
   }
 }
 
-void Application::updatePairing(const RemoteSample& s, uint32_t now) {
+void Application::updatePairing(const InputSample& s, uint32_t now) {
   if (s.connected && !was_connected_) {
     if (pairing_.onRemoteConnected(now)) console_.setPaired(true, now);
     console_.emitEvent(now, "remote", "\"connected\":true");
@@ -221,7 +221,7 @@ void Application::updatePairing(const RemoteSample& s, uint32_t now) {
   }
 }
 
-void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
+void Application::sendTelemetry(const InputSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
   TelemetryRecord r;
   r.tick = stats_.ticks;
   r.t_ms = now;
@@ -231,7 +231,7 @@ void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, 
   r.accel_valid = s.accel_valid;
   r.limit_mask = out.limit_mask;
   r.flags = flags;
-  r.buttons = s.buttons;
+  r.buttons = static_cast<uint16_t>(s.buttons & kInputButtonMask);
   for (int i = 0; i < 3; ++i) {
     r.accel[i] = s.accel[i];
     r.target[i] = out.target[i];

@@ -84,9 +84,9 @@ class Application final : private ConsoleDelegate {
   void buildArm(const JointArray* pose);  // solver + controller for console_.arm()
   void applySettings();                    // Settings -> controller, servos, telemetry
   void controlTick(uint32_t now);
-  void updatePairing(const RemoteSample& s, uint32_t now);
+  void updatePairing(const InputSample& s, uint32_t now);
   void announceChanges(const TeleopOutput& out, uint16_t flags, uint32_t now);
-  void sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now);
+  void sendTelemetry(const InputSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now);
   uint16_t flagsOf(const TeleopOutput& out) const;  // teleop's, plus ramping servos
 
   AppPorts ports_;

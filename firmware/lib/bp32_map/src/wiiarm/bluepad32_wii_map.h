@@ -1,5 +1,5 @@
 // Bluepad32's gamepad view of a Wii Remote -> the remote's physical buttons
-// (remote_state.h) and a RemoteSample. Pure, header-only, no Bluepad32
+// (input_sample.h) and an InputSample. Pure, header-only, no Bluepad32
 // include, so it is unit-tested on the host; the ESP32 layer static_asserts
 // the bit values below against the real headers.
 //
@@ -33,7 +33,7 @@
 
 #include <cstdint>
 
-#include "wiiarm/remote_state.h"
+#include "wiiarm/input_sample.h"
 
 namespace wiiarm {
 namespace bp32 {
@@ -176,7 +176,7 @@ struct LinkMemory {
   uint32_t last_report_ms = 0;
 };
 
-// Builds the RemoteSample for one tick. Until the first report of a
+// Builds the InputSample for one tick. Until the first report of a
 // connection the snapshot is ignored: Bluepad32's Controller keeps the data
 // of the previous connection (nothing clears it on disconnect), so a button
 // held when the remote went away would otherwise appear held on the new
@@ -184,14 +184,15 @@ struct LinkMemory {
 // vector arrived on this connection: in sideways mode Bluepad32 zeroes the
 // controller struct before every report (init_report), while in accel mode
 // gravity alone puts ~100 counts on some axis.
-inline RemoteSample makeRemoteSample(const GamepadSnapshot& g, LinkMemory& mem, uint32_t now_ms,
+inline InputSample makeRemoteSample(const GamepadSnapshot& g, LinkMemory& mem, uint32_t now_ms,
                                      WiiLayout layout = WiiLayout::kSidewaysOrAccel) {
-  RemoteSample s;
+  InputSample s;
   if (!g.connected) {
     mem = LinkMemory{};
     return s;
   }
   s.connected = true;
+  s.device = InputDevice::kWiiRemote;
   s.fresh = g.has_data;
   if (g.has_data) {
     mem.seen_data = true;

@@ -251,4 +251,11 @@ void ServoOutputCore::step(const JointArray& q, float gripper_fraction, bool hol
   noteRefusals(refused, use_raw);
 }
 
+void ServoOutput::update(const JointArray& q, float gripper_fraction, bool hold) {
+  step(q, gripper_fraction, hold);
+  if (serialLength() > 0 && serial_ != nullptr) serial_->write(serialBytes(), serialLength());
+  if (pwm_ != nullptr)
+    for (int i = 0; i < pwmWriteCount(); ++i) pwm_->writePulse(pwmWrites()[i].output, pwmWrites()[i].pulse_us);
+}
+
 }  // namespace wiiarm

@@ -16,23 +16,17 @@
 // status().ramping_mask. What each channel was sent survives configure():
 // reconfiguring never resets the send schedule or forgets a servo's
 // position; only resend() does (the board was power-cycled).
-//
-// Layering: wiiarm_app (hal.h) depends on this library, so this header only
-// forward-declares ServoSerial / ServoPwm; ServoOutput's update() is a
-// template member instantiated where it is called, i.e. next to hal.h.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#include "wiiarm/hal.h"
 #include "wiiarm/joint_types.h"
 #include "wiiarm/servo_encoders.h"
 #include "wiiarm/servo_frame.h"
 
 namespace wiiarm {
-
-class ServoSerial;  // wiiarm/hal.h
-class ServoPwm;     // wiiarm/hal.h
 
 enum class OutputKind : uint8_t { kNone = 0, kMiniSsc = 1, kSsc32 = 2, kPwm = 3 };
 
@@ -137,31 +131,22 @@ class ServoOutputCore {
   int pwm_count_ = 0;
 };
 
-// The core plus its sinks. Either sink may be null (the target lacks it);
-// configure() then refuses the kinds that need it.
-template <class SerialT, class PwmT>
-class BasicServoOutput : public ServoOutputCore {
+// The core plus its sinks (hal.h). Either sink may be null (the target
+// lacks it); configure() then refuses the kinds that need it.
+class ServoOutput : public ServoOutputCore {
  public:
-  BasicServoOutput(SerialT* serial, PwmT* pwm) : serial_(serial), pwm_(pwm) {}
+  ServoOutput(ServoSerial* serial, ServoPwm* pwm) : serial_(serial), pwm_(pwm) {}
 
   ConfigError configure(const ServoMap& map, const ServoOutputConfig& cfg) {
     return ServoOutputCore::configure(map, cfg, serial_ != nullptr, pwm_ != nullptr);
   }
 
   // One control tick. q: the first map.joints entries; gripper: 0 open .. 1 closed.
-  void update(const JointArray& q, float gripper_fraction, bool hold = false) {
-    step(q, gripper_fraction, hold);
-    if (serialLength() > 0 && serial_ != nullptr) serial_->write(serialBytes(), serialLength());
-    if (pwm_ != nullptr)
-      for (int i = 0; i < pwmWriteCount(); ++i) pwm_->writePulse(pwmWrites()[i].output, pwmWrites()[i].pulse_us);
-  }
+  void update(const JointArray& q, float gripper_fraction, bool hold = false);
 
  private:
-  SerialT* serial_;
-  PwmT* pwm_;
+  ServoSerial* serial_;
+  ServoPwm* pwm_;
 };
-
-// What the application uses: hal.h's sinks (include wiiarm/hal.h to call update()).
-using ServoOutput = BasicServoOutput<ServoSerial, ServoPwm>;
 
 }  // namespace wiiarm

@@ -155,7 +155,7 @@ bool TeleopController::rampLimits() {
   return before != q_;
 }
 
-bool TeleopController::linkFault(const RemoteSample& in, uint32_t now_ms, uint16_t* flags) const {
+bool TeleopController::linkFault(const InputSample& in, uint32_t now_ms, uint16_t* flags) const {
   if (!in.connected) {
     *flags |= kFlagDisconnected;
     return true;
@@ -174,7 +174,7 @@ bool TeleopController::linkFault(const RemoteSample& in, uint32_t now_ms, uint16
   return false;
 }
 
-const TeleopOutput& TeleopController::tick(const RemoteSample& in, uint32_t now_ms) {
+const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_ms) {
   out_.flags = 0;
   out_.rumble_ms = 0;
   out_.ik = StepReport{};

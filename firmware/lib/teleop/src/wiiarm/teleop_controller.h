@@ -23,8 +23,8 @@
 #include "wiiarm/arm_descriptor.h"
 #include "wiiarm/button_map.h"
 #include "wiiarm/ik_engine.h"
+#include "wiiarm/input_sample.h"
 #include "wiiarm/limit_watch.h"
-#include "wiiarm/remote_state.h"
 #include "wiiarm/teleop_config.h"
 #include "wiiarm/tilt_estimator.h"
 
@@ -82,7 +82,7 @@ class TeleopController {
   bool goHome();              // console "home", as the + button; false while held or faulted
   void setGripper(float closed_fraction);  // e.g. restore from settings, clamped to [0, 1]
 
-  const TeleopOutput& tick(const RemoteSample& in, uint32_t now_ms);
+  const TeleopOutput& tick(const InputSample& in, uint32_t now_ms);
 
   const TeleopOutput& output() const { return out_; }
   Mode mode() const { return mode_; }
@@ -104,7 +104,7 @@ class TeleopController {
   // Limits in force one step closer to the configured ones, q pushed along;
   // true when q moved.
   bool rampLimits();
-  bool linkFault(const RemoteSample& in, uint32_t now_ms, uint16_t* flags) const;
+  bool linkFault(const InputSample& in, uint32_t now_ms, uint16_t* flags) const;
   void startHoming();
   void stepHoming();
   float jointSpeed(int j) const;

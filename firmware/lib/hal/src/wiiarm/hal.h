@@ -2,12 +2,13 @@
 // world, as small interfaces. firmware/src/esp32 implements them with
 // Bluepad32, LEDC, HardwareSerial and Preferences; firmware/src/twin with a
 // scripted remote, a pty and files. Nothing above this line includes Arduino.
+// This library is the bottom of the stack: it includes no other.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "wiiarm/remote_state.h"
+#include "wiiarm/input_sample.h"
 
 namespace wiiarm {
 
@@ -20,15 +21,19 @@ class Clock {
   virtual uint32_t micros() = 0;
 };
 
+// The operator's input device: one at a time, a Wii Remote (with or without
+// a Nunchuk) or a standard gamepad.
 class RemoteLink {
  public:
   virtual ~RemoteLink() = default;
-  // Latest state of the (single) Wii Remote; called once per control tick.
-  virtual RemoteSample poll(uint32_t now_ms) = 0;
-  // Player LEDs, bit0 = LED1 .. bit3 = LED4. Called on change only: Bluepad32
-  // queues the request and sends it with the next report.
+  // Latest state of the connected device; called once per control tick.
+  virtual InputSample poll(uint32_t now_ms) = 0;
+  // Player LEDs, bit0 = LED1 .. bit3 = LED4 (a pad with a light bar instead
+  // shows a colour per pattern). Called on change only: Bluepad32 queues the
+  // request and sends it with the next report.
   virtual void setLeds(uint8_t mask) = 0;
-  // One rumble pulse (the Wii Remote motor is on/off only).
+  // One rumble pulse (the Wii Remote motor is on/off only); a device without
+  // a motor ignores it.
   virtual void rumble(uint16_t duration_ms) = 0;
   // false: only already-paired remotes may connect.
   virtual void allowNewConnections(bool allow) = 0;
