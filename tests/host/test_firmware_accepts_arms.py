@@ -24,8 +24,8 @@ from wiiarm import cli, gen_bounds, gen_headers, param_bounds, paths
 from wiiarm.armfile import ArmFileError, load_arm
 
 LIB = paths.REPO / "firmware" / "lib"
-LIBS = ("console", "teleop", "arms", "servo_out")
-INCLUDES = [LIB / name / "src" for name in ("arms", "solver", "console", "teleop", "servo_out", "app")]
+LIBS = ("hal", "input", "console", "teleop", "arms", "servo_out")
+INCLUDES = sorted(p for p in LIB.glob("*/src") if p.is_dir())  # every library's headers
 EIGEN = Path("/usr/include/eigen3")
 PROBE = Path(__file__).with_name("probes") / "validate_arms.cpp"
 

@@ -58,7 +58,7 @@ def test_wiiarm_twin_runs_the_packaged_twin_program():
     env = {**os.environ, "PYTHONPATH": str(HOST)}
     proc = subprocess.run([sys.executable, "-c", code, "--print-controls"], capture_output=True,
                           text=True, env=env, check=True)
-    assert proc.stdout.startswith("| control | Cartesian |")
+    assert proc.stdout.startswith("### Wii Remote\n\n| control | Cartesian |")
     proc = subprocess.run([sys.executable, "-c", code, "--arm", "nosuch", "--script", "x"],
                           capture_output=True, text=True, env=env)
     assert proc.returncode == 2 and "unknown arm 'nosuch'" in proc.stderr

@@ -53,6 +53,8 @@
 #include "twin_clock.h"
 #include "wiiarm/application.h"
 #include "wiiarm/arm_registry.h"
+#include "wiiarm/control_mode.h"
+#include "wiiarm/device_mapping.h"
 
 using namespace wiiarm;
 using namespace wiiarm::twin;
@@ -253,16 +255,22 @@ int runReplay(const Options& opt) {
 
 }  // namespace
 
-// The operator's tables (button map and LEDs) as Markdown, straight from
-// the teleop code: the README embeds this output and a test keeps it equal.
+// The operator's tables (one per input device, and the LEDs) as Markdown,
+// straight from the input library's mappings: the README embeds this output
+// and a test keeps it equal.
 int printControls() {
+  size_t devices = 0;
+  const DeviceMapping* const* all = deviceMappings(&devices);
+  for (size_t d = 0; d < devices; ++d) {
+    const DeviceMapping& m = *all[d];
+    std::printf("%s### %s\n\n| control | Cartesian | Spherical | Joint |\n|---|---|---|---|\n", d ? "\n" : "", m.title);
+    for (size_t i = 0; i < m.row_count; ++i)
+      std::printf("| %s | %s | %s | %s |\n", m.rows[i].control, m.rows[i].cartesian, m.rows[i].spherical,
+                  m.rows[i].joint);
+  }
   size_t n = 0;
-  const ButtonMapRow* rows = buttonMapRows(&n);
-  std::printf("| control | Cartesian | Spherical | Joint |\n|---|---|---|---|\n");
-  for (size_t i = 0; i < n; ++i)
-    std::printf("| %s | %s | %s | %s |\n", rows[i].control, rows[i].cartesian, rows[i].spherical, rows[i].joint);
   const LedRow* leds = ledRows(&n);
-  std::printf("\n| state | LEDs (1 2 3 4; 3 is always on in accelerometer mode) |\n|---|---|\n");
+  std::printf("\n### LEDs\n\n| state | LEDs (1 2 3 4; 3 is always on in accelerometer mode) |\n|---|---|\n");
   for (size_t i = 0; i < n; ++i) std::printf("| %s | `%s` |\n", leds[i].state, leds[i].leds);
   return 0;
 }

@@ -20,19 +20,60 @@ constexpr uint32_t kTapMs = 100;
 
 struct ButtonName {
   const char* name;
-  uint16_t bit;
+  uint32_t bit;
 };
-constexpr ButtonName kButtons[] = {
+constexpr ButtonName kWiiButtons[] = {
     {"UP", kBtnUp}, {"DOWN", kBtnDown}, {"LEFT", kBtnLeft}, {"RIGHT", kBtnRight},
     {"A", kBtnA}, {"B", kBtnB}, {"1", kBtnOne}, {"2", kBtnTwo}, {"ONE", kBtnOne},
     {"TWO", kBtnTwo}, {"PLUS", kBtnPlus}, {"+", kBtnPlus}, {"MINUS", kBtnMinus},
     {"-", kBtnMinus}, {"HOME", kBtnHome}};
+constexpr ButtonName kNunchukButtons[] = {{"C", kBtnC}, {"Z", kBtnZ}};
+constexpr ButtonName kPadButtons[] = {
+    {"UP", kPadUp}, {"DOWN", kPadDown}, {"LEFT", kPadLeft}, {"RIGHT", kPadRight},
+    {"SOUTH", kPadSouth}, {"EAST", kPadEast}, {"WEST", kPadWest}, {"NORTH", kPadNorth},
+    {"L1", kPadL1}, {"R1", kPadR1}, {"L3", kPadL3}, {"R3", kPadR3}, {"SELECT", kPadSelect},
+    {"START", kPadStart}, {"SYSTEM", kPadSystem}, {"CAPTURE", kPadCapture}};
+constexpr const char* kWiiNames = "UP DOWN LEFT RIGHT A B 1 2 PLUS MINUS HOME";
+constexpr const char* kPadNames = "UP DOWN LEFT RIGHT SOUTH EAST WEST NORTH L1 R1 L3 R3 SELECT START SYSTEM CAPTURE";
 
-bool buttonBit(const std::string& name, uint16_t& bit) {
+struct AxisName {
+  const char* name;
+  int axis;
+};
+constexpr AxisName kAxisNames[] = {{"LX", kAxisLX}, {"LY", kAxisLY}, {"RX", kAxisRX},
+                                   {"RY", kAxisRY}, {"L2", kAxisL2}, {"R2", kAxisR2}};
+
+std::string upper(const std::string& name) {
   std::string up;
   for (char c : name) up += char(std::toupper(static_cast<unsigned char>(c)));
-  for (const auto& b : kButtons)
+  return up;
+}
+
+// The device a script line talks to: what the latest `connect` connected
+// (and whether a Nunchuk is plugged in), tracked while parsing so that a
+// button the device does not have is an error before the run.
+struct DeviceState {
+  bool gamepad = false;
+  bool nunchuk = false;
+};
+
+template <size_t N>
+bool findIn(const ButtonName (&table)[N], const std::string& up, uint32_t& bit) {
+  for (const auto& b : table)
     if (up == b.name) return bit = b.bit, true;
+  return false;
+}
+
+bool buttonBit(const std::string& name, const DeviceState& d, uint32_t& bit) {
+  const std::string up = upper(name);
+  if (d.gamepad) return findIn(kPadButtons, up, bit);
+  return findIn(kWiiButtons, up, bit) || (d.nunchuk && findIn(kNunchukButtons, up, bit));
+}
+
+bool axisIndex(const std::string& name, int& axis) {
+  const std::string up = upper(name);
+  for (const auto& a : kAxisNames)
+    if (up == a.name) return axis = a.axis, true;
   return false;
 }
 
@@ -42,28 +83,67 @@ bool toFloat(const std::string& s, float& v) {
   return end != s.c_str() && *end == '\0' && std::isfinite(v);
 }
 
+bool unit(const std::string& s, float lo, float& v) { return toFloat(s, v) && v >= lo && v <= 1.f; }
+
+bool isConnectKind(const std::string& w) { return w == "accel" || w == "buttons" || w == "gamepad"; }
+
 // What each verb accepts; checked at parse time so a typo fails before the run.
-bool checkArgs(const ScriptEvent& e, std::string& why) {
+bool checkArgs(const ScriptEvent& e, DeviceState& dev, std::string& why) {
   const auto n = e.args.size();
   float f;
-  uint16_t bit;
+  uint32_t bit;
   if (e.verb == "connect") {
-    // connect [NAME] [accel|buttons]: the name first; a second word must be
-    // the mode (so `connect operator acel` is a typo, not a remote "acel").
-    const bool mode_last = n == 0 || e.args[n - 1] == "accel" || e.args[n - 1] == "buttons";
-    const bool name_ok = n < 2 || (e.args[0] != "accel" && e.args[0] != "buttons");
-    if (n <= 2 && (n < 2 || mode_last) && name_ok) return true;
-    if (n == 2 && !mode_last)
-      return why = "connect: '" + e.args[1] + "' is not accel or buttons (connect [NAME] [accel|buttons])", false;
-    return why = "connect [NAME] [accel|buttons]", false;
+    // connect [NAME] [accel|buttons|gamepad]: the name first; a second word
+    // must be the kind (so `connect operator acel` is a typo, not a remote "acel").
+    const bool kind_last = n == 0 || isConnectKind(e.args[n - 1]);
+    const bool name_ok = n < 2 || !isConnectKind(e.args[0]);
+    if (n <= 2 && (n < 2 || kind_last) && name_ok) {
+      dev.gamepad = n > 0 && e.args[n - 1] == "gamepad";
+      dev.nunchuk = false;
+      return true;
+    }
+    if (n == 2 && !kind_last)
+      return why = "connect: '" + e.args[1] + "' is not accel, buttons or gamepad (connect [NAME] [accel|buttons|gamepad])",
+             false;
+    return why = "connect [NAME] [accel|buttons|gamepad]", false;
   }
   if (e.verb == "paired") return n == 1 || (why = "paired NAME", false);
   if (e.verb == "disconnect" || e.verb == "silence" || e.verb == "resume" || e.verb == "end")
     return n == 0 || (why = e.verb + " takes no arguments", false);
   if (e.verb == "press" || e.verb == "release" || e.verb == "tap") {
     if (n == 0) return why = e.verb + " needs button names", false;
-    for (const auto& a : e.args)
-      if (!buttonBit(a, bit)) return why = "unknown button '" + a + "' (UP DOWN LEFT RIGHT A B 1 2 PLUS MINUS HOME)", false;
+    for (const auto& a : e.args) {
+      if (buttonBit(a, dev, bit)) continue;
+      if (!dev.gamepad && (upper(a) == "C" || upper(a) == "Z"))
+        return why = "button '" + a + "' is the Nunchuk's: `extension nunchuk` first", false;
+      return why = "unknown button '" + a + "' for the " + (dev.gamepad ? "gamepad (" : "Wii Remote (") +
+                   (dev.gamepad ? kPadNames : kWiiNames) + (dev.nunchuk ? " C Z)" : ")"),
+             false;
+    }
+    return true;
+  }
+  if (e.verb == "extension") {
+    if (n != 1 || (e.args[0] != "nunchuk" && e.args[0] != "none")) return why = "extension nunchuk|none", false;
+    if (dev.gamepad) return why = "extension: a gamepad has no extension port", false;
+    dev.nunchuk = e.args[0] == "nunchuk";
+    return true;
+  }
+  if (e.verb == "stick") {
+    // stick X Y (the Nunchuk's, or the gamepad's left) | stick left|right X Y
+    const bool named = n == 3 && (e.args[0] == "left" || e.args[0] == "right");
+    const size_t k = named ? 1 : 0;
+    if (!((n == 2 || named) && unit(e.args[k], -1.f, f) && unit(e.args[k + 1], -1.f, f)))
+      return why = "stick [left|right] X Y (-1..1, x right +, y up +)", false;
+    if (!dev.gamepad && !dev.nunchuk) return why = "stick: no stick (`extension nunchuk` or `connect NAME gamepad`)", false;
+    if (!dev.gamepad && named && e.args[0] == "right") return why = "stick right: the Nunchuk has one stick", false;
+    return true;
+  }
+  if (e.verb == "axis") {
+    int axis = 0;
+    if (n != 2 || !axisIndex(e.args[0], axis)) return why = "axis LX|LY|RX|RY|L2|R2 VALUE", false;
+    if (!unit(e.args[1], axis >= kAxisL2 ? 0.f : -1.f, f))
+      return why = axis >= kAxisL2 ? "axis: a trigger is 0..1" : "axis: a stick axis is -1..1", false;
+    if (!dev.gamepad && !(dev.nunchuk && axis <= kAxisLY)) return why = "axis: no such axis on the Wii Remote", false;
     return true;
   }
   if (e.verb == "tilt") {
@@ -94,6 +174,7 @@ bool parseScript(const std::string& path, std::vector<ScriptEvent>& out, std::st
   std::string line;
   int no = 0;
   uint32_t last_t = 0;
+  DeviceState dev;
   while (std::getline(in, line)) {
     ++no;
     const auto hash = line.find('#');
@@ -120,7 +201,7 @@ bool parseScript(const std::string& path, std::vector<ScriptEvent>& out, std::st
     if (e.t_ms < last_t)
       return err = path + ":" + std::to_string(no) + ": time goes backwards", false;
     std::string why;
-    if (!checkArgs(e, why)) return err = path + ":" + std::to_string(no) + ": " + why, false;
+    if (!checkArgs(e, dev, why)) return err = path + ":" + std::to_string(no) + ": " + why, false;
     last_t = e.t_ms;
     out.push_back(e);
   }
@@ -166,14 +247,16 @@ void ScriptedRemote::log(uint32_t t, const char* fmt, ...) {
 }
 
 void ScriptedRemote::apply(const ScriptEvent& e, uint32_t now) {
-  uint16_t bit = 0;
+  uint32_t bit = 0;
+  const DeviceState dev{gamepad_, nunchuk_};
   if (e.verb == "paired") {
     paired_.insert(e.args[0]);
   } else if (e.verb == "connect") {
     std::string name = "operator";
-    accel_mode_ = true;
+    bool accel = true, gamepad = false;
     for (const auto& a : e.args) {
-      if (a == "buttons") accel_mode_ = false;
+      if (a == "buttons") accel = false;
+      else if (a == "gamepad") gamepad = true;
       else if (a != "accel") name = a;
     }
     if (!allow_new_ && !paired_.count(name)) {
@@ -181,29 +264,50 @@ void ScriptedRemote::apply(const ScriptEvent& e, uint32_t now) {
       return;
     }
     paired_.insert(name);
+    accel_mode_ = accel && !gamepad;
+    gamepad_ = gamepad;
+    nunchuk_ = false;
+    for (float& a : axes_) a = 0.f;
     connected_ = true;
     silent_ = false;
     last_report_ms_ = now;
-    log(now, "connected %s %s", name.c_str(), accel_mode_ ? "accel" : "buttons");
+    log(now, "connected %s %s", name.c_str(), gamepad ? "gamepad" : (accel_mode_ ? "accel" : "buttons"));
   } else if (e.verb == "disconnect") {
     connected_ = false;
     buttons_ = 0;
+    nunchuk_ = false;
+    for (float& a : axes_) a = 0.f;
     log(now, "disconnected");
+  } else if (e.verb == "extension") {
+    nunchuk_ = e.args[0] == "nunchuk";
+    if (!nunchuk_) {
+      buttons_ &= ~uint32_t(kBtnC | kBtnZ);
+      axes_[kAxisLX] = axes_[kAxisLY] = 0.f;
+    }
+    log(now, "extension %s", nunchuk_ ? "nunchuk" : "none");
+  } else if (e.verb == "stick") {
+    const bool named = e.args.size() == 3;
+    const int base = named && e.args[0] == "right" ? kAxisRX : kAxisLX;
+    const size_t k = named ? 1 : 0;
+    toFloat(e.args[k], axes_[base]);
+    toFloat(e.args[k + 1], axes_[base + 1]);
+  } else if (e.verb == "axis") {
+    int axis = 0;
+    axisIndex(e.args[0], axis);
+    toFloat(e.args[1], axes_[axis]);
   } else if (e.verb == "silence") {
     silent_ = true;
   } else if (e.verb == "resume") {
     silent_ = false;
   } else if (e.verb == "press" || e.verb == "tap") {
     for (const auto& a : e.args) {
-      buttonBit(a, bit);
+      if (!buttonBit(a, dev, bit)) continue;  // not on the device connected now (a refused connect)
       buttons_ |= bit;
       if (e.verb == "tap") taps_.push_back({bit, now + kTapMs});
     }
   } else if (e.verb == "release") {
-    for (const auto& a : e.args) {
-      buttonBit(a, bit);
-      buttons_ &= static_cast<uint16_t>(~bit);
-    }
+    for (const auto& a : e.args)
+      if (buttonBit(a, dev, bit)) buttons_ &= ~bit;
   } else if (e.verb == "tilt") {
     float p, r, over = 0;
     toFloat(e.args[0], p);
@@ -235,10 +339,16 @@ void ScriptedRemote::apply(const ScriptEvent& e, uint32_t now) {
   }
 }
 
-uint16_t ScriptedRemote::currentButtons(uint32_t now) {
+InputDevice ScriptedRemote::currentDevice() const {
+  if (!connected_) return InputDevice::kNone;
+  if (gamepad_) return InputDevice::kGamepad;
+  return nunchuk_ ? InputDevice::kWiiNunchuk : InputDevice::kWiiRemote;
+}
+
+uint32_t ScriptedRemote::currentButtons(uint32_t now) {
   for (auto it = taps_.begin(); it != taps_.end();) {
     if (now >= it->second) {
-      buttons_ &= static_cast<uint16_t>(~it->first);
+      buttons_ &= ~it->first;
       it = taps_.erase(it);
     } else {
       ++it;
@@ -252,13 +362,14 @@ InputSample ScriptedRemote::poll(uint32_t now) {
   now_ = now;
   InputSample s;
   s.connected = connected_;
-  s.device = connected_ ? InputDevice::kWiiRemote : InputDevice::kNone;
+  s.device = currentDevice();
   if (!connected_) {
     have_polled_ = false;
     last_sent_ = s;
     return s;
   }
   s.buttons = currentButtons(now);
+  for (int i = 0; i < kInputAxes; ++i) s.axes[i] = clampAxis(std::lround(axes_[i] * float(kAxisFullScale)));
   s.accel_valid = accel_mode_;
   if (accel_mode_) {
     if (raw_accel_) {
@@ -279,14 +390,18 @@ InputSample ScriptedRemote::poll(uint32_t now) {
       }
     }
   }
-  // Reports: every 10 ms in accel mode, on change in button mode; none while silent.
+  // Reports: every 10 ms in accel mode, with a Nunchuk (its own
+  // accelerometer, part of every report, keeps them changing) and from a
+  // gamepad; on change in button mode; none while silent. A device change
+  // (extension) is a report.
   bool report = false;
   if (!silent_) {
     // The remote's own 100 Hz schedule, not "10 ms since the last report":
     // a control tick that runs a millisecond early must not skip a report.
     const bool due = !have_polled_ || now >= next_report_ms_;
-    const bool changed = s.buttons != last_sent_.buttons;
-    report = accel_mode_ ? (due || changed) : (!have_polled_ || changed);
+    bool changed = s.buttons != last_sent_.buttons || s.device != last_sent_.device;
+    for (int i = 0; i < kInputAxes; ++i) changed = changed || s.axes[i] != last_sent_.axes[i];
+    report = (accel_mode_ || gamepad_ || nunchuk_) ? (due || changed) : (!have_polled_ || changed);
   }
   if (report) {
     last_report_ms_ = now;
@@ -296,8 +411,10 @@ InputSample ScriptedRemote::poll(uint32_t now) {
   s.last_report_ms = last_report_ms_;
   if (silent_ || !report) {
     // Between reports the host only has the last report's content.
+    s.device = last_sent_.device;
     s.buttons = last_sent_.buttons;
     for (int i = 0; i < 3; ++i) s.accel[i] = last_sent_.accel[i];
+    for (int i = 0; i < kInputAxes; ++i) s.axes[i] = last_sent_.axes[i];
   }
   have_polled_ = true;
   if (report) last_sent_ = s;

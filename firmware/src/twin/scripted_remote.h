@@ -1,21 +1,27 @@
-// A Wii Remote played from a hand-written script (see docs/twin.md):
+// An input device played from a hand-written script (see docs/twin.md):
 //
 //   # seconds  command   arguments
 //   0.0   paired operator          # this remote's keys are already in the BT stack
-//   0.2   connect                  # "operator" connects, accelerometer mode
+//   0.2   connect                  # "operator" connects: a Wii Remote, accelerometer mode
 //   0.5   tilt 20 0 over 1.0       # pitch, roll in degrees, ramped over 1 s
 //   2.0   press A                  # held until released
 //   2.5   release A
 //   3.0   tap MINUS                # press, release 0.1 s later
+//   3.5   extension nunchuk        # a Nunchuk plugged in (extension none: pulled out)
+//   3.6   stick 0 0.8              # its stick, x y in -1..1
+//   3.8   press C
 //   4.0   silence                  # out of range: connected but no reports
 //   5.0   resume
 //   6.0   disconnect
-//   6.5   connect stranger         # another remote: refused unless pairing is open
+//   6.5   connect pad gamepad      # a standard gamepad ("pad"): sticks, triggers, buttons by position
+//   6.6   stick right 0 1          # right stick up; axis L2 0.5: a trigger half pulled
 //   7.0   console set ik.lambda 0.1
 //   9.0   end                      # events at this same time still run
 //
 // Like the real remote in accel mode it reports at 100 Hz while connected
-// (sensor noise keeps reports coming); in button mode only on change.
+// (sensor noise keeps reports coming); in button mode only on change, unless
+// a Nunchuk is plugged in (its accelerometer's noise is in every report).
+// The gamepad streams at 100 Hz like a DualShock 4 or a Switch Pro.
 #pragma once
 
 #include <cstdint>
@@ -65,7 +71,8 @@ class ScriptedRemote final : public RemoteLink {
  private:
   void apply(const ScriptEvent& e, uint32_t now_ms);
   void log(uint32_t t, const char* fmt, ...);
-  uint16_t currentButtons(uint32_t now_ms);
+  uint32_t currentButtons(uint32_t now_ms);
+  InputDevice currentDevice() const;
 
   std::vector<ScriptEvent> events_;
   size_t next_ = 0;
@@ -77,10 +84,13 @@ class ScriptedRemote final : public RemoteLink {
   bool allow_new_ = true;
   std::set<std::string> paired_;
   bool connected_ = false;
+  bool gamepad_ = false;   // the connected device is a gamepad, not a Wii Remote
+  bool nunchuk_ = false;   // a Nunchuk is plugged into the Wii Remote
   bool accel_mode_ = true;
   bool silent_ = false;
-  uint16_t buttons_ = 0;
-  std::vector<std::pair<uint16_t, uint32_t>> taps_;  // button, release time
+  uint32_t buttons_ = 0;
+  float axes_[kInputAxes] = {};  // -1..1 (triggers 0..1)
+  std::vector<std::pair<uint32_t, uint32_t>> taps_;  // button, release time
   float pitch0_ = 0, roll0_ = 0, pitch1_ = 0, roll1_ = 0;
   uint32_t ramp_start_ = 0, ramp_end_ = 0;
   bool raw_accel_ = false;

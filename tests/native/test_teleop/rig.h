@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "../test_input/input_rig.h"  // tiltCounts
 #include "wiiarm/arm_model.h"
 #include "wiiarm/generated/all_arms.h"
 #include "wiiarm/teleop_controller.h"
@@ -14,16 +15,6 @@
 namespace wiiarm {
 namespace test {
 
-constexpr float kDegToRad = 3.14159265f / 180.f;
-
-// Raw accel counts for a remote tilted by pitch (nose up +) and roll (left
-// side down +), degrees, under the convention of tilt_estimator.h.
-inline void tiltCounts(float pitch_deg, float roll_deg, int16_t out[3]) {
-  const float z = 100.f;
-  out[0] = int16_t(std::lround(-z * std::tan(roll_deg * kDegToRad)));
-  out[1] = int16_t(std::lround(-z * std::tan(pitch_deg * kDegToRad)));
-  out[2] = int16_t(z);
-}
 
 struct Rig {
   explicit Rig(const ArmDescriptor& a) : arm(a), solver(a), ctl(a, solver.engine()) {

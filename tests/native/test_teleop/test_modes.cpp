@@ -1,4 +1,4 @@
-// Each mode's mapping (axis and sign, button_map.h), wrist rotate in every
+// Each mode's mapping (axis and sign, wii_remote_mapping.cpp), wrist rotate in every
 // mode, mode cycling and re-center, gripper.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "rig.h"
-#include "wiiarm/button_map.h"
+#include "wiiarm/control_mode.h"
 #include "wiiarm/target_motion.h"
 
 namespace wiiarm {
@@ -341,36 +341,6 @@ TEST(Gripper, BClosesAOpensAtGripperSpeedClamped) {
   r.in.buttons = kBtnA;
   r.tick(1000);
   EXPECT_EQ(r.out->gripper, 0.f);
-}
-
-TEST(ButtonMap, TableCoversEveryControlOnce) {
-  size_t n = 0;
-  const ButtonMapRow* rows = buttonMapRows(&n);
-  ASSERT_EQ(n, 11u);
-  for (size_t i = 0; i < n; ++i) {
-    EXPECT_TRUE(rows[i].control && rows[i].cartesian && rows[i].spherical && rows[i].joint);
-    for (size_t j = i + 1; j < n; ++j) EXPECT_STRNE(rows[i].control, rows[j].control);
-  }
-  EXPECT_NE(std::strstr(rows[0].cartesian, "z"), nullptr);  // pitch -> z
-  EXPECT_NE(std::strstr(rows[1].cartesian, "y"), nullptr);  // roll -> y
-  EXPECT_NE(std::strstr(rows[2].cartesian, "x"), nullptr);  // d-pad -> x
-  EXPECT_STREQ(modeName(nextMode(Mode::Joint)), "cartesian");
-}
-
-TEST(ButtonMap, LedTableIsDistinctAndAvoidsLed3) {
-  size_t n = 0;
-  const LedRow* rows = ledRows(&n);
-  ASSERT_EQ(n, 5u);
-  for (size_t i = 0; i < n; ++i) {
-    EXPECT_EQ(rows[i].mask & 0x4, 0) << rows[i].state;  // LED3 belongs to Bluepad32 in accel mode
-    EXPECT_NE(rows[i].mask, 0) << rows[i].state;
-    for (size_t j = i + 1; j < n; ++j) EXPECT_NE(rows[i].mask, rows[j].mask);
-  }
-  EXPECT_EQ(modeLeds(Mode::Cartesian), 0x1);
-  EXPECT_EQ(modeLeds(Mode::Spherical), 0x2);
-  EXPECT_EQ(modeLeds(Mode::Joint), 0x8);
-  EXPECT_EQ(kLedsHold, 0xB);
-  EXPECT_EQ(kLedsHoming, 0x9);
 }
 
 }  // namespace

@@ -16,7 +16,7 @@
 #include <cstdint>
 
 #include "wiiarm/arm_descriptor.h"
-#include "wiiarm/button_map.h"  // Mode, modeName
+#include "wiiarm/control_mode.h"  // Mode, modeName
 #include "wiiarm/hal.h"
 #include "wiiarm/param_table.h"
 #include "wiiarm/settings.h"

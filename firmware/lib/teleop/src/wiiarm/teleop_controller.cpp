@@ -11,9 +11,16 @@ namespace {
 
 float clampf(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-// +1 / -1 / 0 from a pair of buttons (both held: they cancel).
-float axis(uint16_t buttons, uint16_t plus, uint16_t minus) {
-  return float((buttons & plus) ? 1 : 0) - float((buttons & minus) ? 1 : 0);
+// The mapper's settings are teleop parameters.
+InputConfig inputConfigOf(const TeleopConfig& c) {
+  InputConfig in;
+  in.tilt.deadzone_deg = c.tilt_deadzone_deg;
+  in.tilt.full_deg = c.tilt_full_deg;
+  in.tilt.filter_hz = c.tilt_filter_hz;
+  in.tilt.invert_pitch = c.invert_pitch;
+  in.tilt.invert_roll = c.invert_roll;
+  in.input_timeout_ms = c.input_timeout_ms;
+  return in;
 }
 
 bool ikParamsValid(const IkParams& p, int n) {
@@ -50,7 +57,7 @@ TeleopController::TeleopController(const ArmDescriptor& arm, IkEngine& engine)
   ik_ = defaultIkParams(arm, dt_);
   ik_.active_mask = ikMask(arm, n_, ik_.active_mask);
   ik_set_ = ik_;
-  tilt_.configure(cfg_);
+  input_.configure(inputConfigOf(cfg_));
   JointArray home{};
   for (int i = 0; i < n_; ++i) home[i] = arm.joint[i].home;
   resetPose(home);
@@ -59,7 +66,7 @@ TeleopController::TeleopController(const ArmDescriptor& arm, IkEngine& engine)
 bool TeleopController::configure(const TeleopConfig& cfg, const IkParams& ik) {
   cfg_ = sanitized(cfg);
   dt_ = 1.f / float(cfg_.control_hz);
-  tilt_.configure(cfg_);
+  input_.configure(inputConfigOf(cfg_));
   const bool ok = ikParamsValid(ik, n_);
   if (ok) {
     ik_set_ = ik;
@@ -122,7 +129,7 @@ void TeleopController::forwardEe() { engine_.forward(q_, ee_, nullptr); }
 void TeleopController::recenter(bool new_rest) {
   forwardEe();
   for (int i = 0; i < 3; ++i) target_[i] = ee_[i];
-  if (new_rest) tilt_.captureRest();
+  if (new_rest) input_.captureRest();
 }
 
 void TeleopController::clampToLimits(JointArray& q, const JointLimits& lim) const {
@@ -155,23 +162,16 @@ bool TeleopController::rampLimits() {
   return before != q_;
 }
 
-bool TeleopController::linkFault(const InputSample& in, uint32_t now_ms, uint16_t* flags) const {
-  if (!in.connected) {
-    *flags |= kFlagDisconnected;
-    return true;
-  }
-  // A remote without the accelerometer reports only when a button changes,
-  // so a held button is no reason to stop: its link state decides. One that
-  // reports continuously (accelerometer mode) and falls silent has lost its
-  // input, and that check cannot be switched off (sanitized() floors it).
-  if (!in.accel_valid) return false;
-  // Wrap-safe age; a report stamped "in the future" (clock skew) is fresh.
-  const int32_t age = int32_t(now_ms - in.last_report_ms);
-  if (age > int32_t(cfg_.input_timeout_ms)) {
-    *flags |= kFlagInputLost;
-    return true;
-  }
-  return false;
+MapContext TeleopController::mapContext() const {
+  MapContext c;
+  c.mode = mode_;
+  return c;
+}
+
+bool TeleopController::motionRequested(const OperatorIntent& it) const {
+  for (float v : it.move)
+    if (v != 0.f) return true;
+  return it.wrist != 0.f || it.tool_pitch != 0.f || it.tool_yaw != 0.f;
 }
 
 const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_ms) {
@@ -181,7 +181,9 @@ const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_m
   const JointArray q_before = q_;
 
   // 1. Link fault: no motion at all, the target comes to rest on the arm.
-  if (linkFault(in, now_ms, &out_.flags)) {
+  const LinkState link = input_.link(in, now_ms);
+  if (link != LinkState::kOk) {
+    out_.flags |= link == LinkState::kDisconnected ? kFlagDisconnected : kFlagInputLost;
     faulted_ = true;
     homing_ = false;
     recenter(false);
@@ -192,24 +194,26 @@ const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_m
     // (Re)connected or reports are back: resume from where the arm is, with a
     // fresh tilt filter and rest pose; buttons held across the gap are not presses.
     faulted_ = false;
-    tilt_.reset();
-    prev_buttons_ = in.buttons;
+    input_.resume(in);
     recenter(true);
   }
+  apply(input_.map(in, mapContext(), dt_), q_before);
+  return out_;
+}
 
-  tilt_.update(in.accel, in.accel_valid, dt_);
-  const uint16_t buttons = in.buttons;
-  uint16_t pressed = uint16_t(buttons & ~prev_buttons_);
-  prev_buttons_ = buttons;
+void TeleopController::apply(const OperatorIntent& it, const JointArray& q_before) {
+  uint16_t act = it.actions;
+  // A device plugged in or out: the target comes onto the arm, nothing moves.
+  if (it.device_changed) recenter(false);
 
   // 2. Emergency hold freezes q, gripper and target; released, it re-centers.
-  if (pressed & kBtnHome) remote_hold_ = !remote_hold_;
+  if (act & kActHoldToggle) remote_hold_ = !remote_hold_;
   if (held()) {
     homing_ = false;
     was_held_ = true;
     recenter(false);
     finish(false, q_before);
-    return out_;
+    return;
   }
   if (was_held_) {
     was_held_ = false;
@@ -218,22 +222,18 @@ const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_m
 
   // 3. Homing runs until it arrives or the operator takes over. The rest pose
   // is kept on cancel so the tilt that cancelled it also drives the arm.
-  const TiltCommand& tc = tilt_.command();
-  if (homing_) {
-    uint16_t motion = kBtnUp | kBtnDown | kBtnLeft | kBtnRight;
-    if (mode_ == Mode::Joint) motion |= kBtnOne | kBtnTwo;
-    const bool cancel = (pressed & ~(kBtnA | kBtnB)) || (buttons & motion) || tc.pitch != 0.f || tc.roll != 0.f;
-    if (cancel) {
-      homing_ = false;
-      recenter(false);
-      pressed &= uint16_t(~kBtnPlus);  // the + that cancelled does not restart it
-    }
+  if (homing_ && (it.interrupt || motionRequested(it))) {
+    homing_ = false;
+    recenter(false);
+    act &= uint16_t(~kActHome);  // the control that cancelled does not restart it
   }
   if (!homing_) {
-    if (pressed & kBtnMinus) setMode(nextMode(mode_));
-    if ((pressed & kBtnOne) && mode_ != Mode::Joint) recenter(true);
-    if (pressed & kBtnPlus) startHoming();
+    if (act & kActNextMode) setMode(nextMode(mode_));
+    if ((act & kActRecenter) && mode_ != Mode::Joint) recenter(true);
+    if (act & kActHome) startHoming();
   }
+  // The rates for the mode (and rest pose) the actions left.
+  const OperatorIntent& now = input_.refresh(mapContext());
 
   // 4. Motion. A home run is not the operator driving: no rumble for limits
   // met on the way, nor on the tick it arrives.
@@ -241,15 +241,14 @@ const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_m
   if (homing_)
     stepHoming();
   else if (mode_ == Mode::Joint)
-    driveJoints(buttons);
+    driveJoints(now);
   else
-    driveTarget(buttons);
+    driveTarget(now);
 
   // Gripper works in every mode, also while going home (not arm motion).
-  gripper_ = clampf(gripper_ + cfg_.gripper_speed * dt_ * axis(buttons, kBtnB, kBtnA), 0.f, 1.f);
+  gripper_ = clampf(gripper_ + cfg_.gripper_speed * dt_ * now.gripper, 0.f, 1.f);
 
   finish(operator_driving, q_before);
-  return out_;
 }
 
 void TeleopController::moveJoint(int j, float command, float speed) {
@@ -267,22 +266,21 @@ float TeleopController::jointSpeed(int j) const {
   return arm_.joint[j].dh.type == JointType::Prismatic ? cfg_.prismatic_speed : cfg_.angular_speed;
 }
 
-void TeleopController::driveWrist(uint16_t buttons) {
-  moveJoint(arm_.defaults.wrist_rotate, axis(buttons, kBtnRight, kBtnLeft), cfg_.wrist_speed);
+void TeleopController::driveWrist(const OperatorIntent& it) {
+  moveJoint(arm_.defaults.wrist_rotate, it.wrist, cfg_.wrist_speed);
 }
 
-void TeleopController::driveTarget(uint16_t buttons) {
-  driveWrist(buttons);
-  const TiltCommand& tc = tilt_.command();
-  const float ud = axis(buttons, kBtnUp, kBtnDown);
+void TeleopController::driveTarget(const OperatorIntent& it) {
+  driveWrist(it);
+  const float* m = it.move;
   if (mode_ == Mode::Cartesian) {
-    // pitch -> z, roll -> y, d-pad up/down -> x (button_map.h).
-    const float v[3] = {ud, tc.roll, tc.pitch};
+    // forward -> x, left -> y, up -> z (operator_intent.h).
+    const float v[3] = {m[kMoveForward], m[kMoveLeft], m[kMoveUp]};
     for (int i = 0; i < 3; ++i) target_[i] += cfg_.linear_speed * dt_ * v[i];
   } else {
-    // roll -> theta, pitch -> phi, d-pad up/down -> r.
-    sphericalMove(target_, arm_.defaults.sphere_center, cfg_.linear_speed * dt_ * ud,
-                  cfg_.angular_speed * dt_ * tc.roll, cfg_.angular_speed * dt_ * tc.pitch);
+    // forward -> r, left -> theta, up -> phi.
+    sphericalMove(target_, arm_.defaults.sphere_center, cfg_.linear_speed * dt_ * m[kMoveForward],
+                  cfg_.angular_speed * dt_ * m[kMoveLeft], cfg_.angular_speed * dt_ * m[kMoveUp]);
   }
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(target_[i])) target_[i] = ee_[i];
@@ -294,14 +292,13 @@ void TeleopController::driveTarget(uint16_t buttons) {
   if (out_.ik.flags & kRejectedInput) out_.flags |= kFlagIkRejected;
 }
 
-void TeleopController::driveJoints(uint16_t buttons) {
-  driveWrist(buttons);
-  const TiltCommand& tc = tilt_.command();
+void TeleopController::driveJoints(const OperatorIntent& it) {
+  driveWrist(it);
   const int8_t* jm = arm_.defaults.joint_mode;
-  moveJoint(jm[0], tc.roll, jointSpeed(jm[0]));
-  moveJoint(jm[1], tc.pitch, jointSpeed(jm[1]));
-  moveJoint(jm[2], axis(buttons, kBtnUp, kBtnDown), jointSpeed(jm[2]));
-  moveJoint(jm[3], axis(buttons, kBtnTwo, kBtnOne), jointSpeed(jm[3]));
+  moveJoint(jm[0], it.move[kMoveLeft], jointSpeed(jm[0]));
+  moveJoint(jm[1], it.move[kMoveUp], jointSpeed(jm[1]));
+  moveJoint(jm[2], it.move[kMoveForward], jointSpeed(jm[2]));
+  moveJoint(jm[3], it.move[kMoveAux], jointSpeed(jm[3]));
   recenter(false);  // in joint mode the target follows the arm
 }
 
@@ -366,7 +363,7 @@ void TeleopController::finish(bool operator_driving, const JointArray& q_before)
   if (fired && cfg_.rumble_ms > 0) out_.rumble_ms = cfg_.rumble_ms;
   if (held()) out_.flags |= kFlagHold;
   if (homing_) out_.flags |= kFlagHoming;
-  if (!faulted_ && !tilt_.command().valid) out_.flags |= kFlagNoAccel;
+  if (!faulted_ && input_.intent().tilt_missing) out_.flags |= kFlagNoAccel;
   publish();
 }
 
@@ -381,7 +378,7 @@ void TeleopController::publish() {
   out_.limit_mask = LimitWatch::atLimitMask(q_, ik_.limits, n_);
   if (out_.limit_mask) out_.flags |= kFlagAtLimit;
   out_.leds = held() ? kLedsHold : (homing_ ? kLedsHoming : modeLeds(mode_));
-  out_.tilt = tilt_.command();
+  out_.tilt = input_.intent().tilt;
 }
 
 }  // namespace wiiarm

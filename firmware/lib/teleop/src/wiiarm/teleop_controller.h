@@ -1,10 +1,14 @@
 // The teleoperation core (SPEC section 3, figure 5.1): once per control tick
-// it turns the Wii Remote's state into a new target, one IK step and the
+// it turns the operator's intent into a new target, one IK step and the
 // joint values the servos get. The operator moves a *target*; the end
 // effector follows. Portable C++17, no heap, no Arduino; the app forwards
-// TeleopOutput.leds (on change) and .rumble_ms (when > 0) to the remote.
+// TeleopOutput.leds (on change) and .rumble_ms (when > 0) to the device.
 //
-// Controls: button_map.h. Tilt: tilt_estimator.h. Units: SI (m, rad).
+// Input: the raw sample of whatever device is connected goes through the
+// input library's mapper (input_mapper.h), which this class owns so that its
+// state is part of the teleop state; everything below reads only the
+// resulting OperatorIntent (operator_intent.h: rates and actions). Controls
+// per device: device_mapping.h. Units: SI (m, rad).
 //
 // Precedence per tick: link fault (disconnected / input lost) > emergency
 // hold > homing > operator motion. In every case q stays finite and inside
@@ -21,12 +25,13 @@
 #include <cstdint>
 
 #include "wiiarm/arm_descriptor.h"
-#include "wiiarm/button_map.h"
+#include "wiiarm/control_mode.h"
 #include "wiiarm/ik_engine.h"
+#include "wiiarm/input_mapper.h"
 #include "wiiarm/input_sample.h"
 #include "wiiarm/limit_watch.h"
+#include "wiiarm/operator_intent.h"
 #include "wiiarm/teleop_config.h"
-#include "wiiarm/tilt_estimator.h"
 
 namespace wiiarm {
 
@@ -34,7 +39,7 @@ enum TeleopFlag : uint16_t {
   kFlagHold = 1u << 0,           // emergency hold (Home button or console)
   kFlagHoming = 1u << 1,         // moving to the home pose
   kFlagInputLost = 1u << 2,      // connected, but no report for input_timeout_ms
-  kFlagDisconnected = 1u << 3,   // no remote
+  kFlagDisconnected = 1u << 3,   // no input device
   kFlagNoAccel = 1u << 4,        // no usable accelerometer data: tilt does nothing
   kFlagTargetClamped = 1u << 5,  // target pulled back to max_target_distance
   kFlagAtLimit = 1u << 6,        // some joint sits on a limit (see limit_mask)
@@ -53,7 +58,7 @@ struct TeleopOutput {
   Mode mode = Mode::Cartesian;
   uint16_t flags = 0;          // TeleopFlag
   uint8_t limit_mask = 0;      // bit i: joint i on a limit (within 0.5 % of its range, limit_watch.h)
-  uint8_t leds = kLedsCartesian;  // desired player LEDs (button_map.h)
+  uint8_t leds = kLedsCartesian;  // desired player LEDs (control_mode.h)
   uint16_t rumble_ms = 0;      // > 0 only on the tick a pulse should start
   StepReport ik{};             // this tick's IK step (zero when none ran)
   TiltCommand tilt{};          // filtered tilt and commands (diagnostics, sign check)
@@ -82,6 +87,7 @@ class TeleopController {
   bool goHome();              // console "home", as the + button; false while held or faulted
   void setGripper(float closed_fraction);  // e.g. restore from settings, clamped to [0, 1]
 
+  // One control tick on the connected device's raw sample.
   const TeleopOutput& tick(const InputSample& in, uint32_t now_ms);
 
   const TeleopOutput& output() const { return out_; }
@@ -104,14 +110,18 @@ class TeleopController {
   // Limits in force one step closer to the configured ones, q pushed along;
   // true when q moved.
   bool rampLimits();
-  bool linkFault(const InputSample& in, uint32_t now_ms, uint16_t* flags) const;
+  // The intent's actions and motion (the link is up).
+  void apply(const OperatorIntent& it, const JointArray& q_before);
+  MapContext mapContext() const;
+  // Any rate the current mode would act on is non-zero.
+  bool motionRequested(const OperatorIntent& it) const;
   void startHoming();
   void stepHoming();
   float jointSpeed(int j) const;
   void moveJoint(int j, float command, float speed);
-  void driveWrist(uint16_t buttons);
-  void driveTarget(uint16_t buttons);
-  void driveJoints(uint16_t buttons);
+  void driveWrist(const OperatorIntent& it);
+  void driveTarget(const OperatorIntent& it);
+  void driveJoints(const OperatorIntent& it);
   // End of a tick: NaN guard, FK, limits and rumble, flags, then publish().
   void finish(bool operator_driving, const JointArray& q_before);
   void publish();  // state -> out_
@@ -133,8 +143,7 @@ class TeleopController {
   bool console_hold_ = false;
   bool remote_hold_ = false;
   bool was_held_ = false;
-  bool faulted_ = true;  // no remote yet: the first good tick resumes like a reconnection
-  uint16_t prev_buttons_ = 0;
+  bool faulted_ = true;  // no device yet: the first good tick resumes like a reconnection
 
   bool homing_ = false;
   JointArray home_from_{};
@@ -142,7 +151,7 @@ class TeleopController {
   float home_s_ = 0.f;   // progress 0..1
   float home_ds_ = 0.f;  // progress per tick
 
-  TiltEstimator tilt_{};
+  InputMapper input_{};
   LimitWatch limits_{};
   TeleopOutput out_{};
 };

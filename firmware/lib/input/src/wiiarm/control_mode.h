@@ -1,12 +1,9 @@
-// The operator's view of the remote in one place: the control table and the
-// LED table. The controller implements exactly these rows; the README table
-// is to be generated from buttonMapRows() / ledRows(), and the tests check
-// the controller against the directions written here.
+// What the operator switches between and what the player LEDs show, the
+// same for every input device.
 //
 // Frame: arm base frame, operator standing behind the arm looking along +x
-// (so +y is to the operator's left, +z up). Tilt signs: see tilt_estimator.h
-// ("nose up" and "roll left" are positive). Every positive input moves the
-// positive direction of the axis it drives.
+// (so +y is to the operator's left, +z up). Every positive input moves the
+// positive direction of the axis it drives (controls_table.h says which).
 #pragma once
 
 #include <cstddef>
@@ -20,37 +17,34 @@ constexpr int kModeCount = 3;
 const char* modeName(Mode m);   // "cartesian", "spherical", "joint"
 Mode nextMode(Mode m);          // Cartesian -> Spherical -> Joint -> Cartesian
 
-struct ButtonMapRow {
-  const char* control;
-  const char* cartesian;
-  const char* spherical;
-  const char* joint;
-};
-
-// Rows in display order; *count receives the number of rows.
-const ButtonMapRow* buttonMapRows(size_t* count);
-
 // Player LEDs: bit0 = LED1 .. bit3 = LED4. In accel mode Bluepad32 forces
 // LED3 (bit 2) on, so only LEDs 1, 2 and 4 carry meaning and the controller
 // never sets bit 2. A dark LED3 therefore tells the operator the remote was
 // connected without holding A (no accelerometer, tilt does nothing).
 // Steady patterns only: Bluepad32 sends LED changes with the next report,
-// so blinking would be irregular and costs a report per change.
+// so blinking would be irregular and costs a report per change. A gamepad
+// with player LEDs shows the same patterns; one with a light bar instead
+// shows a colour per pattern (the ESP32 layer).
 constexpr uint8_t kLed1 = 1u << 0;
 constexpr uint8_t kLed2 = 1u << 1;
 constexpr uint8_t kLed4 = 1u << 3;
 constexpr uint8_t kLedsCartesian = kLed1;
 constexpr uint8_t kLedsSpherical = kLed2;
 constexpr uint8_t kLedsJoint = kLed4;
+// Orientation hold adds the next LED to the mode's (it acts in the two
+// modes that steer a target; joint mode drives the joints directly).
+constexpr uint8_t kLedsCartesianOrient = kLed1 | kLed2;
+constexpr uint8_t kLedsSphericalOrient = kLed2 | kLed4;
 constexpr uint8_t kLedsHoming = kLed1 | kLed4;        // the two outer LEDs
 constexpr uint8_t kLedsHold = kLed1 | kLed2 | kLed4;  // all that we control
 
-uint8_t modeLeds(Mode m);
+// The mode's pattern; orientation_hold: the tool axis is being held.
+uint8_t modeLeds(Mode m, bool orientation_hold = false);
 
 struct LedRow {
   const char* state;
   uint8_t mask;
-  const char* leds;  // human-readable, e.g. "1 . (3) ." 
+  const char* leds;  // human-readable, e.g. "1 . (3) ."
 };
 const LedRow* ledRows(size_t* count);
 

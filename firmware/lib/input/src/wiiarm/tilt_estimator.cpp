@@ -17,11 +17,17 @@ float wrapDeg(float a) {
 }
 }  // namespace
 
-void TiltEstimator::configure(const TeleopConfig& raw) {
-  const TeleopConfig c = sanitized(raw);
-  dead_deg_ = c.tilt_deadzone_deg;
-  full_deg_ = c.tilt_full_deg;
-  filter_hz_ = c.tilt_filter_hz;
+void TiltEstimator::configure(const TiltConfig& raw) {
+  const TiltConfig def{};
+  TiltConfig c = raw;
+  if (!(std::isfinite(c.deadzone_deg) && c.deadzone_deg >= 0.f && c.deadzone_deg < 90.f))
+    c.deadzone_deg = def.deadzone_deg;
+  if (!(std::isfinite(c.full_deg) && c.full_deg >= 0.f)) c.full_deg = def.full_deg;
+  if (c.full_deg < c.deadzone_deg + 0.5f) c.full_deg = c.deadzone_deg + 0.5f;
+  if (!std::isfinite(c.filter_hz)) c.filter_hz = def.filter_hz;
+  dead_deg_ = c.deadzone_deg;
+  full_deg_ = c.full_deg;
+  filter_hz_ = c.filter_hz;
   if (invert_pitch_ != c.invert_pitch || invert_roll_ != c.invert_roll) rest_pending_ = true;
   invert_pitch_ = c.invert_pitch;
   invert_roll_ = c.invert_roll;

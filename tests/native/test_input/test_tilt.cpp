@@ -4,17 +4,17 @@
 
 #include <cmath>
 
-#include "rig.h"
+#include "input_rig.h"
 #include "wiiarm/tilt_estimator.h"
 
 namespace wiiarm {
 namespace {
 
 TiltEstimator makeTilt(float fc_hz, float dead = 6.f, float full = 35.f) {
-  TeleopConfig c{};
-  c.tilt_filter_hz = fc_hz;
-  c.tilt_deadzone_deg = dead;
-  c.tilt_full_deg = full;
+  TiltConfig c{};
+  c.filter_hz = fc_hz;
+  c.deadzone_deg = dead;
+  c.full_deg = full;
   TiltEstimator t;
   t.configure(c);
   return t;
@@ -89,8 +89,8 @@ TEST(Tilt, SignsFollowTheDocumentedConvention) {
 }
 
 TEST(Tilt, InvertFlagsFlipEachAxis) {
-  TeleopConfig c{};
-  c.tilt_filter_hz = 0.f;
+  TiltConfig c{};
+  c.filter_hz = 0.f;
   c.invert_pitch = true;
   TiltEstimator t;
   t.configure(c);

@@ -11,8 +11,8 @@
 //     pitch = atan2(-y, z)   > 0 when the nose (IR end) is raised
 //     roll  = atan2(-x, z)   > 0 when rolled to the left (left side down)
 // THE SIGNS ARE UNVERIFIED ON HARDWARE: if nose-up or roll-left reads
-// negative on the telemetry (TeleopOutput.tilt_pitch_deg/tilt_roll_deg), set
-// invert_pitch / invert_roll. Roll from x/z alone grows by 1/cos(pitch) when
+// negative on the telemetry (TeleopOutput.tilt), set invert_pitch /
+// invert_roll (settings tilt.inv_pitch / tilt.inv_roll). Roll from x/z alone grows by 1/cos(pitch) when
 // the remote is also pitched; with a rest pose near flat and tilts <= ~35
 // deg that coupling is small and it keeps both angles defined at rest.
 //
@@ -26,9 +26,16 @@
 
 #include <cstdint>
 
-#include "wiiarm/teleop_config.h"
-
 namespace wiiarm {
+
+// The estimator's settings (device parameters, fields of TeleopConfig).
+struct TiltConfig {
+  float deadzone_deg = 6.f;   // tilt below this (from the rest pose) is ignored
+  float full_deg = 35.f;      // tilt that gives full speed (> dead zone)
+  float filter_hz = 4.f;      // low-pass cut-off on the gravity vector; <= 0: unfiltered
+  bool invert_pitch = false;
+  bool invert_roll = false;
+};
 
 struct TiltCommand {
   float pitch = 0.f;      // [-1, 1], + = nose raised (after invert_pitch)
@@ -44,7 +51,9 @@ class TiltEstimator {
   // meaningless (free fall, a zero/garbage report): commands go to 0.
   static constexpr float kMinGravityCounts = 25.f;
 
-  void configure(const TeleopConfig& cfg);
+  // Out-of-range values fall back to the defaults above (the same rules
+  // as the parameter table: dead zone in [0, 90), full above the dead zone).
+  void configure(const TiltConfig& cfg);
 
   // Forget the filter (connection, accel mode toggled): the next valid sample
   // seeds it without a start-up transient and becomes the rest pose.

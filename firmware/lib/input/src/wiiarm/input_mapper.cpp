@@ -1,0 +1,95 @@
+#include "wiiarm/input_mapper.h"
+
+#include <type_traits>
+
+namespace wiiarm {
+
+static_assert(std::is_trivially_copyable<InputMapper>::value, "teleop snapshots copy the mapper");
+
+void InputMapper::configure(const InputConfig& cfg) {
+  cfg_ = cfg;
+  tilt_.configure(cfg.tilt);
+  derive();
+}
+
+LinkState InputMapper::link(const InputSample& s, uint32_t now_ms) const {
+  const DeviceMapping* m = s.connected ? deviceMapping(s.device) : nullptr;
+  if (m == nullptr) return LinkState::kDisconnected;
+  // A remote without the accelerometer reports only when a button changes,
+  // so a held button is no reason to stop: its link state decides. One that
+  // reports continuously (accelerometer mode) and falls silent, or whose
+  // stick or trigger is held away from rest (its last report would go on
+  // driving the arm), has lost its input.
+  const bool expect_reports = (m->uses_tilt && s.accel_valid) || (m->analog_held && m->analog_held(s));
+  if (!expect_reports) return LinkState::kOk;
+  // Wrap-safe age; a report stamped "in the future" (clock skew) is fresh.
+  const int32_t age = int32_t(now_ms - s.last_report_ms);
+  return age > int32_t(cfg_.input_timeout_ms) ? LinkState::kInputLost : LinkState::kOk;
+}
+
+void InputMapper::resume(const InputSample& s) {
+  tilt_.reset();
+  device_ = s.device;
+  prev_buttons_ = s.buttons;
+  aiming_ = false;
+}
+
+void InputMapper::captureRest() {
+  tilt_.captureRest();
+  derive();
+}
+
+const OperatorIntent& InputMapper::map(const InputSample& s, const MapContext& ctx, float dt) {
+  const DeviceMapping* m = deviceMapping(s.device);
+  // Plugged in or out under a live connection: buttons held across the
+  // change are not presses, and this tick moves nothing.
+  still_ = device_ != InputDevice::kNone && s.device != device_;
+  if (still_) {
+    prev_buttons_ = s.buttons;
+    aiming_ = false;
+    if (m == nullptr || !m->uses_tilt) tilt_.reset();
+  }
+  device_ = s.device;
+  sample_ = s;
+  ctx_ = ctx;
+  tilt_.update(s.accel, s.accel_valid && m != nullptr && m->uses_tilt, dt);
+  if (still_) tilt_.captureRest();  // a remote still tilted is the new neutral
+
+  const uint32_t pressed = s.buttons & ~prev_buttons_;
+  prev_buttons_ = s.buttons;
+  intent_.actions = (m != nullptr && !still_) ? m->actions(pressed) : 0;
+  intent_.interrupt = still_ || (m != nullptr && (pressed & ~m->gripper_buttons) != 0);
+  intent_.device_changed = still_;
+  return refresh(ctx);
+}
+
+const OperatorIntent& InputMapper::refresh(const MapContext& ctx) {
+  ctx_ = ctx;
+  const DeviceMapping* m = deviceMapping(device_);
+  const bool aim = m != nullptr && m->aiming != nullptr && m->aiming(sample_.buttons, ctx_);
+  // Starting or stopping to aim: the tilt held now is neutral for what it
+  // steers next, so neither the tool nor the target jumps.
+  if (aim != aiming_) tilt_.captureRest();
+  aiming_ = aim;
+  derive();
+  return intent_;
+}
+
+void InputMapper::derive() {
+  const DeviceMapping* m = deviceMapping(device_);
+  OperatorIntent& o = intent_;
+  for (float& v : o.move) v = 0.f;
+  o.wrist = o.gripper = o.tool_pitch = o.tool_yaw = 0.f;
+  o.tilt = tilt_.command();
+  o.tilt_missing = m != nullptr && m->uses_tilt && !o.tilt.valid;
+  if (m == nullptr || still_) return;
+  const DeviceInputs in{sample_, tilt_.command(), aiming_};
+  m->rates(in, ctx_, o);
+  for (float& v : o.move) v = clampRate(v);
+  o.wrist = clampRate(o.wrist);
+  o.gripper = clampRate(o.gripper);
+  o.tool_pitch = clampRate(o.tool_pitch);
+  o.tool_yaw = clampRate(o.tool_yaw);
+}
+
+}  // namespace wiiarm

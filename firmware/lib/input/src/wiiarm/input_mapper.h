@@ -1,0 +1,66 @@
+// A device's raw sample -> the operator's intent, once per control tick:
+// picks the device's mapping (device_mapping.h), keeps what a mapping needs
+// across ticks (the previous buttons, so an action fires once per press;
+// the Wii Remote's tilt filter and rest pose; the aim modifier), decides
+// whether the link still delivers input, and makes a device change under a
+// live connection (a Nunchuk plugged in or out) a still tick rather than a
+// jump or a fault.
+//
+// The teleop core owns one InputMapper; everything in it is plain data
+// (trivially copyable), so a snapshot of the teleop state is a copy.
+#pragma once
+
+#include <cstdint>
+
+#include "wiiarm/device_mapping.h"
+#include "wiiarm/input_sample.h"
+#include "wiiarm/operator_intent.h"
+#include "wiiarm/tilt_estimator.h"
+
+namespace wiiarm {
+
+struct InputConfig {
+  TiltConfig tilt{};
+  // A device that should be reporting (the Wii Remote in accelerometer
+  // mode, or any device with a stick or trigger away from rest) and sends
+  // nothing for this long has lost its input.
+  uint16_t input_timeout_ms = 300;
+};
+
+class InputMapper {
+ public:
+  void configure(const InputConfig& cfg);
+
+  // Whether the sample's link delivers input now. Pure.
+  LinkState link(const InputSample& s, uint32_t now_ms) const;
+
+  // The link is back (or the first good tick): the filter starts afresh from
+  // this sample, and controls held now are not presses.
+  void resume(const InputSample& s);
+  // Re-centre: the current tilt becomes the neutral pose (rates from tilt 0 now).
+  void captureRest();
+
+  // One tick: edges, filter, actions and rates for ctx.
+  const OperatorIntent& map(const InputSample& s, const MapContext& ctx, float dt);
+  // The rates again for another context (the mode or orientation hold
+  // changed during the tick); actions stay those of the tick.
+  const OperatorIntent& refresh(const MapContext& ctx);
+
+  const OperatorIntent& intent() const { return intent_; }
+  InputDevice device() const { return device_; }
+
+ private:
+  void derive();  // rates of intent_ from sample_, tilt_, ctx_
+
+  InputConfig cfg_{};
+  InputDevice device_ = InputDevice::kNone;  // of the last mapped sample
+  InputSample sample_{};
+  uint32_t prev_buttons_ = 0;
+  bool aiming_ = false;
+  bool still_ = false;  // this tick's rates are held at 0 (device change)
+  MapContext ctx_{};
+  TiltEstimator tilt_{};
+  OperatorIntent intent_{};
+};
+
+}  // namespace wiiarm

@@ -1,0 +1,49 @@
+// The Wii Remote alone (InputDevice::kWiiRemote), held like a pointer,
+// buttons up: tilt steers, the d-pad drives the third axis and the wrist.
+#include "wiiarm/device_mapping.h"
+#include "wiiarm/wii_mapping_common.h"
+
+namespace wiiarm {
+
+namespace {
+
+const ControlRow kRows[] = {
+    {"tilt pitch (nose up +)", "z: up +", "phi elevation: up +", "joint_mode[1] +"},
+    {"tilt roll (left side down +)", "y: left +", "theta azimuth about base z: CCW from above +",
+     "joint_mode[0] +"},
+    {"d-pad up / down", "x: forward + / back -", "radius r: out + / in -", "joint_mode[2] + / -"},
+    {"d-pad right / left", "wrist rotate + / -", "wrist rotate + / -", "wrist rotate + / -"},
+    {"A (hold)", "gripper open", "gripper open", "gripper open"},
+    {"B (hold)", "gripper close", "gripper close", "gripper close"},
+    {"1", "re-center target on the end effector", "re-center target on the end effector", "joint_mode[3] -"},
+    {"2", "orientation hold on / off", "orientation hold on / off", "joint_mode[3] +"},
+    {"1 (held) + tilt, orientation hold on", kAimText, kAimText, "-"},
+    {"- (minus)", "next mode: spherical", "next mode: joint", "next mode: cartesian"},
+    {"+ (plus)", "go to home pose (again: cancel)", "go to home pose (again: cancel)",
+     "go to home pose (again: cancel)"},
+    {"Home", "emergency hold on / off", "emergency hold on / off", "emergency hold on / off"},
+};
+
+void rates(const DeviceInputs& in, const MapContext& ctx, OperatorIntent& o) {
+  const uint32_t b = in.sample.buttons;
+  o.move[kMoveForward] = buttonPair(b, kBtnUp, kBtnDown);
+  if (in.aiming) {
+    o.tool_pitch = in.tilt.pitch;
+    o.tool_yaw = in.tilt.roll;
+  } else {
+    o.move[kMoveLeft] = in.tilt.roll;
+    o.move[kMoveUp] = in.tilt.pitch;
+  }
+  if (ctx.mode == Mode::Joint) o.move[kMoveAux] = buttonPair(b, kBtnTwo, kBtnOne);
+  o.wrist = buttonPair(b, kBtnRight, kBtnLeft);
+  o.gripper = buttonPair(b, kBtnB, kBtnA);
+}
+
+}  // namespace
+
+extern const DeviceMapping kWiiRemoteMapping = {
+    InputDevice::kWiiRemote, "Wii Remote", true, kBtnA | kBtnB, &wiiActions, &wiiAiming, nullptr, &rates,
+    kRows, sizeof(kRows) / sizeof(kRows[0]),
+};
+
+}  // namespace wiiarm
