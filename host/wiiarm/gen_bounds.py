@@ -7,7 +7,8 @@ place: the C++). `wiiarm gen` writes host/wiiarm/param_bounds.py from
 - firmware/lib/console/src/wiiarm/param_defs.cpp: the rows of the parameter
   table (name, scope, type, range, exclusive minimum);
 - firmware/lib/solver/src/wiiarm/joint_types.h: kMaxJoints;
-- firmware/lib/console/src/wiiarm/settings.h: kArmNameSize, kOutputKindCount;
+- firmware/lib/console/src/wiiarm/settings.h: kArmNameSize;
+- firmware/lib/servo_out/src/wiiarm/output_kinds.h: kOutputKindCount (the rows of the output table);
 - firmware/lib/teleop/src/wiiarm/teleop_config.h: kMinInputTimeoutMs;
 
 and `wiiarm gen --check` (and a test) fail when the module is stale. The
@@ -27,6 +28,7 @@ SOURCES = (
     "firmware/lib/console/src/wiiarm/param_defs.cpp",
     "firmware/lib/solver/src/wiiarm/joint_types.h",
     "firmware/lib/console/src/wiiarm/settings.h",
+    "firmware/lib/servo_out/src/wiiarm/output_kinds.h",
     "firmware/lib/teleop/src/wiiarm/teleop_config.h",
 )
 # name in C++ -> name in Python

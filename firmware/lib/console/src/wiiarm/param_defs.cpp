@@ -35,10 +35,6 @@ constexpr Storage storageOfAccessor(F f) {
   [](Settings& s, int j) -> void* { (void)j; return &(s.expr); },   \
       storageOfAccessor([](Settings& s, int j) { (void)j; return &(s.expr); })
 
-// Same names as outputKindName() of servo_output.h (a test checks).
-const char* const kOutputNames[] = {"none", "mini_ssc", "ssc32", "pwm"};
-static_assert(sizeof(kOutputNames) / sizeof(kOutputNames[0]) == kOutputKindCount, "out.kind names");
-
 using S = Scope;
 using T = ParamType;
 using D = Dim;
@@ -84,7 +80,7 @@ const Def kDefs[] = {
     {"rumble.ms", S::kGlobal, T::kInt, D::kFixed, "ms", 0.f, 5000.f, false, WA_FIELD(teleop.rumble_ms),
      "rumble pulse when a joint reaches a limit (0 = off)"},
     {"out.kind", S::kGlobal, T::kEnum, D::kFixed, "", 0.f, kOutputKindCount - 1, false, WA_FIELD(output),
-     "servo output: none, Mini SSC II, SSC-32 or PWM pins", kOutputNames, kOutputKindCount},
+     "servo output: none, Mini SSC II, SSC-32 or PWM pins", kOutputKindNames.data(), kOutputKindCount},
     {"out.baud", S::kGlobal, T::kInt, D::kFixed, "baud", 1200.f, 1000000.f, false, WA_FIELD(servo_baud),
      "serial servo board baud rate (Mini SSC II: 2400 or 9600)"},
     {"tlm.hz", S::kGlobal, T::kInt, D::kFixed, "Hz", 1.f, 500.f, false, WA_FIELD(telemetry_hz),

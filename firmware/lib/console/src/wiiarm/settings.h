@@ -24,7 +24,7 @@
 
 #include "wiiarm/arm_descriptor.h"
 #include "wiiarm/ik_engine.h"
-#include "wiiarm/servo_output.h"  // OutputKind, outputKindName
+#include "wiiarm/output_kinds.h"  // OutputKind, kOutputKindCount, outputKindName
 #include "wiiarm/teleop_config.h"
 
 namespace wiiarm {
@@ -39,7 +39,6 @@ constexpr size_t kSettingsHeaderSize = 8;
 constexpr size_t kSettingsMaxRecord = 512;        // NVS blob / buffer size; checked by a test
 constexpr size_t kArmNameSize = 16;               // NVS-friendly, fits every arm name
 
-constexpr int kOutputKindCount = 4;  // OutputKind of servo_output.h: none, mini_ssc, ssc32, pwm
 
 struct JointSettings {
   float min, max;         // limits (rad or m), inside the arm's mechanical range; limited joints only

@@ -8,7 +8,9 @@ ServoChannels channelsOf(const ServoFrame& f) {
   return c;
 }
 
-EncodeResult MiniSscEncoder::encode(const ServoFrame& f, size_t budget, uint8_t* out, size_t cap) {
+namespace mini_ssc {
+
+EncodeResult encode(const ServoFrame& f, SendTracker& sent, size_t budget, EncodeTarget& out) {
   EncodeResult r;
   uint8_t candidates = 0;
   for (int i = 0; i < f.count && i < kServoSlots; ++i) {
@@ -18,28 +20,32 @@ EncodeResult MiniSscEncoder::encode(const ServoFrame& f, size_t budget, uint8_t*
       r.refused_mask |= static_cast<uint8_t>(1u << i);
       continue;
     }
-    if (tracker_.changed(s.channel, s.raw)) candidates |= static_cast<uint8_t>(1u << i);
+    if (sent.changed(s.channel, s.raw)) candidates |= static_cast<uint8_t>(1u << i);
   }
-  const size_t limit = budget < cap ? budget : cap;
+  const size_t limit = budget < out.cap ? budget : out.cap;
   uint8_t ord[kServoSlots];
-  const int n = tracker_.order(candidates, channelsOf(f).ch, ord);
+  const int n = sent.order(candidates, channelsOf(f).ch, ord);
   for (int k = 0; k < n; ++k) {
     const int i = ord[k];
-    if (out == nullptr || r.bytes + kCommandBytes > limit) {
+    if (out.bytes == nullptr || r.bytes + kCommandBytes > limit) {
       for (int j = k; j < n; ++j) r.pending_mask |= static_cast<uint8_t>(1u << ord[j]);
       break;
     }
     const ServoSlot& s = f.slot[i];
-    out[r.bytes++] = kSync;
-    out[r.bytes++] = s.channel;
-    out[r.bytes++] = s.raw;
-    tracker_.markSent(s.channel, s.raw);
+    out.bytes[r.bytes++] = kSync;
+    out.bytes[r.bytes++] = s.channel;
+    out.bytes[r.bytes++] = s.raw;
+    sent.markSent(s.channel, s.raw);
     r.sent_mask |= static_cast<uint8_t>(1u << i);
   }
   return r;
 }
 
-size_t formatSsc32Command(uint8_t channel, uint16_t us, char* out) {
+}  // namespace mini_ssc
+
+namespace ssc32 {
+
+size_t formatCommand(uint8_t channel, uint16_t us, char* out) {
   size_t n = 0;
   out[n++] = '#';
   if (channel >= 10) out[n++] = static_cast<char>('0' + channel / 10 % 10);
@@ -56,7 +62,7 @@ size_t formatSsc32Command(uint8_t channel, uint16_t us, char* out) {
   return n;
 }
 
-EncodeResult Ssc32Encoder::encode(const ServoFrame& f, size_t budget, char* out, size_t cap) {
+EncodeResult encode(const ServoFrame& f, SendTracker& sent, size_t budget, EncodeTarget& out) {
   EncodeResult r;
   uint8_t candidates = 0;
   for (int i = 0; i < f.count && i < kServoSlots; ++i) {
@@ -66,30 +72,53 @@ EncodeResult Ssc32Encoder::encode(const ServoFrame& f, size_t budget, char* out,
       r.refused_mask |= static_cast<uint8_t>(1u << i);
       continue;
     }
-    if (tracker_.changed(s.channel, s.pulse_us)) candidates |= static_cast<uint8_t>(1u << i);
+    if (sent.changed(s.channel, s.pulse_us)) candidates |= static_cast<uint8_t>(1u << i);
   }
-  const size_t limit = budget < cap ? budget : cap;
+  const size_t limit = budget < out.cap ? budget : out.cap;
   uint8_t ord[kServoSlots];
-  const int n = tracker_.order(candidates, channelsOf(f).ch, ord);
+  const int n = sent.order(candidates, channelsOf(f).ch, ord);
   size_t used = 0;
   for (int k = 0; k < n; ++k) {
     const int i = ord[k];
     const ServoSlot& s = f.slot[i];
     char cmd[kMaxCommandBytes];
-    const size_t len = formatSsc32Command(s.channel, s.pulse_us, cmd);
+    const size_t len = formatCommand(s.channel, s.pulse_us, cmd);
     // +1: the group's carriage return must fit too.
-    if (out == nullptr || used + len + 1 > limit) {
+    if (out.bytes == nullptr || used + len + 1 > limit) {
       for (int j = k; j < n; ++j) r.pending_mask |= static_cast<uint8_t>(1u << ord[j]);
       break;
     }
-    for (size_t c = 0; c < len; ++c) out[used++] = cmd[c];
-    tracker_.markSent(s.channel, s.pulse_us);
+    for (size_t c = 0; c < len; ++c) out.bytes[used++] = static_cast<uint8_t>(cmd[c]);
+    sent.markSent(s.channel, s.pulse_us);
     r.sent_mask |= static_cast<uint8_t>(1u << i);
   }
-  if (used > 0) out[used++] = '\r';
+  if (used > 0) out.bytes[used++] = '\r';
   r.bytes = used;
   return r;
 }
+
+}  // namespace ssc32
+
+namespace pwm {
+
+EncodeResult encode(const ServoFrame& f, SendTracker& sent, size_t /*budget*/, EncodeTarget& out) {
+  EncodeResult r;
+  for (int i = 0; i < f.count && i < kServoSlots; ++i) {
+    const ServoSlot& s = f.slot[i];
+    if (!s.present || s.pulse_status != CalStatus::kOk) continue;
+    if (!sent.changed(s.channel, s.pulse_us)) continue;
+    if (out.pwm == nullptr || out.pwm_count >= kServoSlots) {
+      r.pending_mask |= static_cast<uint8_t>(1u << i);
+      continue;
+    }
+    out.pwm[out.pwm_count++] = PwmWrite{s.channel, s.pulse_us};
+    sent.markSent(s.channel, s.pulse_us);
+    r.sent_mask |= static_cast<uint8_t>(1u << i);
+  }
+  return r;
+}
+
+}  // namespace pwm
 
 uint32_t pwmDutyForPulse(uint16_t pulse_us, uint8_t resolution_bits, uint32_t freq_hz) {
   if (freq_hz == 0 || resolution_bits == 0 || resolution_bits > 20) return 0;

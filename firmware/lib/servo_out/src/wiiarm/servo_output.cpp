@@ -35,29 +35,6 @@ bool operator==(const ServoOutputConfig& a, const ServoOutputConfig& b) {
          a.max_speed == b.max_speed && a.gripper_speed == b.gripper_speed;
 }
 
-const char* outputKindName(OutputKind k) {
-  switch (k) {
-    case OutputKind::kNone: return "none";
-    case OutputKind::kMiniSsc: return "mini_ssc";
-    case OutputKind::kSsc32: return "ssc32";
-    case OutputKind::kPwm: return "pwm";
-  }
-  return "none";
-}
-
-bool parseOutputKind(const char* name, OutputKind* out) {
-  if (name == nullptr || out == nullptr) return false;
-  static constexpr OutputKind kAll[] = {OutputKind::kNone, OutputKind::kMiniSsc, OutputKind::kSsc32,
-                                        OutputKind::kPwm};
-  for (OutputKind k : kAll) {
-    if (std::strcmp(name, outputKindName(k)) == 0) {
-      *out = k;
-      return true;
-    }
-  }
-  return false;
-}
-
 const char* configErrorName(ConfigError e) {
   switch (e) {
     case ConfigError::kNone: return "none";
@@ -71,23 +48,17 @@ const char* configErrorName(ConfigError e) {
 
 ConfigError ServoOutputCore::validate(bool have_serial, bool have_pwm, int8_t* bad_slot) const {
   *bad_slot = -1;
-  const bool serial_kind = cfg_.kind == OutputKind::kMiniSsc || cfg_.kind == OutputKind::kSsc32;
-  if (serial_kind && !have_serial) return ConfigError::kNoSink;
-  if (cfg_.kind == OutputKind::kPwm && !have_pwm) return ConfigError::kNoSink;
-  if (serial_kind && (cfg_.baud == 0 || cfg_.period_us == 0)) return ConfigError::kBadBaud;
-  if (cfg_.kind == OutputKind::kNone) return ConfigError::kNone;
+  const OutputEncoder& enc = outputEncoder(cfg_.kind);
+  if (enc.sink == OutputSink::kSerial && !have_serial) return ConfigError::kNoSink;
+  if (enc.sink == OutputSink::kPwm && !have_pwm) return ConfigError::kNoSink;
+  if (enc.sink == OutputSink::kSerial && (cfg_.baud == 0 || cfg_.period_us == 0)) return ConfigError::kBadBaud;
+  if (enc.encode == nullptr) return ConfigError::kNone;
 
   // The frame layout (joints, then gripper) gives each slot's channel.
   const ServoFrame layout = computeServoFrame(map_, JointArray{}, 0.f);
   for (int i = 0; i < layout.count; ++i) {
     const uint8_t ch = layout.slot[i].channel;
-    bool ok = true;
-    switch (cfg_.kind) {
-      case OutputKind::kMiniSsc: ok = ch <= MiniSscEncoder::kMaxId; break;
-      case OutputKind::kSsc32: ok = ch <= Ssc32Encoder::kMaxChannel; break;
-      case OutputKind::kPwm: ok = ch < cfg_.pwm_outputs; break;
-      case OutputKind::kNone: break;
-    }
+    const bool ok = ch <= enc.max_channel && (enc.sink != OutputSink::kPwm || ch < cfg_.pwm_outputs);
     if (!ok) {
       *bad_slot = static_cast<int8_t>(i);
       return ConfigError::kBadChannel;
@@ -115,18 +86,16 @@ ConfigError ServoOutputCore::configure(const ServoMap& map, const ServoOutputCon
   const ConfigError err = validate(have_serial, have_pwm, &bad_slot);
   status_.config_error = err;
   status_.config_error_slot = bad_slot;
-  status_.kind = err == ConfigError::kNone ? cfg_.kind : OutputKind::kNone;
-  const uint16_t max_cmd = static_cast<uint16_t>(cfg_.kind == OutputKind::kSsc32
-                                                     ? Ssc32Encoder::kMaxCommandBytes + 1
-                                                     : MiniSscEncoder::kCommandBytes);
-  budget_.configure(cfg_.baud, cfg_.period_us, max_cmd);
+  status_.kind = err == ConfigError::kNone ? outputEncoder(cfg_.kind).kind : OutputKind::kNone;
+  // Only a serial line has a byte budget; the credit it carried survives a
+  // configure() of the same line (speed and period unchanged).
+  const OutputEncoder& enc = outputEncoder(cfg_.kind);
+  if (enc.sink == OutputSink::kSerial) budget_.configure(cfg_.baud, cfg_.period_us, enc.max_command_bytes);
   return err;
 }
 
 void ServoOutputCore::resend() {
-  mini_ssc_.reset();
-  ssc32_.reset();
-  pwm_tracker_.reset();
+  for (SendTracker& t : sent_) t.reset();
   budget_.reset();
 }
 
@@ -204,41 +173,21 @@ void ServoOutputCore::step(const JointArray& q, float gripper_fraction, bool hol
   pwm_count_ = 0;
   ++status_.updates;
 
-  const OutputKind kind = status_.kind;
-  const bool use_raw = kind == OutputKind::kNone || kind == OutputKind::kMiniSsc;
+  const OutputEncoder& enc = outputEncoder(status_.kind);
+  const bool use_raw = enc.raw;
   uint8_t refused = 0;
   for (int i = 0; i < frame_.count; ++i) {
     const CalStatus s = use_raw ? frame_.slot[i].raw_status : frame_.slot[i].pulse_status;
     if (frame_.slot[i].present && s != CalStatus::kOk) refused |= static_cast<uint8_t>(1u << i);
   }
 
-  switch (kind) {
-    case OutputKind::kNone: break;
-    case OutputKind::kMiniSsc: status_.ramping_mask = rampCommands(mini_ssc_.tracker(), true, hold); break;
-    case OutputKind::kSsc32: status_.ramping_mask = rampCommands(ssc32_.tracker(), false, hold); break;
-    case OutputKind::kPwm: status_.ramping_mask = rampCommands(pwm_tracker_, false, hold); break;
-  }
-
   EncodeResult r;
-  switch (kind) {
-    case OutputKind::kNone:
-      break;
-    case OutputKind::kMiniSsc:
-      r = mini_ssc_.encode(frame_, budget_.refill(), buf_, sizeof(buf_));
-      break;
-    case OutputKind::kSsc32:
-      r = ssc32_.encode(frame_, budget_.refill(), reinterpret_cast<char*>(buf_), sizeof(buf_));
-      break;
-    case OutputKind::kPwm:
-      for (int i = 0; i < frame_.count; ++i) {
-        const ServoSlot& s = frame_.slot[i];
-        if (!s.present || s.pulse_status != CalStatus::kOk) continue;
-        if (!pwm_tracker_.changed(s.channel, s.pulse_us)) continue;
-        pwm_writes_[pwm_count_++] = PwmWrite{s.channel, s.pulse_us};
-        pwm_tracker_.markSent(s.channel, s.pulse_us);
-        r.sent_mask |= static_cast<uint8_t>(1u << i);
-      }
-      break;
+  if (enc.encode != nullptr) {
+    SendTracker& sent = sent_[static_cast<int>(enc.kind)];
+    status_.ramping_mask = rampCommands(sent, use_raw, hold);
+    EncodeTarget target{buf_, sizeof(buf_), pwm_writes_, 0};
+    r = enc.encode(frame_, sent, enc.sink == OutputSink::kSerial ? budget_.refill() : 0, target);
+    pwm_count_ = target.pwm_count;
   }
   refused |= r.refused_mask;
   status_.sent_mask = r.sent_mask;

@@ -1,6 +1,8 @@
-// Joint values + gripper fraction -> servo commands on the selected output:
-// a Mini SSC II or SSC-32 byte stream through hal.h's ServoSerial, or pulse
-// widths through ServoPwm. Call update() once per control tick.
+// Joint values + gripper fraction -> servo commands on the selected output
+// (output_kinds.h: a Mini SSC II or SSC-32 byte stream through hal.h's
+// ServoSerial, or pulse widths through ServoPwm). Call update() once per
+// control tick. Nothing here knows a particular board: each kind's row of
+// the output table says what it needs and which encoder writes it.
 //
 // Guarantees: nothing is ever emitted for a refused value (NaN, infinite,
 // beyond a calibration point, bad calibration): that servo keeps its last
@@ -23,16 +25,12 @@
 
 #include "wiiarm/hal.h"
 #include "wiiarm/joint_types.h"
+#include "wiiarm/output_kinds.h"
+#include "wiiarm/send_tracker.h"
 #include "wiiarm/servo_encoders.h"
 #include "wiiarm/servo_frame.h"
 
 namespace wiiarm {
-
-enum class OutputKind : uint8_t { kNone = 0, kMiniSsc = 1, kSsc32 = 2, kPwm = 3 };
-
-const char* outputKindName(OutputKind k);  // "none", "mini_ssc", "ssc32", "pwm"
-// Accepts the names above; returns false (and leaves *out) for anything else.
-bool parseOutputKind(const char* name, OutputKind* out);
 
 struct ServoOutputConfig {
   OutputKind kind = OutputKind::kNone;
@@ -75,17 +73,10 @@ struct ServoOutputStatus {
   int8_t last_refused_slot = -1;
 };
 
-struct PwmWrite {
-  uint8_t output;
-  uint16_t pulse_us;
-};
-
 // Everything but the sinks: computes each tick's frame and what to emit.
 class ServoOutputCore {
  public:
-  static constexpr size_t kBufferBytes = Ssc32Encoder::kMaxFrameBytes > MiniSscEncoder::kMaxFrameBytes
-                                             ? Ssc32Encoder::kMaxFrameBytes
-                                             : MiniSscEncoder::kMaxFrameBytes;
+  static constexpr size_t kBufferBytes = maxSerialFrameBytes();
 
   // Validates channels for the kind. What each channel was sent is kept (a
   // channel whose command is unchanged is not sent again; a changed one
@@ -121,9 +112,9 @@ class ServoOutputCore {
   ServoOutputConfig cfg_{};
   ServoOutputStatus status_{};
   ServoFrame frame_{};
-  MiniSscEncoder mini_ssc_;
-  Ssc32Encoder ssc32_;
-  SendTracker pwm_tracker_;
+  // What each kind last sent per channel: one tracker per output kind, so
+  // switching kinds and back, or any reconfiguration, forgets nothing.
+  SendTracker sent_[kOutputKindCount];
   SerialBudget budget_;
   uint8_t buf_[kBufferBytes] = {};
   size_t serial_len_ = 0;
