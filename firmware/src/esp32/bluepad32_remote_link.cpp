@@ -3,8 +3,12 @@
 #include <atomic>
 #include <cstdint>
 
+#include "wii_report_filter.h"
+#include "wiiarm/bluepad32_gamepad_map.h"
+
 #include <arduino_platform.h>  // arduino_get_internal_hid_device() (4.2.0+), extern "C" inside
 #include <btstack_run_loop.h>  // btstack_run_loop_execute_on_main_thread(), extern "C" inside
+#include <esp_timer.h>
 
 extern "C" {
 // This header has no extern "C" guard of its own (Bluepad32 4.2.0).
@@ -23,6 +27,16 @@ static_assert(wiiarm::bp32::kButtonX == BUTTON_X, "uni_gamepad.h BUTTON_X");
 static_assert(wiiarm::bp32::kButtonY == BUTTON_Y, "uni_gamepad.h BUTTON_Y");
 static_assert(wiiarm::bp32::kButtonShoulderL == BUTTON_SHOULDER_L, "uni_gamepad.h BUTTON_SHOULDER_L");
 static_assert(wiiarm::bp32::kButtonShoulderR == BUTTON_SHOULDER_R, "uni_gamepad.h BUTTON_SHOULDER_R");
+static_assert(wiiarm::bp32::kButtonTriggerL == BUTTON_TRIGGER_L, "uni_gamepad.h BUTTON_TRIGGER_L");
+static_assert(wiiarm::bp32::kButtonTriggerR == BUTTON_TRIGGER_R, "uni_gamepad.h BUTTON_TRIGGER_R");
+static_assert(wiiarm::bp32::kButtonThumbL == BUTTON_THUMB_L, "uni_gamepad.h BUTTON_THUMB_L");
+static_assert(wiiarm::bp32::kButtonThumbR == BUTTON_THUMB_R, "uni_gamepad.h BUTTON_THUMB_R");
+static_assert(wiiarm::bp32::kMiscCapture == MISC_BUTTON_CAPTURE, "uni_gamepad.h MISC_BUTTON_CAPTURE");
+static_assert(wiiarm::bp32::kModelXBoxOne == Controller::CONTROLLER_TYPE_XBoxOneController, "ArduinoController.h");
+static_assert(wiiarm::bp32::kModelPS4 == Controller::CONTROLLER_TYPE_PS4Controller, "ArduinoController.h");
+static_assert(wiiarm::bp32::kModelWii == Controller::CONTROLLER_TYPE_WiiController, "ArduinoController.h");
+static_assert(wiiarm::bp32::kModelSwitchPro == Controller::CONTROLLER_TYPE_SwitchProController, "ArduinoController.h");
+static_assert(wiiarm::bp32::kModelPS5 == Controller::CONTROLLER_TYPE_PS5Controller, "ArduinoController.h");
 static_assert(wiiarm::bp32::kMiscSystem == MISC_BUTTON_SYSTEM, "uni_gamepad.h MISC_BUTTON_SYSTEM");
 static_assert(wiiarm::bp32::kMiscSelect == MISC_BUTTON_SELECT, "uni_gamepad.h MISC_BUTTON_SELECT");
 static_assert(wiiarm::bp32::kMiscStart == MISC_BUTTON_START, "uni_gamepad.h MISC_BUTTON_START");
@@ -93,18 +107,24 @@ void probeOnBtThread(void* /*context*/) {
   uni_hid_device_t* d = arduino_get_internal_hid_device(g_probe_idx.load());
   if (d != nullptr && d->controller_type == CONTROLLER_TYPE_WiiController) {
     const int sub = static_cast<int>(d->controller_subtype);
-    bool accel_requested = false;
     if (isWiiRemoteSubtype(sub)) {
+      if (wiiarm::esp32::wiiReportFilterInstalled(d)) {
+        // A re-probe of a silent remote: a lost handshake reply is retried,
+        // else the mode of what is plugged in is asked for again.
+        wiiarm::esp32::wiiReportFilterOnSilence(d, static_cast<uint32_t>(esp_timer_get_time() / 1000));
+      } else {
+        bool accel = sub == CONTROLLER_SUBTYPE_WIIMOTE_ACCEL || sub == CONTROLLER_SUBTYPE_WIIMOTE_NUNCHUK_ACCEL;
 #if WIIARM_BP32_FORCE_ACCEL
-      if (sub != CONTROLLER_SUBTYPE_WIIMOTE_ACCEL) {
-        uni_hid_parser_wii_set_mode(d, WII_MODE_ACCEL);  // also makes the parser light LED3
-        accel_requested = true;
-      }
+        if (!accel) uni_hid_parser_wii_set_mode(d, WII_MODE_ACCEL);  // also makes the parser light LED3
+        accel = true;
 #endif
-      const uint8_t in_use = wiiarm::bp32::reportInUse(sub, accel_requested);
-      const uint8_t want = wiiarm::bp32::reportToRequest(in_use);  // 0x35 -> 0x31 (parser already in accel mode)
-      uni_hid_parser_wii_request_report_type(d, static_cast<wii_report_type_t>(want));
-      g_report.store(want);
+        const bool nunchuk =
+            sub == CONTROLLER_SUBTYPE_WIIMOTE_NUNCHUK || sub == CONTROLLER_SUBTYPE_WIIMOTE_NUNCHUK_ACCEL;
+        // The filter decodes 0x35 (and 0x32), so a Nunchuk no longer costs the tilt.
+        const uint8_t want = wiiarm::esp32::installWiiReportFilter(d, nunchuk, accel);
+        uni_hid_parser_wii_request_report_type(d, static_cast<wii_report_type_t>(want));
+      }
+      g_report.store(wiiarm::esp32::wiiReportFilterMode());
     }
     g_probe_subtype.store(sub);
   }
@@ -143,14 +163,18 @@ void Bluepad32RemoteLink::begin(bool start_scanning) {
 void Bluepad32RemoteLink::onConnected(ControllerPtr ctl) {
   if (ctl == nullptr) return;
   if (ctl_ != nullptr && ctl_ != ctl) {
-    ctl->disconnect();  // one remote at a time
+    ctl->disconnect();  // one device at a time
     return;
   }
-  if (ctl->getModel() != Controller::CONTROLLER_TYPE_WiiController) {
-    ctl->disconnect();  // not a Wii device
+  const int model = ctl->getModel();
+  const bool gamepad = bp32::isStandardGamepad(model) && ctl->isGamepad();
+  if (model != Controller::CONTROLLER_TYPE_WiiController && !gamepad) {
+    ctl->disconnect();  // neither a Wii Remote nor a pad with the standard layout
     return;
   }
   ctl_ = ctl;
+  gamepad_ = gamepad;
+  caps_ = ctl->getProperties().flags;
   connect_pending_ = true;
   connected_ms_ = clock_.millis();
   memory_ = bp32::LinkMemory{};  // the Controller's data is the previous connection's until it reports
@@ -159,7 +183,12 @@ void Bluepad32RemoteLink::onConnected(ControllerPtr ctl) {
   g_probe_subtype.store(-1);
   g_report.store(-1);
   last_probe_ms_ = connected_ms_;
-  startProbe(ctl->index());
+  if (gamepad_) {
+    connect_pending_ = false;  // nothing to probe: LEDs may go out at once
+    g_probe_done.store(true);
+  } else {
+    startProbe(ctl->index());
+  }
 }
 
 void Bluepad32RemoteLink::onDisconnected(ControllerPtr ctl) {
@@ -168,6 +197,8 @@ void Bluepad32RemoteLink::onDisconnected(ControllerPtr ctl) {
 
 void Bluepad32RemoteLink::drop(uint32_t /*now_ms*/) {
   ctl_ = nullptr;
+  gamepad_ = false;
+  caps_ = 0;
   connect_pending_ = false;
   memory_ = bp32::LinkMemory{};
   leds_sent_ = -1;
@@ -179,7 +210,7 @@ InputSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
   BP32.update();  // fetches the latest data; fires onConnected / onDisconnected
 
   if (ctl_ != nullptr && !ctl_->isConnected()) drop(now_ms);
-  if (ctl_ != nullptr && g_probe_done.load()) {
+  if (ctl_ != nullptr && !gamepad_ && g_probe_done.load()) {
     const int sub = g_probe_subtype.load();
     if ((sub >= 0 && !isWiiRemoteSubtype(sub)) || ctl_->isBalanceBoard()) {
       ctl_->disconnect();  // a Wii U Pro, Classic Controller, Balance Board...: not a remote
@@ -197,18 +228,35 @@ InputSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
     g.accel[0] = ctl_->accelX();
     g.accel[1] = ctl_->accelY();
     g.accel[2] = ctl_->accelZ();
+    g.axis_x = ctl_->axisX();
+    g.axis_y = ctl_->axisY();
+    g.axis_rx = ctl_->axisRX();
+    g.axis_ry = ctl_->axisRY();
+    g.brake = ctl_->brake();
+    g.throttle = ctl_->throttle();
+    g.model = ctl_->getModel();
   }
-  // The layout of the report mode in use (until the probe has run: the
-  // subtype Bluepad32 chose, i.e. what it requested at connection).
-  const int sub = g_probe_subtype.load();
-  const int report = g_report.load();
-  const uint8_t in_use = report >= 0 ? static_cast<uint8_t>(report) : bp32::reportInUse(sub, false);
-  const InputSample s = bp32::makeRemoteSample(g, memory_, now_ms, bp32::layoutOf(in_use, sub));
+  InputSample s;
+  if (gamepad_) {
+    s = bp32::makeGamepadSample(g, memory_, now_ms);
+  } else {
+    // The layout of this very data: a report the filter decoded says so in
+    // `brake` (0x32 layout); else the report mode in use (until the probe
+    // has run: the subtype Bluepad32 chose, i.e. what it requested).
+    const int sub = g_probe_subtype.load();
+    const int report = g_report.load();
+    const uint8_t in_use = report >= 0 ? static_cast<uint8_t>(report) : bp32::reportInUse(sub, false);
+    const bp32::WiiLayout layout =
+        g.brake == esp32::kDecodedMarker ? bp32::WiiLayout::kNunchuk : bp32::layoutOf(in_use, sub);
+    if (g.brake == esp32::kDecodedMarker) g.brake = 0;
+    s = bp32::makeRemoteSample(g, memory_, now_ms, layout);
 
-  // Silent remote: request its report mode again (at most once a second).
-  if (ctl_ != nullptr && g_probe_done.load() && bp32::reprobeDue(now_ms, memory_, connected_ms_, last_probe_ms_)) {
-    last_probe_ms_ = now_ms;
-    startProbe(ctl_->index());
+    // Silent remote: request its report mode again (at most once a second).
+    if (ctl_ != nullptr && g_probe_done.load() &&
+        bp32::reprobeDue(now_ms, memory_, connected_ms_, last_probe_ms_)) {
+      last_probe_ms_ = now_ms;
+      startProbe(ctl_->index());
+    }
   }
 
   if (ctl_ != nullptr && connect_pending_ &&
@@ -222,16 +270,24 @@ void Bluepad32RemoteLink::setLeds(uint8_t mask) {
   leds_wanted_ = static_cast<uint8_t>(mask & 0x0F);
   if (ctl_ == nullptr || connect_pending_ || !ctl_->isConnected()) return;
   if (leds_sent_ == leds_wanted_) return;
-  ctl_->setPlayerLEDs(leds_wanted_);  // queued; sent with the next report
+  // Queued; sent with the next report. A Wii Remote always has them.
+  if (!gamepad_ || (caps_ & ARDUINO_PROPERTY_FLAG_PLAYER_LEDS)) {
+    ctl_->setPlayerLEDs(leds_wanted_);
+  } else if (caps_ & ARDUINO_PROPERTY_FLAG_PLAYER_LIGHTBAR) {
+    const bp32::Rgb c = bp32::lightbarColour(leds_wanted_);
+    ctl_->setColorLED(c.r, c.g, c.b);
+  }
   leds_sent_ = leds_wanted_;
 }
 
 void Bluepad32RemoteLink::rumble(uint16_t duration_ms) {
   if (ctl_ == nullptr || !ctl_->isConnected()) return;
+  if (gamepad_ && !(caps_ & ARDUINO_PROPERTY_FLAG_RUMBLE)) return;  // no motor
   const uint32_t now = clock_.millis();
   if (duration_ms != 0 && !timeReached(now, rumble_until_ms_)) return;  // a pulse is running
-  // The Wii Remote's motor is on/off: Bluepad32 ignores both magnitudes.
-  ctl_->playDualRumble(0 /*delayedStartMs*/, duration_ms, 0xFF, 0xFF);
+  // The Wii Remote's motor is on/off: Bluepad32 ignores both magnitudes; a
+  // gamepad gets a firm pulse on both motors.
+  ctl_->playDualRumble(0 /*delayedStartMs*/, duration_ms, gamepad_ ? 0xA0 : 0xFF, gamepad_ ? 0xA0 : 0xFF);
   rumble_until_ms_ = now + duration_ms;
 }
 

@@ -1,4 +1,5 @@
-// RemoteLink over Bluepad32's Arduino API: one Wii Remote at a time.
+// RemoteLink over Bluepad32's Arduino API: one input device at a time, a
+// Wii Remote (with or without a Nunchuk) or a standard gamepad.
 //
 // Written against the Arduino API in ricardoquesada/esp-idf-arduino-bluepad32-template
 // @ c96e1b4 (template 4.2.1 = Bluepad32 4.2.0 + BTstack 1.6.2 + Arduino core 3.2):
@@ -9,11 +10,20 @@
 // - Callbacks fire inside BP32.update(), which poll() calls: everything here
 //   runs on the Arduino task; only the accel-mode probe (below) runs on the
 //   BTstack thread, and talks back through atomics.
-// - Only Wii Remotes (getModel() == CONTROLLER_TYPE_WiiController, and not a
-//   Wii U Pro / Classic / Balance Board / uDraw) are kept; anything else, or a
-//   second remote, is disconnected.
+// - Kept: Wii Remotes (getModel() == CONTROLLER_TYPE_WiiController, and not
+//   a Wii U Pro / Classic / Balance Board / uDraw) and the standard gamepads
+//   (bp32::isStandardGamepad: DualShock 4, DualSense, Switch Pro, Xbox
+//   Wireless); anything else, or a second device, is disconnected. The
+//   pairing lockout (allowNewConnections) is Bluepad32's scanning switch, so
+//   it applies to every device alike.
 // - LEDs and rumble go out only on change: Bluepad32 queues them (16 deep,
-//   dropped when full) and sends them with the remote's next report.
+//   dropped when full) and sends them with the device's next report. A pad
+//   without player LEDs but with a light bar (DualShock 4) shows the
+//   pattern as a colour (bp32::lightbarColour); one with neither (Xbox) only
+//   rumbles. Each only if its properties say it can.
+// - A Nunchuk: the Wii report filter (wii_report_filter.h) decodes tilt
+//   and stick together (report 0x35) and handles plugging it in or out
+//   while connected; the sample then names the device kWiiNunchuk.
 // - Accelerometer mode: the probe forces it (WIIARM_BP32_FORCE_ACCEL, default
 //   on, UNVERIFIED on hardware); holding A while the remote connects does the
 //   same through Bluepad32 itself. Buttons are decoded with the layout of the
@@ -63,6 +73,8 @@ class Bluepad32RemoteLink : public RemoteLink {
 
   Clock& clock_;
   ControllerPtr ctl_ = nullptr;
+  bool gamepad_ = false;  // ctl_ is a standard gamepad, not a Wii Remote
+  uint16_t caps_ = 0;     // ControllerProperties::flags of ctl_ (rumble, player LEDs, light bar)
   bool connect_pending_ = false;  // ctl_ just connected: probe and LEDs not settled yet
   uint32_t connected_ms_ = 0;
   bp32::LinkMemory memory_{};

@@ -28,7 +28,9 @@
 //   take BUTTON_X / BUTTON_Y (not remote buttons: ignored here).
 // Report 0x35 (accel + extension, asked for when A is held with a Nunchuk)
 //   is not decoded by Bluepad32 4.2.0 (process_drm_kae only logs): its
-//   reports carry no buttons and no accelerometer.
+//   reports carry no buttons and no accelerometer -- unless the ESP32 layer's
+//   report filter decodes it (wii_reports.h), in the 0x32 layout plus the
+//   accelerometer: layoutWithFilter().
 #pragma once
 
 #include <cstdint>
@@ -50,10 +52,15 @@ constexpr uint16_t kButtonX = 1u << 2;
 constexpr uint16_t kButtonY = 1u << 3;
 constexpr uint16_t kButtonShoulderL = 1u << 4;
 constexpr uint16_t kButtonShoulderR = 1u << 5;
+constexpr uint16_t kButtonTriggerL = 1u << 6;
+constexpr uint16_t kButtonTriggerR = 1u << 7;
+constexpr uint16_t kButtonThumbL = 1u << 8;
+constexpr uint16_t kButtonThumbR = 1u << 9;
 
 constexpr uint16_t kMiscSystem = 1u << 0;
 constexpr uint16_t kMiscSelect = 1u << 1;
 constexpr uint16_t kMiscStart = 1u << 2;
+constexpr uint16_t kMiscCapture = 1u << 3;
 
 // Which of Bluepad32's Wii Remote layouts the reports use. Sideways covers
 // both the default mode (report 0x30) and accel mode (0x31): same mapping.
@@ -98,6 +105,13 @@ constexpr WiiLayout layoutOf(uint8_t report, int subtype) {
     default:  // 0x30: process_drm_k follows the parser's mode
       return subtype == kSubtypeWiimoteVertical ? WiiLayout::kVertical : WiiLayout::kSidewaysOrAccel;
   }
+}
+
+// The layout when the ESP32 layer's report filter (wii_reports.h) decodes
+// the reports Bluepad32 cannot: 0x35 then reads like 0x32 (with the
+// accelerometer).
+constexpr WiiLayout layoutWithFilter(uint8_t report, int subtype) {
+  return report == kReportCoreAccelExt16 ? WiiLayout::kNunchuk : layoutOf(report, subtype);
 }
 
 // The report mode to (re)request so that data flows: the one in use, except
@@ -166,6 +180,11 @@ struct GamepadSnapshot {
   uint16_t buttons = 0;
   uint16_t misc = 0;
   int32_t accel[3] = {0, 0, 0};
+  // Sticks -512..511 with y DOWN positive (HID), triggers 0..1023
+  // (axisX()..axisRY(), brake(), throttle()); a Nunchuk's stick is axisRX/RY.
+  int32_t axis_x = 0, axis_y = 0, axis_rx = 0, axis_ry = 0;
+  int32_t brake = 0, throttle = 0;
+  int model = 0;  // Controller::getModel()
 };
 
 // Per-connection state the sample needs beyond one snapshot. Reset it when a
@@ -201,6 +220,14 @@ inline InputSample makeRemoteSample(const GamepadSnapshot& g, LinkMemory& mem, u
   }
   if (!mem.seen_data) return s;  // stale data of an earlier connection
   s.buttons = wiiButtons(g.dpad, g.buttons, g.misc, layout);
+  if (layout == WiiLayout::kNunchuk) {
+    // Bluepad32's Nunchuk stick: axis_rx/ry, +-128 x 4, y down positive.
+    s.device = InputDevice::kWiiNunchuk;
+    if (g.buttons & kButtonX) s.buttons |= kBtnC;
+    if (g.buttons & kButtonY) s.buttons |= kBtnZ;
+    s.axes[kAxisLX] = clampAxis(g.axis_rx);
+    s.axes[kAxisLY] = clampAxis(-g.axis_ry);
+  }
   s.accel_valid = mem.accel_seen;
   for (int i = 0; i < 3; ++i) s.accel[i] = mem.accel_seen ? clampAccel(g.accel[i]) : int16_t(0);
   s.last_report_ms = mem.last_report_ms;
