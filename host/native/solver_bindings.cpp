@@ -117,6 +117,39 @@ class Solver {
     return {jointsOut(q, joints()), rep};
   }
 
+  // The pose task: target point plus desired tool z-axis (normalised in C++).
+  std::tuple<nb::object, StepReport> stepPose(nb::handle q_in, nb::handle target_in, nb::handle axis_in,
+                                              const ArmIkParams& prm) {
+    checkParams(prm);
+    JointArray q = jointArray(q_in, "q", joints());
+    const Point target = point(target_in, "target");
+    const Point axis = point(axis_in, "axis");
+    const StepReport rep = solver_.engine().stepPose(q, target.v, axis.v, prm.p);
+    return {jointsOut(q, joints()), rep};
+  }
+
+  // Every joint frame and the tool frame as 4x4 homogeneous transforms in the
+  // base frame, shape (n + 1, 4, 4): rows 0..n-1 are Craig's modified DH
+  // frames of the joints (z = the joint's axis), row n the tool frame. One
+  // pass of the firmware's own kinematics: what a 3D view draws.
+  nb::object frames(nb::handle q_in) {
+    const int n = joints();
+    Frame tool{};
+    Frame joint[kMaxJoints]{};
+    solver_.engine().forwardFrames(jointArray(q_in, "q", n), tool, joint);
+    float T[kMaxJoints + 1][16] = {};
+    auto put = [&](const Frame& f, float* t) {
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) t[r * 4 + c] = f.R[r][c];
+        t[r * 4 + 3] = f.p[r];
+      }
+      t[15] = 1.f;
+    };
+    for (int i = 0; i < n; ++i) put(joint[i], T[i]);
+    put(tool, T[n]);
+    return copyOut(&T[0][0], {size_t(n + 1), 4, 4});
+  }
+
   // `steps` steps from q (history reset first): what `wiiarm ik` does.
   std::tuple<nb::object, StepReport, uint16_t> solve(nb::handle q_in, nb::handle target_in,
                                                              const ArmIkParams& prm, int steps) {
@@ -233,13 +266,16 @@ void bindSolver(nb::module_& m) {
       .value("AT_LIMIT", kAtLimit)
       .value("STEP_LIMITED", kStepLimited)
       .value("REJECTED_INPUT", kRejectedInput)
-      .value("DAMPING_RAISED", kDampingRaised);
+      .value("DAMPING_RAISED", kDampingRaised)
+      .value("AXIS_CLAMPED", kAxisClamped)
+      .value("AXIS_OPPOSITE", kAxisOpposite);
 
   nb::class_<StepReport>(m, "StepReport", "What one WDLS step did (ik_engine.h).")
       .def_ro("flags", &StepReport::flags, "StepFlag bits")
       .def_ro("limit_mask", &StepReport::limit_mask, "bit i: joint i ends the step on a limit")
       .def_ro("lambda_used", &StepReport::lambda_used)
       .def_ro("error", &StepReport::error, "|target - p(q)| before the step (after the clamp), m")
+      .def_ro("axis_error", &StepReport::axis_error, "angle of the tool axis from the desired one before the step, rad (pose task)")
       .def("__repr__", [](const StepReport& r) {
         return "StepReport(flags=" + std::to_string(r.flags) + ", limit_mask=" + std::to_string(r.limit_mask) +
                ", lambda_used=" + std::to_string(r.lambda_used) + ", error=" + std::to_string(r.error) + ")";
@@ -309,9 +345,11 @@ void bindSolver(nb::module_& m) {
            "Position Jacobian dp/dq in the base frame, shape (3, n).")
       .def("fk_jacobian_many", &Solver::fkJacobianMany, "q"_a,
            "FK and Jacobian of every row of q (m, n) in one call: P (m, 3), J (m, 3, n).")
-      // Every joint frame (for drawing the arm) comes with the solver's frame
-      // API (solver-5d); then one more .def here, e.g. with frames(q, T):
-      //   float T[kMaxJoints + 1][16]; ... return copyOut(&T[0][0], {n + 1, 4, 4});
+      .def("frames", &Solver::frames, "q"_a,
+           "Every joint frame and the tool frame, (n + 1, 4, 4) homogeneous transforms in the base\n"
+           "frame: rows 0..n-1 the joints' modified DH frames (z = joint axis), row n the tool.")
+      .def("step_pose", &Solver::stepPose, "q"_a, "target"_a, "axis"_a, "params"_a,
+           "One WDLS step of the pose task (target point + tool z-axis): (q, StepReport).")
       .def("step", &Solver::step, "q"_a, "target"_a, "params"_a,
            "One WDLS control step: (q after the step, StepReport). Keeps the weight history.")
       .def("solve", &Solver::solve, "q"_a, "target"_a, "params"_a, "steps"_a = 1,

@@ -46,7 +46,8 @@ def _run(args):
             raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
         bar.update(note="plotting")
         try:
-            plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}")
+            plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}",
+                               events=run.events + plots.remote_log_events(run.remote_log))
         except OSError as err:  # the disk filled up meanwhile
             raise UserError(f"cannot write the plot {out}: {err.strerror or err}") from err
     print(summarize(run, arm))
