@@ -19,3 +19,18 @@ def test_readme_controls_match_the_firmware():
     # One table per input device, then the LEDs.
     for title in ("### Wii Remote\n", "### Wii Remote + Nunchuk\n", "### Gamepad\n", "### LEDs\n"):
         assert title in printed, title
+
+
+def test_controls_per_arm_say_what_the_arm_cannot_do():
+    def table(arm):
+        return subprocess.run([str(twin_binary()), "--print-controls", "--arm", arm], capture_output=True,
+                              text=True, check=True).stdout
+    kesla, lynx = table("kesla2024"), table("lynx6")
+    # The crane has no wrist: no row offers orientation hold in the modes that would use it.
+    assert "| 2 | - (no wrist: no orientation hold on this arm) |" in kesla
+    assert "orientation hold on / off |" not in kesla.replace("joint_mode", "")
+    assert "| 2 | orientation hold on / off | orientation hold on / off | joint_mode[3] + |" in lynx
+    # The Lynx's waist sets the tool's yaw: the gamepad's yaw row says so.
+    assert "tool yaw: left +" not in lynx and "the waist sets the tool's yaw" in lynx
+    r = subprocess.run([str(twin_binary()), "--print-controls", "--arm", "nosuch"], capture_output=True, text=True)
+    assert r.returncode == 2 and "--print-controls [--arm NAME]" in r.stderr

@@ -29,6 +29,9 @@
 //
 //   program --arm lynx6 --replay INPUT --console-out FILE [--ssc-out F]
 //     runs recorded per-tick inputs (replay_remote.h) as fast as possible
+//
+//   program --print-controls [--arm NAME]
+//     the controls tables (README); with an arm, as they apply to it
 #include <poll.h>
 #include <signal.h>
 #include <unistd.h>
@@ -52,9 +55,11 @@
 #include "servo_capture.h"
 #include "twin_clock.h"
 #include "wiiarm/application.h"
+#include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
 #include "wiiarm/control_mode.h"
 #include "wiiarm/device_mapping.h"
+#include "wiiarm/tool_axis_hold.h"
 
 using namespace wiiarm;
 using namespace wiiarm::twin;
@@ -255,23 +260,61 @@ int runReplay(const Options& opt) {
 
 }  // namespace
 
+// What orientation hold can do on an arm (tool_axis_hold.h).
+AxisHoldKind orientationOf(const ArmDescriptor& arm) {
+  ArmSolver solver(arm);
+  return axisHoldGeometry(arm, solver.engine(), ikActiveMask(arm)).kind;
+}
+
+// A cell of a row that needs more of the arm than it has: say so instead.
+const char* cellFor(const ControlRow& row, const char* cell, const ArmDescriptor* arm) {
+  if (arm == nullptr || row.needs == kNeedsNothing) return cell;
+  const AxisHoldKind kind = orientationOf(*arm);
+  if ((row.needs & kNeedsWrist) && kind == AxisHoldKind::kNone) return "- (no wrist: no orientation hold on this arm)";
+  if ((row.needs & kNeedsToolYaw) && kind != AxisHoldKind::kFree) return "- (on this arm the waist sets the tool's yaw)";
+  return cell;
+}
+
 // The operator's tables (one per input device, and the LEDs) as Markdown,
-// straight from the input library's mappings: the README embeds this output
-// and a test keeps it equal.
-int printControls() {
+// straight from the input library's mappings, then what orientation hold
+// does on each arm: the README embeds this output and a test keeps it
+// equal. With an arm: its tables, where a row it cannot do says so.
+int printControls(const ArmDescriptor* arm) {
+  if (arm) std::printf("Controls on the %s (%s)\n\n", arm->title, arm->name);
   size_t devices = 0;
   const DeviceMapping* const* all = deviceMappings(&devices);
   for (size_t d = 0; d < devices; ++d) {
     const DeviceMapping& m = *all[d];
     std::printf("%s### %s\n\n| control | Cartesian | Spherical | Joint |\n|---|---|---|---|\n", d ? "\n" : "", m.title);
-    for (size_t i = 0; i < m.row_count; ++i)
-      std::printf("| %s | %s | %s | %s |\n", m.rows[i].control, m.rows[i].cartesian, m.rows[i].spherical,
-                  m.rows[i].joint);
+    for (size_t i = 0; i < m.row_count; ++i) {
+      const ControlRow& r = m.rows[i];
+      std::printf("| %s | %s | %s | %s |\n", r.control, cellFor(r, r.cartesian, arm), cellFor(r, r.spherical, arm),
+                  r.joint);
+    }
   }
   size_t n = 0;
   const LedRow* leds = ledRows(&n);
   std::printf("\n### LEDs\n\n| state | LEDs (1 2 3 4; 3 is always on in accelerometer mode) |\n|---|---|\n");
   for (size_t i = 0; i < n; ++i) std::printf("| %s | `%s` |\n", leds[i].state, leds[i].leds);
+  if (arm) return 0;
+  std::printf("\n### Orientation hold on each arm\n\n");
+  for (int i = 0; i < armCount(); ++i) {
+    const ArmDescriptor& a = armAt(i);
+    switch (orientationOf(a)) {
+      case AxisHoldKind::kApproach:
+        std::printf("- %s (`%s`): holds the tool's approach angle while the target moves; tool pitch turns it. "
+                    "The waist sets the tool's yaw, so tool yaw does nothing.\n", a.title, a.name);
+        break;
+      case AxisHoldKind::kFree:
+        std::printf("- %s (`%s`): holds the tool axis while the target moves; tool pitch and yaw turn it.\n",
+                    a.title, a.name);
+        break;
+      case AxisHoldKind::kNone:
+        std::printf("- %s (`%s`): no wrist that points the tool: orientation hold is not offered (its toggle "
+                    "does nothing).\n", a.title, a.name);
+        break;
+    }
+  }
   return 0;
 }
 
@@ -370,7 +413,12 @@ void runVirtual(Application& app, TwinClock& clock, ScriptedRemote& remote, Inje
 }
 
 int main(int argc, char** argv) {
-  if (argc == 2 && std::strcmp(argv[1], "--print-controls") == 0) return printControls();
+  if (argc >= 2 && std::strcmp(argv[1], "--print-controls") == 0) {
+    if (argc == 2) return printControls(nullptr);
+    const ArmDescriptor* arm = argc == 4 && std::strcmp(argv[2], "--arm") == 0 ? findArm(argv[3]) : nullptr;
+    if (arm == nullptr) return usage("--print-controls [--arm NAME] (a known arm)");
+    return printControls(arm);
+  }
   Options opt;
   std::string err;
   if (!parseArgs(argc, argv, opt, err)) return usage(err.c_str());

@@ -31,7 +31,9 @@ TEST(OutputTable, OneRowPerKindWithItsName) {
     EXPECT_TRUE(names.insert(e.name).second) << e.name;
     EXPECT_LE(e.max_frame_bytes, ServoOutputCore::kBufferBytes);
     EXPECT_EQ(e.sink == OutputSink::kNone, e.encode == nullptr) << e.name;
-    if (e.sink == OutputSink::kSerial) EXPECT_GT(e.max_command_bytes, 0) << e.name;
+    if (e.sink == OutputSink::kSerial) {
+      EXPECT_GT(e.max_command_bytes, 0) << e.name;
+    }
   }
   // A value beyond the table drives nothing rather than reading past it.
   EXPECT_EQ(outputEncoder(static_cast<OutputKind>(kOutputKindCount)).kind, OutputKind::kNone);

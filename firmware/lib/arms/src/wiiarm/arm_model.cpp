@@ -49,16 +49,20 @@ IkParams defaultIkParams(const ArmDescriptor& arm, float dt) {
 }
 
 bool hasWrist(const ArmDescriptor& arm) {
+  ArmSolver solver(arm);
+  return hasWrist(arm, solver.engine());
+}
+
+bool hasWrist(const ArmDescriptor& arm, const IkEngine& engine) {
   const uint8_t mask = ikActiveMask(arm);
   int last = -1;
   for (int i = 0; i < arm.joints; ++i)
     if ((mask >> i) & 1u) last = i;
-  if (last < 0 || arm.joint[last].dh.type != JointType::Revolute) return false;
-  ArmSolver solver(arm);
+  if (last < 0 || arm.joint[last].dh.type != JointType::Revolute || engine.joints() != arm.joints) return false;
   JointArray home{};
   for (int i = 0; i < arm.joints; ++i) home[i] = arm.joint[i].home;
   Frame tool, frames[kMaxJoints];
-  solver.engine().forwardFrames(home, tool, frames);
+  engine.forwardFrames(home, tool, frames);
   // |z_last x z_tool|^2 = sin^2 of the angle between the two axes. It is set
   // by the DH twists after the joint, so the pose (home) does not matter.
   const float zl[3] = {frames[last].R[0][2], frames[last].R[1][2], frames[last].R[2][2]};

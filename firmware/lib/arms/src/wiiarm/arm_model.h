@@ -45,6 +45,8 @@ IkParams defaultIkParams(const ArmDescriptor& arm, float dt);
 // axis): the pose task still runs there and steers the jib direction, but a
 // user interface should not offer it as tool orientation.
 bool hasWrist(const ArmDescriptor& arm);
+// The same with the arm's solver at hand (no second one built on the stack).
+bool hasWrist(const ArmDescriptor& arm, const IkEngine& engine);
 
 // Owns one WdlsSolver<N> for the arm's joint count in fixed storage.
 class ArmSolver {

@@ -14,12 +14,21 @@
 
 namespace wiiarm {
 
+// What a row's Cartesian and spherical cells need of the arm (a table
+// printed for one arm says so instead of offering them).
+enum ControlNeeds : uint8_t {
+  kNeedsNothing = 0,
+  kNeedsWrist = 1u << 0,    // orientation hold: a wrist that points the tool
+  kNeedsToolYaw = 1u << 1,  // a wrist that also turns the tool's yaw (not the waist)
+};
+
 // One row of a controls table: the control and what it does in each mode.
 struct ControlRow {
   const char* control;
   const char* cartesian;
   const char* spherical;
   const char* joint;
+  uint8_t needs = kNeedsNothing;
 };
 
 // What a mapping sees on one tick.

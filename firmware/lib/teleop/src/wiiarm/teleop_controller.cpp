@@ -58,6 +58,7 @@ TeleopController::TeleopController(const ArmDescriptor& arm, IkEngine& engine)
   ik_.active_mask = ikMask(arm, n_, ik_.active_mask);
   ik_set_ = ik_;
   input_.configure(inputConfigOf(cfg_));
+  axis_geo_ = axisHoldGeometry(arm, engine, ik_.active_mask);
   JointArray home{};
   for (int i = 0; i < n_; ++i) home[i] = arm.joint[i].home;
   resetPose(home);
@@ -126,10 +127,36 @@ void TeleopController::setGripper(float g) {
 
 void TeleopController::forwardEe() { engine_.forward(q_, ee_, nullptr); }
 
+void TeleopController::toolAxis(float out[3]) const {
+  Frame tool;
+  engine_.forwardFrames(q_, tool);
+  for (int i = 0; i < 3; ++i) out[i] = tool.R[i][2];
+}
+
 void TeleopController::recenter(bool new_rest) {
   forwardEe();
   for (int i = 0; i < 3; ++i) target_[i] = ee_[i];
+  if (orientationActive()) {
+    float z[3];
+    toolAxis(z);
+    captureAxis(axis_hold_, axis_geo_, z, target_);
+  }
   if (new_rest) input_.captureRest();
+}
+
+bool TeleopController::orientationActive() const {
+  return orient_on_ && mode_ != Mode::Joint && axis_geo_.kind != AxisHoldKind::kNone;
+}
+
+void TeleopController::setOrientationHold(bool on) {
+  // An arm without a wrist has nothing to hold: the toggle does nothing there.
+  orient_on_ = on && axis_geo_.kind != AxisHoldKind::kNone;
+  if (orientationActive()) {
+    float z[3];
+    toolAxis(z);
+    captureAxis(axis_hold_, axis_geo_, z, target_);
+  }
+  publish();
 }
 
 void TeleopController::clampToLimits(JointArray& q, const JointLimits& lim) const {
@@ -165,6 +192,7 @@ bool TeleopController::rampLimits() {
 MapContext TeleopController::mapContext() const {
   MapContext c;
   c.mode = mode_;
+  c.orientation_hold = orientationActive();
   return c;
 }
 
@@ -230,6 +258,7 @@ void TeleopController::apply(const OperatorIntent& it, const JointArray& q_befor
   if (!homing_) {
     if (act & kActNextMode) setMode(nextMode(mode_));
     if ((act & kActRecenter) && mode_ != Mode::Joint) recenter(true);
+    if ((act & kActOrientToggle) && mode_ != Mode::Joint) setOrientationHold(!orient_on_);
     if (act & kActHome) startHoming();
   }
   // The rates for the mode (and rest pose) the actions left.
@@ -286,7 +315,17 @@ void TeleopController::driveTarget(const OperatorIntent& it) {
     if (!std::isfinite(target_[i])) target_[i] = ee_[i];
   forwardEe();
   if (clampTargetToReach(target_, ee_, ik_.max_target_distance)) out_.flags |= kFlagTargetClamped;
-  out_.ik = engine_.step(q_, target_, ik_);
+  if (orientationActive()) {
+    // The pose task: the target and the held tool axis, turned by the
+    // operator's tool rates at the wrist's speed.
+    float z[3];
+    toolAxis(z);
+    const float step = cfg_.wrist_speed * dt_;
+    steerAxis(axis_hold_, axis_geo_, target_, z, step * it.tool_pitch, step * it.tool_yaw);
+    out_.ik = engine_.stepPose(q_, target_, axis_hold_.axis, ik_);
+  } else {
+    out_.ik = engine_.step(q_, target_, ik_);
+  }
   if (out_.ik.flags & kTargetClamped) out_.flags |= kFlagTargetClamped;
   if (out_.ik.flags & kStepLimited) out_.flags |= kFlagStepLimited;
   if (out_.ik.flags & kRejectedInput) out_.flags |= kFlagIkRejected;
@@ -377,7 +416,16 @@ void TeleopController::publish() {
   out_.mode = mode_;
   out_.limit_mask = LimitWatch::atLimitMask(q_, ik_.limits, n_);
   if (out_.limit_mask) out_.flags |= kFlagAtLimit;
-  out_.leds = held() ? kLedsHold : (homing_ ? kLedsHoming : modeLeds(mode_));
+  out_.leds = held() ? kLedsHold : (homing_ ? kLedsHoming : modeLeds(mode_, orientationActive()));
+  out_.orientation_hold = orientationActive();
+  if (out_.orientation_hold) {
+    out_.flags |= kFlagOrientHold;
+    for (int i = 0; i < 3; ++i) out_.axis_goal[i] = axis_hold_.axis[i];
+    toolAxis(out_.tool_axis);
+  } else {
+    out_.flags &= uint16_t(~kFlagOrientHold);
+    for (int i = 0; i < 3; ++i) out_.axis_goal[i] = out_.tool_axis[i] = 0.f;
+  }
   out_.tilt = input_.intent().tilt;
 }
 

@@ -32,6 +32,7 @@
 #include "wiiarm/limit_watch.h"
 #include "wiiarm/operator_intent.h"
 #include "wiiarm/teleop_config.h"
+#include "wiiarm/tool_axis_hold.h"
 
 namespace wiiarm {
 
@@ -48,6 +49,8 @@ enum TeleopFlag : uint16_t {
   // q is being brought into narrowed limits at the joints' speeds; the
   // application also sets it while a servo command ramps (servo_output.h).
   kFlagRamping = 1u << 9,
+  // Bit 10 is taken (exact-replay: re-centred).
+  kFlagOrientHold = 1u << 11,    // the tool axis is held (orientation hold on, in a mode that steers a target)
 };
 
 struct TeleopOutput {
@@ -60,6 +63,9 @@ struct TeleopOutput {
   uint8_t limit_mask = 0;      // bit i: joint i on a limit (within 0.5 % of its range, limit_watch.h)
   uint8_t leds = kLedsCartesian;  // desired player LEDs (control_mode.h)
   uint16_t rumble_ms = 0;      // > 0 only on the tick a pulse should start
+  bool orientation_hold = false;   // the tool axis is held this tick (kFlagOrientHold)
+  float axis_goal[3] = {0.f, 0.f, 0.f};  // while held: the tool axis asked of the solver (unit, base frame)
+  float tool_axis[3] = {0.f, 0.f, 0.f};  // while held: where the tool axis points for q
   StepReport ik{};             // this tick's IK step (zero when none ran)
   TiltCommand tilt{};          // filtered tilt and commands (diagnostics, sign check)
 };
@@ -93,6 +99,13 @@ class TeleopController {
   const TeleopOutput& output() const { return out_; }
   Mode mode() const { return mode_; }
   bool held() const { return console_hold_ || remote_hold_; }
+  // Orientation hold (tool_axis_hold.h): what this arm can hold, whether
+  // the operator turned it on, and whether it acts now (on, in a mode that
+  // steers a target, on an arm with a wrist).
+  AxisHoldKind orientationKind() const { return axis_geo_.kind; }
+  bool orientationOn() const { return orient_on_; }
+  bool orientationActive() const;
+  void setOrientationHold(bool on);
   bool homing() const { return homing_; }
   float dt() const { return dt_; }
   const TeleopConfig& config() const { return cfg_; }
@@ -103,8 +116,10 @@ class TeleopController {
   bool rampingLimits() const;
 
  private:
-  // Target onto the end effector; new_rest: also a new tilt rest pose.
+  // Target onto the end effector (and a held tool axis onto the tool's);
+  // new_rest: also a new tilt rest pose.
   void recenter(bool new_rest);
+  void toolAxis(float out[3]) const;  // of q_
   void forwardEe();
   void clampToLimits(JointArray& q, const JointLimits& lim) const;
   // Limits in force one step closer to the configured ones, q pushed along;
@@ -152,6 +167,9 @@ class TeleopController {
   float home_ds_ = 0.f;  // progress per tick
 
   InputMapper input_{};
+  AxisHoldGeometry axis_geo_{};  // constant per arm
+  bool orient_on_ = false;
+  AxisHoldState axis_hold_{};
   LimitWatch limits_{};
   TeleopOutput out_{};
 };
