@@ -155,5 +155,28 @@ TEST(Nunchuk, PluggedInAndOutMidMotionNeitherStopsNorJumps) {
   }
 }
 
+TEST(Devices, ADeviceFlappingEveryTickNeitherMovesNorActs) {
+  // A loose Nunchuk plug, or a link layer gone mad: the device changes on
+  // every tick with everything held. Every tick is a still tick.
+  Rig r(test::lynx());
+  r.tick(5);
+  r.tilt(40.f, 30.f);
+  r.in.buttons = kBtnUp | kBtnMinus | kBtnPlus | kBtnTwo | kBtnC;
+  for (auto& a : r.in.axes) a = axisAt(1.f);
+  const InputDevice devs[] = {InputDevice::kWiiNunchuk, InputDevice::kWiiRemote, InputDevice::kGamepad};
+  const JointArray q0 = r.out->q;
+  const Mode m0 = r.ctl.mode();
+  for (int k = 0; k < 300; ++k) {
+    r.in.device = devs[k % 3];
+    r.tick();
+    EXPECT_EQ(r.out->q, q0) << k;
+    EXPECT_EQ(r.out->flags & (kFlagInputLost | kFlagDisconnected), 0) << k;
+  }
+  EXPECT_EQ(r.ctl.mode(), m0);
+  EXPECT_FALSE(r.ctl.homing());
+  EXPECT_FALSE(r.ctl.orientationOn());
+  EXPECT_EQ(r.out->gripper, 0.f);
+}
+
 }  // namespace
 }  // namespace wiiarm
