@@ -80,6 +80,8 @@ def test_gamepad_sticks_move_the_arm_and_release_stops_it(tmp_path, lynx):
     grip = {x["t_ms"]: x["gripper"] for x in r.ticks}
     assert 0.4 < grip[6500] < 0.6
     assert all(x["flags"] & (FLAG_INPUT_LOST | FLAG_DISCONNECTED) == 0 for x in ticks(r, 0.3, 10.0))
+    remote = [e for e in r.events if e["event"] == "remote"]
+    assert remote[0]["connected"] is True and remote[0]["device"] == "gamepad"
 
 
 @pytest.mark.parametrize("gap", [None, 0.15], ids=["instant", "150ms-silent"])
@@ -106,6 +108,9 @@ def test_nunchuk_plugged_in_and_out_mid_motion(tmp_path, lynx, gap):
     check_servo_stream(r, lynx)
     assert all(x["flags"] & (FLAG_INPUT_LOST | FLAG_DISCONNECTED) == 0 for x in ticks(r, 0.3, 7.0)), \
         "a Nunchuk plugged in or out never looks like a lost remote"
+    devices = [(e["t"], e["device"]) for e in r.events if e["event"] == "device"]
+    assert [d for _, d in devices] == ["wii_nunchuk", "wii_remote"], "each change announced once"
+    assert 2000 <= devices[0][0] <= 2200 and 5000 <= devices[1][0] <= 5200
     s = sends(r)
     assert len(between(s, 2.6, 3.5)) > 20, "the stick drives after the plug"
     assert len(between(s, 5.3, 6.0)) > 20, "the remote drives again after the unplug"

@@ -206,13 +206,20 @@ void Application::announceChanges(const TeleopOutput& out, uint16_t flags, uint3
 }
 
 void Application::updatePairing(const InputSample& s, uint32_t now) {
+  char fields[48];
   if (s.connected && !was_connected_) {
     if (pairing_.onRemoteConnected(now)) console_.setPaired(true, now);
-    console_.emitEvent(now, "remote", "\"connected\":true");
+    std::snprintf(fields, sizeof fields, "\"connected\":true,\"device\":\"%s\"", inputDeviceName(s.device));
+    console_.emitEvent(now, "remote", fields);
   } else if (!s.connected && was_connected_) {
     console_.emitEvent(now, "remote", "\"connected\":false");
+  } else if (s.connected && s.device != device_sent_) {
+    // A Nunchuk plugged in or out under a live connection.
+    std::snprintf(fields, sizeof fields, "\"device\":\"%s\"", inputDeviceName(s.device));
+    console_.emitEvent(now, "device", fields);
   }
   was_connected_ = s.connected;
+  device_sent_ = s.connected ? s.device : InputDevice::kNone;
   const bool allow = pairing_.allowNewConnections(now);
   if (allow != allow_new_ || !allow_new_sent_) {
     ports_.remote.allowNewConnections(allow);

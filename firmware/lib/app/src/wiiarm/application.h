@@ -102,6 +102,7 @@ class Application final : private ConsoleDelegate {
   uint32_t next_tick_us_ = 0;
   bool started_ = false;
   bool was_connected_ = false;
+  InputDevice device_sent_ = InputDevice::kNone;  // the device the last remote/device event named
   bool allow_new_ = true;
   bool allow_new_sent_ = false;
   int leds_sent_ = -1;
