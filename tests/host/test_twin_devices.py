@@ -143,3 +143,21 @@ def test_nunchuk_on_a_button_only_remote_and_a_held_stick_that_goes_silent(tmp_p
     assert lost and lost[0]["t_ms"] <= 3820, "a held stick that falls silent is lost input after in.timeout"
     assert between(s, 3.9, 5.0) == [], "and the arm stops"
     assert len(between(s, 5.0, 5.5)) > 5, "back: the stick drives again"
+
+
+def test_the_pairing_lockout_applies_to_gamepads_too(tmp_path):
+    script = tmp_path / "s.wiis"
+    script.write_text("\n".join([
+        "0.0 console telemetry on",
+        "0.2 connect operator",      # the first device pairs: from now on the arm is locked
+        "1.0 disconnect",
+        "1.5 connect stranger gamepad",  # an unknown pad: refused
+        "2.5 console pair",              # the window opens
+        "3.0 connect stranger gamepad",  # now it gets in
+        "3.5 end",
+    ]) + "\n")
+    r = twin.run_script("lynx6", script, tmp_path)
+    assert (1500, "refused stranger") in r.remote_log
+    assert (3000, "connected stranger gamepad") in r.remote_log
+    connected = [t["t_ms"] for t in r.ticks if t["connected"]]
+    assert not [t for t in connected if 1000 < t < 3000], "nothing connected while locked"
