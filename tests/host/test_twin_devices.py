@@ -161,3 +161,16 @@ def test_the_pairing_lockout_applies_to_gamepads_too(tmp_path):
     assert (3000, "connected stranger gamepad") in r.remote_log
     connected = [t["t_ms"] for t in r.ticks if t["connected"]]
     assert not [t for t in connected if 1000 < t < 3000], "nothing connected while locked"
+
+
+def test_a_loose_nunchuk_plug_flapping_every_tick(tmp_path, lynx):
+    # Plugged and pulled every 10 ms for 2 s while the operator drives:
+    # every change is a still tick, nothing faults, nothing jumps.
+    flap = [f"{1.0 + k * 0.01:.2f} extension {'nunchuk' if k % 2 == 0 else 'none'}" for k in range(200)]
+    r = run(tmp_path, ["0.2 connect", "0.5 tilt 25 -20 over 0.3", "0.8 press DOWN", *flap,
+                       "3.0 extension none", "3.5 release DOWN", "4.0 end"])
+    check_servo_stream(r, lynx)
+    assert all(x["flags"] & (FLAG_INPUT_LOST | FLAG_DISCONNECTED) == 0 for x in ticks(r, 0.3, 4.0))
+    q = [x["q"] for x in ticks(r, 1.05, 2.95)]
+    assert max(abs(a - b) for p, n in zip(q, q[1:]) for a, b in zip(p, n)) < 1e-6, "still while it flaps"
+    assert len(between(sends(r), 3.05, 3.5)) > 10, "and drives again once the plug is settled"
