@@ -157,7 +157,7 @@ void Application::restorePose(const JointArray& q, Mode mode, float gripper, boo
 }
 
 void Application::controlTick(uint32_t now) {
-  const RemoteSample sample = ports_.remote.poll(now);
+  const InputSample sample = ports_.remote.poll(now);
   updatePairing(sample, now);
   const TeleopOutput& out = teleop_->tick(sample, now);
   if (sample.connected) {
@@ -205,14 +205,21 @@ void Application::announceChanges(const TeleopOutput& out, uint16_t flags, uint3
   }
 }
 
-void Application::updatePairing(const RemoteSample& s, uint32_t now) {
+void Application::updatePairing(const InputSample& s, uint32_t now) {
+  char fields[48];
   if (s.connected && !was_connected_) {
     if (pairing_.onRemoteConnected(now)) console_.setPaired(true, now);
-    console_.emitEvent(now, "remote", "\"connected\":true");
+    std::snprintf(fields, sizeof fields, "\"connected\":true,\"device\":\"%s\"", inputDeviceName(s.device));
+    console_.emitEvent(now, "remote", fields);
   } else if (!s.connected && was_connected_) {
     console_.emitEvent(now, "remote", "\"connected\":false");
+  } else if (s.connected && s.device != device_sent_) {
+    // A Nunchuk plugged in or out under a live connection.
+    std::snprintf(fields, sizeof fields, "\"device\":\"%s\"", inputDeviceName(s.device));
+    console_.emitEvent(now, "device", fields);
   }
   was_connected_ = s.connected;
+  device_sent_ = s.connected ? s.device : InputDevice::kNone;
   const bool allow = pairing_.allowNewConnections(now);
   if (allow != allow_new_ || !allow_new_sent_) {
     ports_.remote.allowNewConnections(allow);
@@ -221,7 +228,7 @@ void Application::updatePairing(const RemoteSample& s, uint32_t now) {
   }
 }
 
-void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
+void Application::sendTelemetry(const InputSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
   TelemetryRecord r;
   r.tick = stats_.ticks;
   r.t_ms = now;
@@ -231,7 +238,7 @@ void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, 
   r.accel_valid = s.accel_valid;
   r.limit_mask = out.limit_mask;
   r.flags = flags;
-  r.buttons = s.buttons;
+  r.buttons = static_cast<uint16_t>(s.buttons & kInputButtonMask);
   for (int i = 0; i < 3; ++i) {
     r.accel[i] = s.accel[i];
     r.target[i] = out.target[i];
