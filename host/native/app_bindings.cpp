@@ -66,9 +66,10 @@ nb::dict outputDict(Capture&& c, std::vector<TimedLine> script_log) {
   return d;
 }
 
-RemoteSample sampleFromArgs(bool connected, bool fresh, bool accel_valid, uint32_t buttons, nb::handle accel) {
-  RemoteSample s;
+InputSample sampleFromArgs(bool connected, bool fresh, bool accel_valid, uint32_t buttons, nb::handle accel) {
+  InputSample s;
   s.connected = connected;
+  s.device = connected ? InputDevice::kWiiRemote : InputDevice::kNone;  // the only device these inputs describe
   s.fresh = fresh;
   s.accel_valid = accel_valid;
   s.buttons = buttons;
@@ -194,8 +195,9 @@ class PyApp {
       if (static_cast<int32_t>(in[i].t_ms - prev) < 0)
         throw nb::value_error(("run_ticks: t_ms goes backwards at row " + std::to_string(i)).c_str());
       prev = in[i].t_ms;
-      RemoteSample& r = in[i].remote;
+      InputSample& r = in[i].remote;
       r.connected = connected.data()[i];
+      r.device = r.connected ? InputDevice::kWiiRemote : InputDevice::kNone;
       r.fresh = fresh.data()[i];
       r.accel_valid = accel_valid.data()[i];
       r.buttons = buttons.data()[i];

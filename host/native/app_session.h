@@ -44,7 +44,7 @@ struct SessionOptions {
 // One row of input for a control tick.
 struct TickInput {
   uint32_t t_ms = 0;
-  RemoteSample remote{};  // last_report_ms is derived (FedRemote)
+  InputSample remote{};  // last_report_ms is derived (FedRemote)
 };
 
 // A pose to put the arm in (Application::restorePose).

@@ -76,7 +76,7 @@ class VirtualClock final : public Clock {
 class FedRemote final : public RemoteLink {
  public:
   FedRemote(VirtualClock& clock, Capture& out) : clock_(clock), out_(out) {}
-  void set(const RemoteSample& s, bool has_report_time = false) {
+  void set(const InputSample& s, bool has_report_time = false) {
     next_ = s;
     has_report_time_ = has_report_time;
   }
@@ -85,9 +85,9 @@ class FedRemote final : public RemoteLink {
     slow_us_ = us;
   }
 
-  RemoteSample poll(uint32_t now_ms) override {
+  InputSample poll(uint32_t now_ms) override {
     if (slow_every_ && ++polls_ % slow_every_ == 0) clock_.advanceUs(slow_us_);
-    RemoteSample s = next_;
+    InputSample s = next_;
     if (has_report_time_) return s;
     if (s.fresh || !have_report_) {
       last_report_ms_ = now_ms;
@@ -109,7 +109,7 @@ class FedRemote final : public RemoteLink {
   }
   VirtualClock& clock_;
   Capture& out_;
-  RemoteSample next_{};
+  InputSample next_{};
   bool has_report_time_ = false;
   uint32_t last_report_ms_ = 0;
   bool have_report_ = false;

@@ -15,4 +15,5 @@ NB_MODULE(_native, m) {
   wiiarm::host::bindSolver(m);
   wiiarm::host::bindApp(m);
   wiiarm::host::bindLog(m);
+  wiiarm::host::bindRemote(m);
 }

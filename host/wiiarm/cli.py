@@ -22,8 +22,8 @@ COMMANDS = {
     "demo": ("demo", "run the firmware twin on a scripted session and plot it"),
     "export": ("export", "convert a recorded log to CSV"),
     "gen": ("gen", "generate the C++ arm headers from the arm files"),
-    "fk": ("kin", "forward kinematics and Jacobian of the compiled solver"),
-    "ik": ("kin", "WDLS steps of the compiled solver toward a target"),
+    "fk": ("kin", "forward kinematics (tool frame, joint frames, Jacobian) of the compiled solver"),
+    "ik": ("kin", "WDLS steps of the compiled solver toward a target point (and tool axis)"),
     "params": ("params", "list the device's parameters"),
     "get": ("params", "read parameters"),
     "set": ("params", "change parameters (not saved)"),
@@ -39,6 +39,7 @@ COMMANDS = {
     "hold": ("status", "console emergency hold on/off"),
     "tune": ("tune", "interactive console with completion"),
     "urdf": ("urdf", "write a URDF of an arm (from its arm file)"),
+    "view": ("view", "the arm live in the browser: a board, the twin, or a log"),
 }
 
 

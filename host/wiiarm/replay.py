@@ -34,6 +34,7 @@ import numpy as np
 
 from wiiarm import protocol, twin
 from wiiarm.cli import UserError
+from wiiarm.metrics import Metrics, columns as _columns, lag_max, metrics  # noqa: F401  (their home; kept importable here)
 from wiiarm.paramtable import ParamTable, ParamValueError, format_value
 from wiiarm.telemetry import TickTable
 
@@ -337,25 +338,6 @@ def replay(header, ticks, events, overrides=None, workdir=None, log=None):
 
 # --- comparing runs -------------------------------------------------------------------
 
-def _columns(ticks):
-    if hasattr(ticks, "columns"):
-        return ticks.columns
-    if not len(ticks):
-        return {}
-    return {
-        "tick": np.array([r["tick"] for r in ticks], dtype=np.int64),
-        "t_ms": np.array([r["t_ms"] for r in ticks], dtype=np.int64),
-        "target": np.array([r["target"] for r in ticks], dtype=np.float32),
-        "ee": np.array([r["ee"] for r in ticks], dtype=np.float32),
-        "q": np.array([r["q"] for r in ticks], dtype=np.float32),
-        "gripper": np.array([r["gripper"] for r in ticks], dtype=np.float32),
-        "lambda": np.array([r["lambda"] for r in ticks], dtype=np.float32),
-        "mode": np.array([r["mode"] for r in ticks], dtype=np.int64),
-        "flags": np.array([r["flags"] for r in ticks], dtype=np.int64),
-        "limit_mask": np.array([r["limit_mask"] for r in ticks], dtype=np.int64),
-    }
-
-
 def compare(recorded, replayed):
     """Largest per-tick differences between a recording and a replay, tick
     by tick (matched by tick number: the replay has every tick, a recording
@@ -393,98 +375,6 @@ def compare(recorded, replayed):
             "exact": bool(len(bad) == 0),
             "first_difference": int(a["tick"][ia[bad[0]]]) if len(bad) else None,
             "length_mismatch": bool(n != len(a["tick"]))}
-
-
-@dataclass
-class Metrics:
-    rms_error_mm: float       # RMS of |target - end effector|
-    max_lag_s: float          # longest time the end effector took to reach where the target was
-    limit_hits: int           # joints newly reaching a limit
-    max_joint_speed: float    # rad/s (or m/s), fastest joint
-    oscillation: float        # sign changes of joint velocity per joint per second (jitter)
-
-    def row(self):
-        return (f"{self.rms_error_mm:9.2f} {self.max_lag_s:8.2f} {self.limit_hits:6d} "
-                f"{self.max_joint_speed:9.3f} {self.oscillation:7.2f}")
-
-    HEADER = "  rms mm    lag s   hits  max q'/s   osc/s"
-
-
-def metrics(ticks, reach_tol=0.005, horizon_s=5.0):
-    c = _columns(ticks)
-    if not c:
-        return Metrics(0.0, 0.0, 0, 0.0, 0.0)
-    joints = ticks.joints if hasattr(ticks, "joints") and np.ndim(ticks.joints) == 0 else None
-    t = c["t_ms"].astype(float) / 1000.0
-    target = c["target"].astype(float)
-    ee = c["ee"].astype(float)
-    q = c["q"].astype(float)
-    if joints is not None:
-        q = q[:, :joints]
-    err = np.linalg.norm(target - ee, axis=1)
-    rms = float(np.sqrt(np.mean(err ** 2))) * 1000 if len(err) else 0.0
-
-    max_lag = lag_max(t, target, ee, err, reach_tol, horizon_s)
-    steps = np.diff(t)
-    steps = steps[steps > 0]
-    dt = float(np.median(steps)) if len(steps) else 0.01
-
-    masks = c["limit_mask"].astype(np.int64)
-    new = masks & ~np.concatenate([[0], masks[:-1]])
-    hits = int(sum(bin(int(m)).count("1") for m in new[new != 0]))
-    if len(q) > 1:
-        steps = np.diff(t)
-        dq = np.diff(q, axis=0) / np.where(steps > 0, steps, dt)[:, None]
-        max_speed = float(np.abs(dq).max())
-        # Oscillation: sign changes of a joint's velocity, ignoring tiny moves.
-        moving = np.abs(dq) > 1e-3
-        s = np.sign(dq) * moving
-        flips = np.sum((s[1:] * s[:-1]) < 0)
-        duration = max(t[-1] - t[0], dt)
-        osc = float(flips) / (q.shape[1] * duration)
-    else:
-        max_speed, osc = 0.0, 0.0
-    return Metrics(rms, max_lag, hits, max_speed, osc)
-
-
-def lag_max(t, target, ee, err, reach_tol=0.005, horizon_s=5.0) -> float:
-    """The longest lag of a run: for each tick whose end effector is more
-    than reach_tol from the target, the time until the end effector comes
-    within reach_tol of where the target was then (capped at horizon_s).
-
-    Exact and fast: from each tick the search jumps ahead by as many ticks
-    as the end effector needs, at its fastest step in this run, to close the
-    distance still left, so far-off targets cost a few steps, not one per
-    tick of the horizon."""
-    n = len(t)
-    if n == 0:
-        return 0.0
-    pending = np.nonzero(err > reach_tol)[0]
-    if len(pending) == 0:
-        return 0.0
-    steps = np.linalg.norm(np.diff(ee, axis=0), axis=1) if n > 1 else np.zeros(0)
-    step_max = float(steps.max()) if len(steps) else 0.0
-    end_t = t[pending] + horizon_s
-    lag = np.full(len(pending), horizon_s)
-    pos = pending + 1
-    live = np.arange(len(pending))
-    while len(live):
-        p = pos[live]
-        inside = (p < n)
-        inside[inside] &= t[p[inside]] <= end_t[live[inside]]
-        live, p = live[inside], p[inside]
-        if not len(live):
-            break
-        d = np.linalg.norm(ee[p] - target[pending[live]], axis=1)
-        hit = d <= reach_tol
-        lag[live[hit]] = t[p[hit]] - t[pending[live[hit]]]
-        live, p, d = live[~hit], p[~hit], d[~hit]
-        if step_max > 0:
-            jump = np.maximum(1, np.floor((d - reach_tol) / step_max).astype(np.int64))
-        else:
-            break  # nothing moves: never reached
-        pos[live] = p + jump
-    return float(lag.max())
 
 
 def parse_sweep(text, table: ParamTable = None):

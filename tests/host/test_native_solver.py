@@ -75,6 +75,45 @@ def test_fk_jacobian_and_ik_equal_the_platformio_kin_program(arm, pio_kin):
         assert names == set(reply["flags"])
 
 
+@pytest.mark.parametrize("arm", ARMS, ids=[a.name for a in ARMS])
+def test_frames_and_pose_step_equal_the_platformio_kin_program(arm, pio_kin):
+    """Every joint frame and the tool frame (what a 3D view draws) and the pose
+    task's steps: bit for bit the kin program's, i.e. the same C++."""
+    solver = native.Solver(arm.name)
+    rng = np.random.default_rng(11)
+    qs = [np.float32(random_q(arm, rng)).astype(float) for _ in range(10)]
+    def text(v):
+        return " ".join(repr(float(x)) for x in v)
+    # Unit axes whose normalisation is exact, so that the kin program's own
+    # normalisation before the solver's changes no bit.
+    units = [(0, 0, -1), (1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0)]
+    axes = [np.array(units[k % len(units)], dtype=float) for k in range(len(qs))]
+    targets = [solver.fk(q) + rng.uniform(-0.03, 0.03, 3) for q in qs]
+    lam = 0.07
+    reqs = [f"fk {text(q)}" for q in qs]
+    reqs += [f"ik-axis 15 {lam!r} {text(t)} {text(a)} {text(q)}" for q, t, a in zip(qs, targets, axes)]
+    replies = kin_batch(pio_kin, arm.name, reqs)
+    n = len(arm.joints)
+    for q, reply in zip(qs, replies[:len(qs)]):
+        T = solver.frames(q)
+        assert T.shape == (n + 1, 4, 4)
+        for i, frame in enumerate(reply["frames"]):
+            np.testing.assert_array_equal(np.float32(T[i][:3, 3]), np.float32(frame["p"]))
+            np.testing.assert_array_equal(np.float32(T[i][:3, :3]), np.float32(frame["R"]))
+        np.testing.assert_array_equal(np.float32(T[n][:3, 3]), np.float32(reply["p"]))
+        np.testing.assert_array_equal(np.float32(T[n][:3, :3]), np.float32(reply["R"]))
+        np.testing.assert_array_equal(T[:, 3], np.tile([0, 0, 0, 1.0], (n + 1, 1)))
+    params = solver.default_params(0.01)
+    params.max_step = np.zeros(n)  # kin's ik: no speed limits
+    params.lambda_ = lam
+    for q0, t, a, reply in zip(qs, targets, axes, replies[len(qs):]):
+        solver.reset()
+        q = q0
+        for _ in range(15):
+            q, report = solver.step_pose(q, t, a, params)
+        np.testing.assert_array_equal(np.float32(q), np.float32(reply["q"]))
+
+
 rtb = pytest.importorskip("roboticstoolbox")
 from spatialmath import SE3  # noqa: E402  (installed with roboticstoolbox)
 

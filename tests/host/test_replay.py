@@ -80,13 +80,18 @@ def test_truncated_log_still_replays(log, tmp_path):
 
 
 def test_tune_offline_sweeps_lambda(log, capsys):
+    """The shared session only brushes a singular pose at its end: a table,
+    but no suggestion (tests/host/test_tune_offline.py has the rest)."""
     assert main(["tune-offline", str(log), "--sweep", "lambda=0.02:0.5:4", "--json"]) == 0
-    out = capsys.readouterr().out
-    rows = json.loads(out.strip().splitlines()[-1])
+    out = json.loads(capsys.readouterr().out)
+    rows = out["values"]
     assert [round(r["value"], 3) for r in rows] == [0.02, 0.058, 0.171, 0.5]
     errs = [r["rms_error_mm"] for r in rows]
     assert errs == sorted(errs), "tracking error grows with damping"
-    assert "suggestion: ik.lambda" in out
+    assert out["suggestion"] is None
+    assert main(["tune-offline", str(log), "--sweep", "lambda=0.02:0.5:4"]) == 0
+    assert "no suggestion: too little of this log stresses the solver" in " ".join(
+        capsys.readouterr().out.split())
 
 
 def test_sweep_in_parallel_gives_what_one_replay_at_a_time_gives(log):
@@ -273,14 +278,14 @@ def test_a_checkpoint_that_differs_is_reported(tmp_path):
     log.records.snapshots[1]["frame"] = _forge_rest_pitch(bytes(frame), log.dictionary)
     result = replay.replay_log(log)
     assert result.checkpoints and result.checkpoints[0][1] is False
-    assert result.checkpoints[0][2] == "teleop.tilt.rest_pitch"
+    assert result.checkpoints[0][2] == "teleop.input.tilt.rest_pitch"
 
 
 def _forge_rest_pitch(frame, dictionary):
     import binascii
     import struct
     fields = dictionary["records"]["snapshot"]["fields"]
-    f = next(f for f in fields if f["name"] == "teleop.tilt.rest_pitch")
+    f = next(f for f in fields if f["name"] == "teleop.input.tilt.rest_pitch")
     assert f["offset"] is not None
     b = bytearray(frame)
     (v,) = struct.unpack_from("<f", b, f["offset"])

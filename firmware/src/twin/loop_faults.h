@@ -22,7 +22,7 @@ class SlowRemote final : public RemoteLink {
  public:
   SlowRemote(RemoteLink& inner, TwinClock& clock, uint32_t every, uint32_t us)
       : inner_(inner), clock_(clock), every_(every), us_(us) {}
-  RemoteSample poll(uint32_t now_ms) override {
+  InputSample poll(uint32_t now_ms) override {
     if (every_ && ++polls_ % every_ == 0) {
       if (clock_.realtime())
         usleep(us_);

@@ -15,11 +15,13 @@ the --plot file can be written."""
 import json
 import os
 from concurrent.futures import ThreadPoolExecutor
+import shutil
+import textwrap
 
 from wiiarm import replay
 from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
-from wiiarm.logfile import read_log
+from wiiarm.logfile import params_over_time, read_log
 from wiiarm.paths import ARMS_DIR
 
 # Replays per second of one core, for deciding whether a progress display is
@@ -111,8 +113,11 @@ def _replay(args):
                                                     if bad_checks else ""))
     if args.plot:
         from wiiarm import plots
+        # The whole recording, with the replay at its recorded ticks.
         plots.plot_session(recorded, arm, args.plot, f"replay of {args.log}", other=result.at_recorded(),
-                           other_label="replay")
+                           other_label="replay", events=events,
+                           params=params_over_time(header, events),
+                           unit_of={name: table.unit(name) for name in table.names()})
         print(f"wrote {args.plot}")
     if not overrides and args.tolerance is not None and (diff["max_q_diff"] > args.tolerance or result.errors):
         print(f"replay differs from the recording by more than {args.tolerance}" if not result.errors
@@ -132,28 +137,70 @@ def sweep(log, name, values, threads=None):
 
 
 def _tune_offline(args):
-    log, _, table = _prepare(args)
+    from wiiarm import tuning
+    _check_plot(args.plot)
+    log, arm, table = _prepare(args)
     header, ticks, events = log
     name, values = replay.parse_sweep(args.sweep, table)
     n = len(log.records.inputs["tick"])
-    print(f"log {args.log}: {n} ticks; sweeping {name} over {len(values)} values")
-    print(f"{name:>10s}{replay.Metrics.HEADER}")
+    recorded = ticks   # every replay starts at the first record: compared on all of it
+    stress = tuning.find_stress(recorded, arm, header, events, t0_ms=ticks[0]["t_ms"])
+    say = (lambda *a: None) if args.json else print
+    say(f"log {args.log}: {n} ticks ({len(ticks)} state records); sweeping {name} over {len(values)} values")
+    if stress:
+        say(f"stress: {stress.summary()}; the suggestion is based on these only:")
+        shown = 10
+        for st in stress.stretches[:shown]:
+            say(f"  {st.describe()}")
+        if len(stress.stretches) > shown:
+            say(f"  ... and {len(stress.stretches) - shown} more (--json lists them all, --plot draws them)")
+    say(f"{'':10s}{'whole log':^42s}   {'stress stretches':^16s}")
+    say(f"{name:>10s}{replay.Metrics.HEADER}     rms mm   osc/s")
     with _progress(f"replaying {args.log} {len(values)} times", n * len(values) / (os.cpu_count() or 1)):
         runs = sweep(log, name, values)
-    rows = []
+    rows, stress_rows = [], []
     for v, result in runs:
         m = replay.metrics(result.free_part())
+        run = result.at_recorded()   # index-aligned with the recorded ticks the stress mask is of
         rows.append((v, m))
-        print(f"{v:10.4g}{m.row()}")
-    # A suggestion, not a verdict: the smallest tracking error among values
-    # whose jitter is within 1.5x of the calmest one.
-    calm = min(m.oscillation for _, m in rows)
-    ok = [(v, m) for v, m in rows if m.oscillation <= 1.5 * calm + 0.05]
-    best = min(ok, key=lambda vm: vm[1].rms_error_mm)
-    print(f"suggestion: {name} = {best[0]:.4g} (lowest tracking error without extra oscillation); "
-          f"set it with: wiiarm set {name} {best[0]:.4g}")
+        line = f"{v:10.4g}{m.row()}"
+        if stress:
+            err, osc = tuning.stress_metrics(run, stress.mask)
+            stress_rows.append((v, err, osc))
+            line += f"  {err:9.2f} {osc:7.2f}"
+        else:
+            line += f"  {'-':>9s} {'-':>7s}"
+        say(line)
+    suggestion = tuning.suggest(stress_rows) if stress else None
+    if suggestion is not None:
+        v = suggestion.value
+        err, osc = next((e, o) for x, e, o in stress_rows if x == v)
+        shaky = [f"{x:.4g}" for x, _, o in stress_rows if o > suggestion.threshold]
+        say(f"suggestion: {name} = {v:.4g}: calm on the stress stretches ({osc:.2f} reversals per "
+            f"joint per second, accepted up to {suggestion.threshold:.2f}) with the lowest tracking "
+            f"error there ({err:.1f} mm, within {tuning.ERROR_TOLERANCE_MM:g} mm of the best calm "
+            "value)" + (f"; {', '.join(shaky)} oscillate there" if shaky else ""))
+        if suggestion.note:
+            say(f"note: {suggestion.note}")
+        say(f"set it with: wiiarm set {name} {v:.4g}")
+    else:
+        for paragraph in tuning.no_stress_message(stress, name).split("\n"):
+            say(textwrap.fill(paragraph, width=max(40, min(100, shutil.get_terminal_size().columns))))
+    if args.plot:
+        from wiiarm import plots
+        plots.plot_tradeoff(name, rows, stress_rows, suggestion, stress, recorded, ticks[0]["t_ms"],
+                            args.plot, f"tune-offline {args.log}: {name}")
+        say(f"wrote {args.plot}")
     if args.json:
-        print(json.dumps([{"value": v, **vars(m)} for v, m in rows]))
+        out = {"parameter": name, "values": [],
+               "stress": stress.as_dict() | {"found": bool(stress)},
+               "suggestion": suggestion.as_dict() if suggestion is not None else None}
+        for k, (v, m) in enumerate(rows):
+            row = {"value": v, **vars(m)}
+            if stress:
+                row["stress_rms_error_mm"], row["stress_oscillation"] = stress_rows[k][1:]
+            out["values"].append(row)
+        print(json.dumps(out))
     return 0
 
 
@@ -170,11 +217,18 @@ def register(sub):
     p.set_defaults(func=_replay)
 
     t = sub.add_parser("tune-offline", help="replay a log over a range of a parameter",
-                       description="Replays LOG for each value of a parameter (in parallel) and reports "
-                                   "tracking error, lag, limit hits, joint speed and oscillation.")
+                       description="Replays LOG for each value of a parameter and reports tracking "
+                                   "error, lag, limit hits, joint speed and oscillation, over the whole "
+                                   "log and over the stretches that stress the solver (target out of "
+                                   "reach, near-singular poses, joints at limits, limited steps). The "
+                                   "suggestion comes from those stretches only: the calm value that "
+                                   "tracks best. A log without any gets no suggestion, but what to "
+                                   "record instead.")
     t.add_argument("log")
     t.add_argument("--sweep", required=True, metavar="NAME=LO:HI[:COUNT]",
                    help="e.g. lambda=0.02:1.0:8 or ctl.hz=50:200:4 (geometric spacing; integers "
                         "for an int parameter)")
-    t.add_argument("--json", action="store_true")
+    t.add_argument("--plot", help="write the trade-off: tracking error against oscillation per "
+                                  "value (the suggestion marked), and the stress stretches used")
+    t.add_argument("--json", action="store_true", help="only a JSON object: values, stress, suggestion")
     t.set_defaults(func=_tune_offline)

@@ -31,9 +31,9 @@ using test::FakeStore;
 // the ticks), a silent stretch, a disconnection.
 class SessionRemote : public RemoteLink {
  public:
-  RemoteSample poll(uint32_t now) override {
+  InputSample poll(uint32_t now) override {
     const float t = float(now) / 1000.f;
-    RemoteSample s;
+    InputSample s;
     s.connected = t >= 1.0f && !(t >= 7.0f && t < 7.2f);
     if (!s.connected) return s;
     s.device = InputDevice::kWiiRemote;
@@ -157,8 +157,8 @@ int replay(const char* arm, const Recording& rec) {
   FakeClock clock;
   class Fed : public RemoteLink {
    public:
-    RemoteSample next{};
-    RemoteSample poll(uint32_t) override { return next; }
+    InputSample next{};
+    InputSample poll(uint32_t) override { return next; }
     void setLeds(uint8_t) override {}
     void rumble(uint16_t) override {}
     void allowNewConnections(bool) override {}
@@ -246,7 +246,7 @@ TEST(ExactReplay, AReplayWithoutTheSnapshotIsNotExact) {
   Recording rec = record("lynx6", 1.37f, 3.0f, &first);
   SnapshotRecord snap;
   ASSERT_TRUE(decodeFrame(kSnapshotLayout, rec.snapshots[0].data(), rec.snapshots[0].size(), &snap));
-  snap.teleop.tilt.rest_pitch += 5.f;  // a rest pose a little off
+  snap.teleop.input.tilt.rest_pitch += 5.f;  // a rest pose a little off
   uint8_t f[2048];
   const size_t n = encodeFrame(kSnapshotLayout, &snap, f, sizeof f);
   rec.snapshots[0].assign(f, f + n);

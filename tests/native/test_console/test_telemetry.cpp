@@ -72,7 +72,7 @@ TEST(Telemetry, InputRoundTripBothKinds) {
     ASSERT_TRUE(decodeFrame(l, f, n, &back));
     EXPECT_EQ(0, std::memcmp(&r, &back, sizeof r));  // a POD of integers: no padding surprises
     // and the sample a replay feeds is the device's one
-    RemoteSample s = sampleOf(back, 60000);
+    InputSample s = sampleOf(back, 60000);
     EXPECT_TRUE(s.connected && s.accel_valid && !s.fresh);
     EXPECT_EQ(s.device, axes ? InputDevice::kWiiNunchuk : InputDevice::kWiiRemote);
     EXPECT_EQ(s.last_report_ms, 60000u - 7u);
@@ -81,7 +81,7 @@ TEST(Telemetry, InputRoundTripBothKinds) {
 }
 
 TEST(Telemetry, InputRecordOfASample) {
-  RemoteSample s;
+  InputSample s;
   s.connected = true;
   s.fresh = true;
   s.device = InputDevice::kGamepad;
@@ -102,7 +102,7 @@ TEST(Telemetry, InputRecordOfASample) {
   for (uint32_t age : {0u, 1u, 299u, 300u, 301u, 9999u, 10000u, 10001u, 70000u}) {
     s.last_report_ms = 100000u - age;
     const InputRecord q = inputRecordOf(s, 0, 100000u, 0);
-    const RemoteSample back = sampleOf(q, 100000u);
+    const InputSample back = sampleOf(q, 100000u);
     const int32_t a = int32_t(100000u - s.last_report_ms), b = int32_t(100000u - back.last_report_ms);
     for (int32_t timeout : {50, 300, 10000}) EXPECT_EQ(a > timeout, b > timeout) << age;
   }
@@ -195,7 +195,7 @@ TEST(Telemetry, SnapshotRoundTrip) {
   s.changes = 5;
   s.layout = snapshotLayoutHash();
   s.teleop.q[3] = 1.5f;
-  s.teleop.tilt.rest_pitch = -12.f;
+  s.teleop.input.tilt.rest_pitch = -12.f;
   s.teleop.solver.prev_grad[2] = 3.f;
   s.app.mode_sent = -1;
   const uint8_t settings[5] = {1, 2, 3, 4, 5};
@@ -209,7 +209,7 @@ TEST(Telemetry, SnapshotRoundTrip) {
   ASSERT_TRUE(decodeFrame(kSnapshotLayout, f, n, &b));
   EXPECT_EQ(b.tick, 77u);
   EXPECT_EQ(b.teleop.q[3], 1.5f);
-  EXPECT_EQ(b.teleop.tilt.rest_pitch, -12.f);
+  EXPECT_EQ(b.teleop.input.tilt.rest_pitch, -12.f);
   EXPECT_EQ(b.teleop.solver.prev_grad[2], 3.f);
   EXPECT_EQ(b.app.mode_sent, -1);
   ASSERT_EQ(b.settings.len, 5);
@@ -398,7 +398,7 @@ TEST(TelemetryDictionary, EveryPieceFitsAndTheWholeIsJson) {
         "\"name\":\"q\",\"type\":\"f32\",\"count\":6,\"count_from\":\"joints\",\"offset\":46",
         "\"flags\":[\"hold\",\"homing\"", "\"modes\":[\"cartesian\",\"spherical\",\"joint\"]", "\"link_share\":0.6",
         "\"baud\":230400", "\"line_max\":95", "{\"name\":\"ik.lambda\",\"scope\":\"kGlobal\",\"type\":\"float\"",
-        "\"REVOLUTE_BOUND\":6.2831855", "\"teleop.tilt.rest_pitch\""})
+        "\"REVOLUTE_BOUND\":6.2831855", "\"teleop.input.tilt.rest_pitch\""})
     EXPECT_NE(all.find(needle), std::string::npos) << needle;
 }
 

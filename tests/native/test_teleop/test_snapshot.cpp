@@ -40,9 +40,35 @@ void inputAt(int k, Rig& r) {
   if (k % 157 >= 40 && k % 157 < 43) b |= kBtnOne;
   if (k % 113 < 10) b |= kBtnTwo;
   if (k % 523 >= 200 && k % 523 < 450) b &= kBtnPlus | kBtnB;  // nothing that cancels the home run
+  // A Nunchuk plugged in for a while (a device change under a live
+  // connection), its stick driving and C/Z pressed: the mapper's device and
+  // edges are state too.
+  const bool nunchuk = k % 800 >= 610 && k % 800 < 760;
+  r.in.device = nunchuk ? InputDevice::kWiiNunchuk : InputDevice::kWiiRemote;
+  r.in.axes[kAxisLX] = nunchuk ? int16_t(300.f * std::sin(0.05f * float(k))) : 0;
+  r.in.axes[kAxisLY] = nunchuk ? int16_t(250.f * std::cos(0.031f * float(k))) : 0;
+  if (nunchuk && k % 37 < 6) b |= kBtnC;
+  if (nunchuk && k % 53 < 4) b |= kBtnZ;
   r.in.buttons = b;
   r.reporting = !(k % 900 >= 500 && k % 900 < 560);  // 600 ms without reports: input lost
   r.in.connected = !(k % 1300 >= 1200 && k % 1300 < 1230);
+}
+
+// Orientation hold in the Cartesian mode: 2 toggles it on, tilt drives the
+// target, 1 held aims the tool now and then, the d-pad lifts, and 2 turns
+// it off and on again later.
+void orientAt(int k, Rig& r) {
+  r.tilt(20.f * std::sin(0.017f * float(k)), 18.f * std::sin(0.011f * float(k) + 0.5f));
+  uint32_t b = 0;
+  if (k >= 30 && k < 34) b |= kBtnTwo;
+  if (k >= 900 && k < 904) b |= kBtnTwo;     // off ...
+  if (k >= 1000 && k < 1004) b |= kBtnTwo;   // ... and on
+  if (k % 150 >= 60 && k % 150 < 90) b |= kBtnOne;  // aim
+  if (k % 210 < 40) b |= kBtnUp;
+  r.in.device = InputDevice::kWiiRemote;
+  r.in.buttons = b;
+  r.reporting = true;
+  r.in.connected = true;
 }
 
 bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -71,12 +97,14 @@ struct Outcome {
   std::string field;
 };
 
-enum class Break { kNothing, kSolverHistory, kTiltFilter };
+enum class Break { kNothing, kSolverHistory, kTiltFilter, kHeldAxis, kPrevButtons };
 
 // A runs `start` ticks, B gets A's configuration and snapshot, both run
 // `ticks` more with the same inputs.
+using InputFn = void (*)(int, Rig&);
+
 Outcome captureAndCompare(const ArmDescriptor& arm, int start, int ticks, Break brk = Break::kNothing,
-                      bool narrowed = false) {
+                      bool narrowed = false, InputFn inputAt = &wiiarm::inputAt) {
   Rig a(arm);
   if (narrowed) {  // limits narrowed past the pose just before the capture: ramping
     for (int k = 0; k < start - 1; ++k) {
@@ -113,8 +141,18 @@ Outcome captureAndCompare(const ArmDescriptor& arm, int start, int ticks, Break 
   if (brk == Break::kSolverHistory) b.solver.engine().reset();
   if (brk == Break::kTiltFilter) {
     TeleopSnapshot s = b.ctl.capture();
-    s.tilt.g[0] += 1.f;
+    s.input.tilt.g[0] += 1.f;
     b.ctl.restore(s);
+  }
+  if (brk == Break::kHeldAxis) {
+    TeleopSnapshot s = b.ctl.capture();
+    s.axis_hold.approach += 0.05f;
+    EXPECT_TRUE(b.ctl.restore(s));
+  }
+  if (brk == Break::kPrevButtons) {
+    TeleopSnapshot s = b.ctl.capture();
+    s.input.prev_buttons = 0;  // every held button would be pressed again
+    EXPECT_TRUE(b.ctl.restore(s));
   }
   Outcome run;
   // Between ticks: the state (not the last step's report, which describes a tick).
@@ -159,6 +197,7 @@ TEST(TeleopSnapshot, RestoredControllerTicksIdenticallyOnEveryArm) {
 TEST(TeleopSnapshot, CoversTheStatesThatMatter) {
   // The starts above do hit each state (else the test above proves little).
   Rig a(test::lynx());
+  bool seen_nunchuk_move = false;
   bool seen_homing = false, seen_hold = false, seen_lost = false, seen_disconnected = false;
   bool seen_modes[kModeCount] = {};
   int homing_ticks = 0;
@@ -171,7 +210,10 @@ TEST(TeleopSnapshot, CoversTheStatesThatMatter) {
     seen_lost |= (a.out->flags & kFlagInputLost) != 0;
     seen_disconnected |= (a.out->flags & kFlagDisconnected) != 0;
     seen_modes[int(a.out->mode)] = true;
+    seen_nunchuk_move |= a.in.device == InputDevice::kWiiNunchuk && a.in.axes[kAxisLX] != 0 &&
+                         !(a.out->flags & (kFlagHold | kFlagHoming));
   }
+  EXPECT_TRUE(seen_nunchuk_move) << "the Nunchuk drives for some starts";
   EXPECT_TRUE(seen_homing && seen_hold && seen_lost && seen_disconnected);
   EXPECT_GT(homing_ticks, 20) << "home runs long enough to capture one mid-way";
   for (bool m : seen_modes) EXPECT_TRUE(m);
@@ -197,6 +239,32 @@ TEST(TeleopSnapshot, ARestoreWithoutTheSolverHistoryDiffers) {
   EXPECT_GT(captureAndCompare(test::lynx(), 180, 400, Break::kTiltFilter).differs_at, 0);
 }
 
+TEST(TeleopSnapshot, WithOrientationHeld) {
+  // Restored mid-way through a session with the tool axis held, aiming and
+  // toggling: identical; and the held axis and the mapper's button edges
+  // are in the snapshot for a reason (forgetting either differs).
+  int axis = 0, edges = 0, held = 0;
+  for (const ArmDescriptor* arm : kAllArms) {
+    for (int start = 35; start < 1400; start += 53) {
+      const Outcome r = captureAndCompare(*arm, start, 600, Break::kNothing, false, orientAt);
+      EXPECT_EQ(r.differs_at, -1) << arm->name << " from tick " << start << ": " << r.field << " after "
+                                  << r.differs_at << " ticks";
+      if (arm != &test::lynx()) continue;
+      axis += captureAndCompare(*arm, start, 600, Break::kHeldAxis, false, orientAt).differs_at > 0;
+      edges += captureAndCompare(*arm, start, 600, Break::kPrevButtons, false, orientAt).differs_at >= 0;
+    }
+  }
+  Rig a(test::lynx());
+  for (int k = 0; k < 1400; ++k) {
+    orientAt(k, a);
+    a.tick();
+    held += (a.out->flags & kFlagOrientHold) != 0;
+  }
+  EXPECT_GT(held, 1000) << "the session holds the tool axis most of the time";
+  EXPECT_GT(axis, 10);
+  EXPECT_GT(edges, 2);
+}
+
 TEST(TeleopSnapshot, RefusesGarbage) {
   Rig a(test::lynx());
   a.tick(5);
@@ -208,7 +276,7 @@ TEST(TeleopSnapshot, RefusesGarbage) {
   s.mode = 7;
   EXPECT_FALSE(a.ctl.restore(s));
   s = a.ctl.capture();
-  s.tilt.g[2] = INFINITY;
+  s.input.tilt.g[2] = INFINITY;
   EXPECT_FALSE(a.ctl.restore(s));
   s = a.ctl.capture();
   s.q[1] = s.limit_max[1] + 0.5f;  // outside the limits in force: a servo would jump there

@@ -176,7 +176,7 @@ void Application::measureTick(uint32_t started_us) {
 
 void Application::controlTick(uint32_t now) {
   const uint32_t started_us = ports_.clock.micros();
-  const RemoteSample sample = ports_.remote.poll(now);
+  const InputSample sample = ports_.remote.poll(now);
   updatePairing(sample, now);
   const TeleopOutput& out = teleop_->tick(sample, now);
   if (sample.connected) {
@@ -226,14 +226,21 @@ void Application::announceChanges(const TeleopOutput& out, uint16_t flags, uint3
   }
 }
 
-void Application::updatePairing(const RemoteSample& s, uint32_t now) {
+void Application::updatePairing(const InputSample& s, uint32_t now) {
+  char fields[48];
   if (s.connected && !was_connected_) {
     if (pairing_.onRemoteConnected(now)) console_.setPaired(true, now);
-    console_.emitEvent(now, "remote", "\"connected\":true");
+    std::snprintf(fields, sizeof fields, "\"connected\":true,\"device\":\"%s\"", inputDeviceName(s.device));
+    console_.emitEvent(now, "remote", fields);
   } else if (!s.connected && was_connected_) {
     console_.emitEvent(now, "remote", "\"connected\":false");
+  } else if (s.connected && s.device != device_sent_) {
+    // A Nunchuk plugged in or out under a live connection.
+    std::snprintf(fields, sizeof fields, "\"device\":\"%s\"", inputDeviceName(s.device));
+    console_.emitEvent(now, "device", fields);
   }
   was_connected_ = s.connected;
+  device_sent_ = s.connected ? s.device : InputDevice::kNone;
   const bool allow = pairing_.allowNewConnections(now);
   if (allow != allow_new_ || !allow_new_sent_) {
     ports_.remote.allowNewConnections(allow);
@@ -242,7 +249,7 @@ void Application::updatePairing(const RemoteSample& s, uint32_t now) {
   }
 }
 
-void Application::sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
+void Application::sendTelemetry(const InputSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now) {
   if (!console_.telemetryWriter().enabled()) {
     console_.flush();  // events raised this tick (connect, ...) go out now
     return;

@@ -101,9 +101,9 @@ class Application final : private ConsoleDelegate {
   void buildArm(const JointArray* pose);  // solver + controller for console_.arm()
   void applySettings();                    // Settings -> controller, servos, telemetry
   void controlTick(uint32_t now);
-  void updatePairing(const RemoteSample& s, uint32_t now);
+  void updatePairing(const InputSample& s, uint32_t now);
   void announceChanges(const TeleopOutput& out, uint16_t flags, uint32_t now);
-  void sendTelemetry(const RemoteSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now);
+  void sendTelemetry(const InputSample& s, const TeleopOutput& out, uint16_t flags, uint32_t now);
   void measureTick(uint32_t started_us);
   uint16_t flagsOf(const TeleopOutput& out) const;  // teleop's, plus ramping servos
 
@@ -121,6 +121,7 @@ class Application final : private ConsoleDelegate {
   uint32_t next_tick_us_ = 0;
   bool started_ = false;
   bool was_connected_ = false;
+  InputDevice device_sent_ = InputDevice::kNone;  // the device the last remote/device event named
   bool allow_new_ = true;
   bool allow_new_sent_ = false;
   int leds_sent_ = -1;

@@ -2,7 +2,8 @@
 
 #include <cstring>
 
-#include "wiiarm/button_map.h"
+#include "wiiarm/control_mode.h"
+#include "wiiarm/input_sample.h"
 #include "wiiarm/console.h"
 #include "wiiarm/param_defs.h"
 #include "wiiarm/snapshot_record.h"
@@ -233,12 +234,13 @@ bool writeDictionaryPiece(int i, TextOut& t) {
   --k;
   if (k == 0) return nameList(t, "flags", kTeleopFlagCount, teleopFlagName), true;
   if (k == 1) return nameList(t, "modes", kModeCount, [](int m) { return modeName(static_cast<Mode>(m)); }), true;
-  if (k == 2) return nameList(t, "buttons", kButtonCount, buttonName), true;
-  if (k == 3)
+  if (k == 2) return nameList(t, "buttons", kWiiButtonCount, wiiButtonName), true;
+  if (k == 3) return nameList(t, "pad_buttons", kPadButtonCount, padButtonName), true;
+  if (k == 4)
     return nameList(t, "devices", kInputDeviceCount,
                     [](int d) { return inputDeviceName(static_cast<InputDevice>(d)); }, true),
            true;
-  k -= 4;
+  k -= 5;
   for (int li = 0; li < kLayoutCount; ++li) {
     const int n = kLayouts[li]->field_count;
     if (k == 0) return layoutOpen(t, li), true;

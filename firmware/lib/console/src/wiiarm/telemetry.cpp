@@ -66,13 +66,13 @@ const WireLayout kHealthLayout{"health", kRecordHealth, kHealthFields,
                                sizeof(kHealthFields) / sizeof(kHealthFields[0]),
                                "loop health, once a second (counters since boot, worst tick since the last)"};
 
-uint8_t linkBits(const RemoteSample& s) {
+uint8_t linkBits(const InputSample& s) {
   return static_cast<uint8_t>((s.connected ? kLinkConnected : 0) | (s.fresh ? kLinkFresh : 0) |
                               (s.accel_valid ? kLinkAccelValid : 0) |
                               ((static_cast<uint8_t>(s.device) & 3u) << kLinkDeviceShift));
 }
 
-InputRecord inputRecordOf(const RemoteSample& s, uint32_t tick, uint32_t now_ms, uint32_t changes) {
+InputRecord inputRecordOf(const InputSample& s, uint32_t tick, uint32_t now_ms, uint32_t changes) {
   InputRecord r;
   r.tick = low16(tick);
   r.t_ms = low16(now_ms);
@@ -88,8 +88,8 @@ InputRecord inputRecordOf(const RemoteSample& s, uint32_t tick, uint32_t now_ms,
   return r;
 }
 
-RemoteSample sampleOf(const InputRecord& r, uint32_t now_ms) {
-  RemoteSample s;
+InputSample sampleOf(const InputRecord& r, uint32_t now_ms) {
+  InputSample s;
   s.connected = r.link & kLinkConnected;
   s.fresh = r.link & kLinkFresh;
   s.accel_valid = r.link & kLinkAccelValid;

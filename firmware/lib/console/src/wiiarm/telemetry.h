@@ -104,10 +104,10 @@ extern const WireLayout kHealthLayout;
 // InputRecord::link bits.
 enum LinkBit : uint8_t { kLinkConnected = 1, kLinkFresh = 2, kLinkAccelValid = 4 };
 constexpr int kLinkDeviceShift = 3;
-uint8_t linkBits(const RemoteSample& s);
-InputRecord inputRecordOf(const RemoteSample& s, uint32_t tick, uint32_t now_ms, uint32_t changes);
+uint8_t linkBits(const InputSample& s);
+InputRecord inputRecordOf(const InputSample& s, uint32_t tick, uint32_t now_ms, uint32_t changes);
 // The sample a replay feeds: last_report_ms from the age, at the tick's full time.
-RemoteSample sampleOf(const InputRecord& r, uint32_t now_ms);
+InputSample sampleOf(const InputRecord& r, uint32_t now_ms);
 bool hasAxes(const InputRecord& r);
 const WireLayout& inputLayoutOf(const InputRecord& r);
 

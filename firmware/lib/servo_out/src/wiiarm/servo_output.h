@@ -1,6 +1,8 @@
-// Joint values + gripper fraction -> servo commands on the selected output:
-// a Mini SSC II or SSC-32 byte stream through hal.h's ServoSerial, or pulse
-// widths through ServoPwm. Call update() once per control tick.
+// Joint values + gripper fraction -> servo commands on the selected output
+// (output_kinds.h: a Mini SSC II or SSC-32 byte stream through hal.h's
+// ServoSerial, or pulse widths through ServoPwm). Call update() once per
+// control tick. Nothing here knows a particular board: each kind's row of
+// the output table says what it needs and which encoder writes it.
 //
 // Guarantees: nothing is ever emitted for a refused value (NaN, infinite,
 // beyond a calibration point, bad calibration): that servo keeps its last
@@ -16,29 +18,19 @@
 // status().ramping_mask. What each channel was sent survives configure():
 // reconfiguring never resets the send schedule or forgets a servo's
 // position; only resend() does (the board was power-cycled).
-//
-// Layering: wiiarm_app (hal.h) depends on this library, so this header only
-// forward-declares ServoSerial / ServoPwm; ServoOutput's update() is a
-// template member instantiated where it is called, i.e. next to hal.h.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#include "wiiarm/hal.h"
 #include "wiiarm/joint_types.h"
+#include "wiiarm/output_kinds.h"
+#include "wiiarm/send_tracker.h"
 #include "wiiarm/servo_encoders.h"
 #include "wiiarm/servo_frame.h"
 
 namespace wiiarm {
-
-class ServoSerial;  // wiiarm/hal.h
-class ServoPwm;     // wiiarm/hal.h
-
-enum class OutputKind : uint8_t { kNone = 0, kMiniSsc = 1, kSsc32 = 2, kPwm = 3 };
-
-const char* outputKindName(OutputKind k);  // "none", "mini_ssc", "ssc32", "pwm"
-// Accepts the names above; returns false (and leaves *out) for anything else.
-bool parseOutputKind(const char* name, OutputKind* out);
 
 struct ServoOutputConfig {
   OutputKind kind = OutputKind::kNone;
@@ -81,17 +73,10 @@ struct ServoOutputStatus {
   int8_t last_refused_slot = -1;
 };
 
-struct PwmWrite {
-  uint8_t output;
-  uint16_t pulse_us;
-};
-
 // Everything but the sinks: computes each tick's frame and what to emit.
 class ServoOutputCore {
  public:
-  static constexpr size_t kBufferBytes = Ssc32Encoder::kMaxFrameBytes > MiniSscEncoder::kMaxFrameBytes
-                                             ? Ssc32Encoder::kMaxFrameBytes
-                                             : MiniSscEncoder::kMaxFrameBytes;
+  static constexpr size_t kBufferBytes = maxSerialFrameBytes();
 
   // Validates channels for the kind. What each channel was sent is kept (a
   // channel whose command is unchanged is not sent again; a changed one
@@ -127,9 +112,9 @@ class ServoOutputCore {
   ServoOutputConfig cfg_{};
   ServoOutputStatus status_{};
   ServoFrame frame_{};
-  MiniSscEncoder mini_ssc_;
-  Ssc32Encoder ssc32_;
-  SendTracker pwm_tracker_;
+  // What each kind last sent per channel: one tracker per output kind, so
+  // switching kinds and back, or any reconfiguration, forgets nothing.
+  SendTracker sent_[kOutputKindCount];
   SerialBudget budget_;
   uint8_t buf_[kBufferBytes] = {};
   size_t serial_len_ = 0;
@@ -137,31 +122,22 @@ class ServoOutputCore {
   int pwm_count_ = 0;
 };
 
-// The core plus its sinks. Either sink may be null (the target lacks it);
-// configure() then refuses the kinds that need it.
-template <class SerialT, class PwmT>
-class BasicServoOutput : public ServoOutputCore {
+// The core plus its sinks (hal.h). Either sink may be null (the target
+// lacks it); configure() then refuses the kinds that need it.
+class ServoOutput : public ServoOutputCore {
  public:
-  BasicServoOutput(SerialT* serial, PwmT* pwm) : serial_(serial), pwm_(pwm) {}
+  ServoOutput(ServoSerial* serial, ServoPwm* pwm) : serial_(serial), pwm_(pwm) {}
 
   ConfigError configure(const ServoMap& map, const ServoOutputConfig& cfg) {
     return ServoOutputCore::configure(map, cfg, serial_ != nullptr, pwm_ != nullptr);
   }
 
   // One control tick. q: the first map.joints entries; gripper: 0 open .. 1 closed.
-  void update(const JointArray& q, float gripper_fraction, bool hold = false) {
-    step(q, gripper_fraction, hold);
-    if (serialLength() > 0 && serial_ != nullptr) serial_->write(serialBytes(), serialLength());
-    if (pwm_ != nullptr)
-      for (int i = 0; i < pwmWriteCount(); ++i) pwm_->writePulse(pwmWrites()[i].output, pwmWrites()[i].pulse_us);
-  }
+  void update(const JointArray& q, float gripper_fraction, bool hold = false);
 
  private:
-  SerialT* serial_;
-  PwmT* pwm_;
+  ServoSerial* serial_;
+  ServoPwm* pwm_;
 };
-
-// What the application uses: hal.h's sinks (include wiiarm/hal.h to call update()).
-using ServoOutput = BasicServoOutput<ServoSerial, ServoPwm>;
 
 }  // namespace wiiarm

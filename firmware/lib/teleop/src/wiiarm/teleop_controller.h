@@ -1,10 +1,14 @@
 // The teleoperation core (SPEC section 3, figure 5.1): once per control tick
-// it turns the Wii Remote's state into a new target, one IK step and the
+// it turns the operator's intent into a new target, one IK step and the
 // joint values the servos get. The operator moves a *target*; the end
 // effector follows. Portable C++17, no heap, no Arduino; the app forwards
-// TeleopOutput.leds (on change) and .rumble_ms (when > 0) to the remote.
+// TeleopOutput.leds (on change) and .rumble_ms (when > 0) to the device.
 //
-// Controls: button_map.h. Tilt: tilt_estimator.h. Units: SI (m, rad).
+// Input: the raw sample of whatever device is connected goes through the
+// input library's mapper (input_mapper.h), which this class owns so that its
+// state is part of the teleop state; everything below reads only the
+// resulting OperatorIntent (operator_intent.h: rates and actions). Controls
+// per device: device_mapping.h. Units: SI (m, rad).
 //
 // Precedence per tick: link fault (disconnected / input lost) > emergency
 // hold > homing > operator motion. In every case q stays finite and inside
@@ -21,13 +25,15 @@
 #include <cstdint>
 
 #include "wiiarm/arm_descriptor.h"
-#include "wiiarm/button_map.h"
+#include "wiiarm/control_mode.h"
 #include "wiiarm/ik_engine.h"
+#include "wiiarm/input_mapper.h"
+#include "wiiarm/input_sample.h"
 #include "wiiarm/limit_watch.h"
-#include "wiiarm/remote_state.h"
+#include "wiiarm/operator_intent.h"
 #include "wiiarm/teleop_config.h"
 #include "wiiarm/teleop_snapshot.h"
-#include "wiiarm/tilt_estimator.h"
+#include "wiiarm/tool_axis_hold.h"
 
 namespace wiiarm {
 
@@ -35,7 +41,7 @@ enum TeleopFlag : uint16_t {
   kFlagHold = 1u << 0,           // emergency hold (Home button or console)
   kFlagHoming = 1u << 1,         // moving to the home pose
   kFlagInputLost = 1u << 2,      // connected, but no report for input_timeout_ms
-  kFlagDisconnected = 1u << 3,   // no remote
+  kFlagDisconnected = 1u << 3,   // no input device
   kFlagNoAccel = 1u << 4,        // no usable accelerometer data: tilt does nothing
   kFlagTargetClamped = 1u << 5,  // target pulled back to max_target_distance
   kFlagAtLimit = 1u << 6,        // some joint sits on a limit (see limit_mask)
@@ -51,8 +57,9 @@ enum TeleopFlag : uint16_t {
   // (Application) a servo command ramps toward its joint value: a calibration
   // change, another arm, a load (servo_output.h). Set together with kFlagRamping.
   kFlagServoRamping = 1u << 11,
+  kFlagOrientHold = 1u << 12,    // the tool axis is held (orientation hold on, in a mode that steers a target)
 };
-constexpr int kTeleopFlagCount = 12;
+constexpr int kTeleopFlagCount = 13;
 // "hold", "homing", ... for bit i < kTeleopFlagCount (telemetry dictionary).
 const char* teleopFlagName(int bit);
 
@@ -64,8 +71,11 @@ struct TeleopOutput {
   Mode mode = Mode::Cartesian;
   uint16_t flags = 0;          // TeleopFlag
   uint8_t limit_mask = 0;      // bit i: joint i on a limit (within 0.5 % of its range, limit_watch.h)
-  uint8_t leds = kLedsCartesian;  // desired player LEDs (button_map.h)
+  uint8_t leds = kLedsCartesian;  // desired player LEDs (control_mode.h)
   uint16_t rumble_ms = 0;      // > 0 only on the tick a pulse should start
+  bool orientation_hold = false;   // the tool axis is held this tick (kFlagOrientHold)
+  float axis_goal[3] = {0.f, 0.f, 0.f};  // while held: the tool axis asked of the solver (unit, base frame)
+  float tool_axis[3] = {0.f, 0.f, 0.f};  // while held: where the tool axis points for q
   StepReport ik{};             // this tick's IK step (zero when none ran)
   TiltCommand tilt{};          // filtered tilt and commands (diagnostics, sign check)
 };
@@ -93,7 +103,8 @@ class TeleopController {
   bool goHome();              // console "home", as the + button; false while held or faulted
   void setGripper(float closed_fraction);  // e.g. restore from settings, clamped to [0, 1]
 
-  const TeleopOutput& tick(const RemoteSample& in, uint32_t now_ms);
+  // One control tick on the connected device's raw sample.
+  const TeleopOutput& tick(const InputSample& in, uint32_t now_ms);
 
   // The whole internal state between two ticks, and putting it back
   // (teleop_snapshot.h; configure() with the same settings first). restore()
@@ -105,6 +116,13 @@ class TeleopController {
   const TeleopOutput& output() const { return out_; }
   Mode mode() const { return mode_; }
   bool held() const { return console_hold_ || remote_hold_; }
+  // Orientation hold (tool_axis_hold.h): what this arm can hold, whether
+  // the operator turned it on, and whether it acts now (on, in a mode that
+  // steers a target, on an arm with a wrist).
+  AxisHoldKind orientationKind() const { return axis_geo_.kind; }
+  bool orientationOn() const { return orient_on_; }
+  bool orientationActive() const;
+  void setOrientationHold(bool on);
   bool homing() const { return homing_; }
   float dt() const { return dt_; }
   const TeleopConfig& config() const { return cfg_; }
@@ -115,21 +133,27 @@ class TeleopController {
   bool rampingLimits() const;
 
  private:
-  // Target onto the end effector; new_rest: also a new tilt rest pose.
+  // Target onto the end effector (and a held tool axis onto the tool's);
+  // new_rest: also a new tilt rest pose.
   void recenter(bool new_rest);
+  void toolAxis(float out[3]) const;  // of q_
   void forwardEe();
   void clampToLimits(JointArray& q, const JointLimits& lim) const;
   // Limits in force one step closer to the configured ones, q pushed along;
   // true when q moved.
   bool rampLimits();
-  bool linkFault(const RemoteSample& in, uint32_t now_ms, uint16_t* flags) const;
+  // The intent's actions and motion (the link is up).
+  void apply(const OperatorIntent& it, const JointArray& q_before);
+  MapContext mapContext() const;
+  // Any rate the current mode would act on is non-zero.
+  bool motionRequested(const OperatorIntent& it) const;
   void startHoming();
   void stepHoming();
   float jointSpeed(int j) const;
   void moveJoint(int j, float command, float speed);
-  void driveWrist(uint16_t buttons);
-  void driveTarget(uint16_t buttons);
-  void driveJoints(uint16_t buttons);
+  void driveWrist(const OperatorIntent& it);
+  void driveTarget(const OperatorIntent& it);
+  void driveJoints(const OperatorIntent& it);
   // End of a tick: NaN guard, FK, limits and rumble, flags, then publish().
   void finish(bool operator_driving, const JointArray& q_before);
   void publish();  // state -> out_
@@ -151,9 +175,8 @@ class TeleopController {
   bool console_hold_ = false;
   bool remote_hold_ = false;
   bool was_held_ = false;
-  bool faulted_ = true;  // no remote yet: the first good tick resumes like a reconnection
+  bool faulted_ = true;  // no device yet: the first good tick resumes like a reconnection
   bool recentred_ = false;  // recenter(true) since the last tick's flags: kFlagRecentred
-  uint16_t prev_buttons_ = 0;
 
   bool homing_ = false;
   JointArray home_from_{};
@@ -161,7 +184,10 @@ class TeleopController {
   float home_s_ = 0.f;   // progress 0..1
   float home_ds_ = 0.f;  // progress per tick
 
-  TiltEstimator tilt_{};
+  InputMapper input_{};
+  AxisHoldGeometry axis_geo_{};  // constant per arm
+  bool orient_on_ = false;
+  AxisHoldState axis_hold_{};
   LimitWatch limits_{};
   TeleopOutput out_{};
 };

@@ -14,9 +14,8 @@ bool finite(const float* v, int n) {
   return true;
 }
 
-bool finiteTilt(const TiltState& t) {
-  const float f[] = {t.g[0], t.g[1], t.g[2], t.pitch_abs, t.roll_abs, t.rest_pitch, t.rest_roll,
-                     t.cmd.pitch, t.cmd.roll, t.cmd.pitch_deg, t.cmd.roll_deg};
+bool finiteAxis(const AxisHoldState& h) {
+  const float f[] = {h.approach, h.azimuth, h.axis[0], h.axis[1], h.axis[2]};
   return finite(f, int(sizeof f / sizeof f[0]));
 }
 
@@ -36,7 +35,6 @@ TeleopSnapshot TeleopController::capture() const {
   s.was_held = was_held_;
   s.faulted = faulted_;
   s.recentred = recentred_;
-  s.prev_buttons = prev_buttons_;
   s.homing = homing_;
   s.home_from = home_from_;
   s.home_to = home_to_;
@@ -45,7 +43,9 @@ TeleopSnapshot TeleopController::capture() const {
   s.limit_min = ik_.limits.min;
   s.limit_max = ik_.limits.max;
   s.limit_armed = limits_.armed();
-  s.tilt = tilt_.state();
+  s.input = input_.state();
+  s.orient_on = orient_on_;
+  s.axis_hold = axis_hold_;
   s.solver = engine_.history();
   s.out_flags = out_.flags;
   return s;
@@ -56,7 +56,7 @@ bool TeleopController::restore(const TeleopSnapshot& s) {
   if (s.mode >= kModeCount) return false;
   if (!finite(s.q.data(), n) || !finite(s.home_from.data(), n) || !finite(s.home_to.data(), n) ||
       !finite(s.target, 3) || !finite(s.ee, 3) || !std::isfinite(s.gripper) || !std::isfinite(s.home_s) ||
-      !std::isfinite(s.home_ds) || !finiteTilt(s.tilt) || !finite(s.solver.prev_grad.data(), n) ||
+      !std::isfinite(s.home_ds) || !finiteAxis(s.axis_hold) || !finite(s.solver.prev_grad.data(), n) ||
       !finite(s.solver.last_winv.data(), n))
     return false;
   // The limits in force hold q and are never narrower than the configured
@@ -70,6 +70,10 @@ bool TeleopController::restore(const TeleopSnapshot& s) {
   }
   if (!(s.home_s >= 0.f && s.home_s <= 1.f && s.home_ds >= 0.f) || !(s.gripper >= 0.f && s.gripper <= 1.f))
     return false;
+  // An arm without a wrist never holds the tool axis.
+  if (s.orient_on && axis_geo_.kind == AxisHoldKind::kNone) return false;
+  // The mapper last: it is the only part that can refuse after checks.
+  if (!input_.setState(s.input)) return false;
   q_ = s.q;
   gripper_ = s.gripper;
   for (int i = 0; i < 3; ++i) {
@@ -82,7 +86,6 @@ bool TeleopController::restore(const TeleopSnapshot& s) {
   was_held_ = s.was_held;
   faulted_ = s.faulted;
   recentred_ = s.recentred;
-  prev_buttons_ = static_cast<uint16_t>(s.prev_buttons);
   homing_ = s.homing;
   home_from_ = s.home_from;
   home_to_ = s.home_to;
@@ -94,7 +97,8 @@ bool TeleopController::restore(const TeleopSnapshot& s) {
     ik_.limits.max[i] = s.limit_max[i];
   }
   limits_.setArmed(s.limit_armed);
-  tilt_.setState(s.tilt);
+  orient_on_ = s.orient_on;
+  axis_hold_ = s.axis_hold;
   engine_.setHistory(s.solver);
   out_.flags = s.out_flags;
   out_.rumble_ms = 0;

@@ -5,7 +5,7 @@
 // so a recording started mid-session replays exactly from its first record.
 //
 // Whoever adds state to TeleopController (or to what it owns: tilt
-// estimator, limit watch, solver) adds it here, to capture()/restore()
+// mapper, tilt filter, axis hold, limit watch, solver) adds it here, to capture()/restore()
 // (teleop_snapshot.cpp) and a row of the record's field table
 // (snapshot_record.cpp); the mid-session replay tests fail otherwise.
 #pragma once
@@ -13,7 +13,8 @@
 #include <cstdint>
 
 #include "wiiarm/ik_engine.h"
-#include "wiiarm/tilt_estimator.h"
+#include "wiiarm/input_mapper.h"
+#include "wiiarm/tool_axis_hold.h"
 
 namespace wiiarm {
 
@@ -28,7 +29,6 @@ struct TeleopSnapshot {
   bool was_held = false;
   bool faulted = true;
   bool recentred = false;        // a re-center since the last tick (flag of the next one)
-  uint32_t prev_buttons = 0;
   bool homing = false;
   JointArray home_from{};
   JointArray home_to{};
@@ -39,7 +39,9 @@ struct TeleopSnapshot {
   JointArray limit_min{};
   JointArray limit_max{};
   uint8_t limit_armed = 0;       // LimitWatch: joints that may fire a rumble
-  TiltState tilt{};
+  InputMapperState input{};      // the device's mapper: edges, tilt filter and rest pose, aiming
+  bool orient_on = false;        // orientation hold toggled on
+  AxisHoldState axis_hold{};     // the held tool axis
   SolverHistory solver{};
   uint16_t out_flags = 0;        // the last tick's TeleopOutput::flags (status between ticks)
 };
