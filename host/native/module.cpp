@@ -14,5 +14,6 @@ NB_MODULE(_native, m) {
   m.attr("CONSOLE_BAUD") = wiiarm::kConsoleBaud;
   wiiarm::host::bindSolver(m);
   wiiarm::host::bindApp(m);
+  wiiarm::host::bindLog(m);
   wiiarm::host::bindRemote(m);
 }

@@ -10,7 +10,8 @@
 #include "array_io.h"
 #include "bindings.h"
 #include "scripted_remote.h"
-#include "wiiarm/button_map.h"
+#include "wiiarm/control_mode.h"
+#include "wiiarm/device_mapping.h"
 
 namespace wiiarm::host {
 
@@ -22,10 +23,12 @@ constexpr float kScriptGravityCounts = 104.f;
 void bindRemote(nb::module_& m) {
   m.def("controls", [] {
     size_t n = 0;
-    const ButtonMapRow* rows = buttonMapRows(&n);
+    const DeviceMapping* wii = deviceMapping(InputDevice::kWiiRemote);
     nb::list buttons;
-    for (size_t i = 0; i < n; ++i)
-      buttons.append(nb::make_tuple(rows[i].control, rows[i].cartesian, rows[i].spherical, rows[i].joint));
+    for (size_t i = 0; i < wii->row_count; ++i) {
+      const ControlRow& r = wii->rows[i];
+      buttons.append(nb::make_tuple(r.control, r.cartesian, r.spherical, r.joint));
+    }
     const LedRow* leds = ledRows(&n);
     nb::list led_rows;
     for (size_t i = 0; i < n; ++i) led_rows.append(nb::make_tuple(leds[i].state, leds[i].mask, leds[i].leds));

@@ -1,8 +1,9 @@
 """Metrics of a run, to compare runs of the same inputs (`wiiarm replay`,
-`wiiarm tune-offline`): functions of tick records (dicts as
-wiiarm.telemetry decodes them), whoever produced them — a device, the twin,
-a replay. A `mask` restricts a metric to some ticks (the stretches that
-stress the solver, wiiarm/tuning.py)."""
+`wiiarm tune-offline`): functions of the tick records, whoever produced
+them — a device, the twin, a replay — as a column table
+(wiiarm.telemetry.TickTable: what logs and replays give, in bulk) or a
+list of tick dicts. A `mask` restricts a metric to some ticks (the
+stretches that stress the solver, wiiarm/tuning.py)."""
 
 from dataclasses import dataclass
 
@@ -26,13 +27,32 @@ class Metrics:
     HEADER = "  rms mm    lag s   hits  max q'/s   osc/s"
 
 
+def columns(ticks) -> dict:
+    """The tick columns (name -> array, one row per tick) of a TickTable or a
+    list of tick dicts; {} for no ticks."""
+    if hasattr(ticks, "columns"):
+        return ticks.columns
+    if not len(ticks):
+        return {}
+    def col(name, dtype):
+        return np.array([r[name] for r in ticks], dtype=dtype)
+    return {"tick": col("tick", np.int64), "t_ms": col("t_ms", np.int64), "target": col("target", np.float32),
+            "ee": col("ee", np.float32), "q": col("q", np.float32), "gripper": col("gripper", np.float32),
+            "lambda": col("lambda", np.float32), "mode": col("mode", np.int64), "flags": col("flags", np.int64),
+            "limit_mask": col("limit_mask", np.int64)}
+
+
 def arrays(ticks):
-    """t (s), target, ee, q as arrays."""
-    t = np.array([r["t_ms"] for r in ticks], dtype=float) / 1000.0
-    target = np.array([r["target"] for r in ticks], dtype=float).reshape(-1, 3)
-    ee = np.array([r["ee"] for r in ticks], dtype=float).reshape(-1, 3)
-    q = np.array([r["q"] for r in ticks], dtype=float).reshape(len(ticks), -1)
-    return t, target, ee, q
+    """t (s), target, ee, q (only the arm's joints for a TickTable) as float arrays."""
+    c = columns(ticks)
+    if not c:
+        return np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 1))
+    q = c["q"].astype(float).reshape(len(c["t_ms"]), -1)
+    joints = getattr(ticks, "joints", None)
+    if joints is not None and np.ndim(joints) == 0:
+        q = q[:, :int(joints)]
+    return (c["t_ms"].astype(float) / 1000.0, c["target"].astype(float).reshape(-1, 3),
+            c["ee"].astype(float).reshape(-1, 3), q)
 
 
 def tick_period(t) -> float:
@@ -82,29 +102,13 @@ def metrics(ticks, reach_tol=0.005, horizon_s=5.0, mask=None) -> Metrics:
     dt = tick_period(t)
     m = np.ones(len(t), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
 
-    max_lag = 0.0
-    if mask is None and len(t):
-        # Lag: for each tick, how long until the end effector is within
-        # reach_tol of where the target was then (capped at horizon_s; ticks
-        # already within tolerance count 0). Vectorised over a sliding window.
-        window = max(1, int(horizon_s / dt))
-        lag = np.zeros(len(t))
-        pending = err > reach_tol
-        for shift in range(1, window + 1):
-            if not pending.any():
-                break
-            idx = np.nonzero(pending)[0]
-            idx = idx[idx + shift < len(t)]
-            hit = np.linalg.norm(ee[idx + shift] - target[idx], axis=1) <= reach_tol
-            lag[idx[hit]] = t[idx[hit] + shift] - t[idx[hit]]
-            pending[idx[hit]] = False
-        lag[pending] = horizon_s
-        max_lag = float(lag.max())
+    max_lag = lag_max(t, target, ee, err, reach_tol, horizon_s) if mask is None else 0.0
 
-    masks = np.array([r["limit_mask"] for r in ticks], dtype=int)
+    c = columns(ticks)
+    masks = c["limit_mask"].astype(np.int64) if c else np.zeros(0, dtype=np.int64)
     previous = np.concatenate(([0], masks[:-1])) if len(masks) else masks
     newly = masks & ~previous
-    hits = sum(bin(int(v)).count("1") for v in newly[m[:len(newly)]])
+    hits = int(np.unpackbits(newly[m[:len(newly)]].astype(np.uint8)).sum())
     if len(q) > 1:
         steps = np.diff(t)
         dq = np.abs(np.diff(q, axis=0)) / np.where(steps > 0, steps, dt)[:, None]
@@ -115,15 +119,41 @@ def metrics(ticks, reach_tol=0.005, horizon_s=5.0, mask=None) -> Metrics:
     return Metrics(tracking_error(ticks, mask), max_lag, hits, max_speed, oscillation(ticks, mask))
 
 
-def compare(recorded, replayed):
-    """Largest per-tick differences between two runs of the same ticks."""
-    n = min(len(recorded), len(replayed))
+def lag_max(t, target, ee, err, reach_tol=0.005, horizon_s=5.0) -> float:
+    """The longest lag of a run: for each tick whose end effector is more
+    than reach_tol from the target, the time until the end effector comes
+    within reach_tol of where the target was then (capped at horizon_s).
+
+    Exact and fast: from each tick the search jumps ahead by as many ticks
+    as the end effector needs, at its fastest step in this run, to close the
+    distance still left, so far-off targets cost a few steps, not one per
+    tick of the horizon."""
+    n = len(t)
     if n == 0:
-        return {"ticks": 0}
-    q_a = np.array([r["q"] for r in recorded[:n]])
-    q_b = np.array([r["q"] for r in replayed[:n]])
-    ee_a = np.array([r["ee"] for r in recorded[:n]])
-    ee_b = np.array([r["ee"] for r in replayed[:n]])
-    return {"ticks": n, "max_q_diff": float(np.abs(q_a - q_b).max()),
-            "max_ee_diff_m": float(np.linalg.norm(ee_a - ee_b, axis=1).max()),
-            "length_mismatch": len(recorded) != len(replayed)}
+        return 0.0
+    pending = np.nonzero(err > reach_tol)[0]
+    if len(pending) == 0:
+        return 0.0
+    steps = np.linalg.norm(np.diff(ee, axis=0), axis=1) if n > 1 else np.zeros(0)
+    step_max = float(steps.max()) if len(steps) else 0.0
+    end_t = t[pending] + horizon_s
+    lag = np.full(len(pending), horizon_s)
+    pos = pending + 1
+    live = np.arange(len(pending))
+    while len(live):
+        p = pos[live]
+        inside = (p < n)
+        inside[inside] &= t[p[inside]] <= end_t[live[inside]]
+        live, p = live[inside], p[inside]
+        if not len(live):
+            break
+        d = np.linalg.norm(ee[p] - target[pending[live]], axis=1)
+        hit = d <= reach_tol
+        lag[live[hit]] = t[p[hit]] - t[pending[live[hit]]]
+        live, p, d = live[~hit], p[~hit], d[~hit]
+        if step_max > 0:
+            jump = np.maximum(1, np.floor((d - reach_tol) / step_max).astype(np.int64))
+        else:
+            break  # nothing moves: never reached
+        pos[live] = p + jump
+    return float(lag.max())

@@ -73,10 +73,12 @@ def app_loop_rates(minutes=10):
         t0 = time.process_time()
         out = app.run_script()
         scripted_s = time.process_time() - t0
-    cols = out["telemetry"]
+    run = twin.run_from_output(out)
+    cols = run.records.inputs
     n = len(cols["t_ms"])
-    inputs = {k: np.ascontiguousarray(cols[k]) for k in ("t_ms", "connected", "fresh", "accel_valid",
-                                                          "buttons", "accel")}
+    types = {"t_ms": np.uint32, "connected": bool, "fresh": bool, "accel_valid": bool, "buttons": np.uint32,
+             "accel": np.int16}
+    inputs = {k: np.ascontiguousarray(cols[k], dtype=t) for k, t in types.items()}
     rates = {"ticks": n, "scripted_tps": n / scripted_s}
     for label, console in (("batch_tps", []), ("batch_telemetry_tps", [(0, "telemetry on")])):
         best = float("inf")
@@ -141,8 +143,8 @@ def render(m):
         "",
         f"The application loop on the inputs of the {lp['ticks']}-tick (10 minutes at 100 Hz)",
         "session of the replay benchmark, per tick: remote input, teleop, WDLS step,",
-        "servo frames, and (with telemetry) encoding each record and decoding it back",
-        "with the firmware's decoder:",
+        "servo frames, and (with telemetry) encoding the tick's records and writing",
+        "their lines:",
         "",
         "| how | ticks/s |",
         "|---|---:|",
@@ -151,10 +153,9 @@ def render(m):
         f"| `App.run_script` (scripted remote, telemetry on) | {lp['scripted_tps']:.0f} |",
         f"| `App.tick` once per tick from Python | {lp['per_tick_call_tps']:.0f} |",
         "",
-        "Goal for the replay: at least 300000 ticks/s (a 10-minute log in 0.2 s).",
-        "With telemetry on, the bitwise CRC-16 of firmware/lib/console/crc.cpp (run",
-        "twice per record: the firmware encodes, the host side decodes) is about a",
-        "third of the time (perf), base64 decoding a tenth.",
+        "The replay itself (`wiiarm._native.replay`, no telemetry, no console per tick)",
+        "is faster still: see Replay speed above. The CRC-16 is table-driven since",
+        "telemetry version 2 (it was a third of the telemetry cost, bitwise).",
         "",
         f"`python3 -m wiiarm --help` (wall time, interpreter start included, best of 7): "
         f"{m['startup_s'] * 1000:.0f} ms (goal: under 200 ms).",

@@ -179,19 +179,17 @@ MID_SESSION = """\
 
 
 def test_replay_plot_draws_the_whole_recording(twin_log, saved, tmp_path):
-    """A recording started mid-session: the replay is held until the
-    re-center (3.0 s), but the plot shows everything from the first record,
-    marks the held stretch, the parameter change and the limits it set."""
+    """A recording started mid-session: the replay runs from the first
+    record (the snapshot), so the plot shows both from there, with no held
+    stretch, and marks the parameter change and the limits it set."""
     log = twin_log(MID_SESSION, "mid")
     header, ticks, events = read_log(log)
     png = tmp_path / "replay.png"
     assert main(["replay", str(log), "--plot", str(png)]) == 0
     (fig,) = saved
     states = check_explains_itself(fig, ticks, png)
-    (held,) = by_gid(axes_named(fig, "position"), "held")
-    assert band_total(held) == pytest.approx(1.0, abs=0.05), \
-        "held from the first record (2.0 s) to the re-center (3.0 s)"
-    assert any("held on the recorded pose" in t for t in legend_texts(fig))
+    assert not by_gid(axes_named(fig, "position"), "held"), "an exact replay holds nothing"
+    assert not any("held on the recorded pose" in t for t in legend_texts(fig))
     err = axes_named(fig, "tracking error")
     assert {"recorded", "replay"} <= {ln.get_label() for ln in err.get_lines()}
     (params,) = by_gid(states, "event:param")

@@ -17,7 +17,7 @@ from wiiarm.paths import ARMS_DIR
 
 from servo_motion import check_servo_stream
 
-FLAG_ORIENT_HOLD = 1 << 11
+FLAG_ORIENT_HOLD = 1 << 12
 HEADER = ["0.0 paired operator", "0.0 console set out.kind mini_ssc", "0.0 console telemetry on", "0.2 connect"]
 
 

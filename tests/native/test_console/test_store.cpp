@@ -267,13 +267,17 @@ TEST(Store, SaveRepliesWhenTheStoreHasWrittenAndReadsNothingMeanwhile) {
   size_t done = r.console.feed(input.data(), input.size(), ++r.now);
   EXPECT_EQ(done, 5u) << "the next command waits for the save's reply";
   EXPECT_TRUE(r.port.replies().empty());
-  TelemetryRecord rec;
-  rec.joints = 5;
+  InputRecord in;
+  StateRecord st;
+  st.joints = 5;
+  HealthRecord h;
+  auto sentNow = [&] { return int(r.console.telemetryWriter().inputsSent()); };
   int sent = 0;
   for (int k = 0; k < 8; ++k) {  // 16 store polls of the 20 the write takes
     r.console.poll(++r.now);
     done += r.console.feed(input.data() + done, input.size() - done, ++r.now);
-    sent += r.console.telemetry(rec) == TelemetryWriter::Outcome::kSent;
+    r.console.telemetry(in, st, h);
+    sent = sentNow();
   }
   EXPECT_EQ(done, 5u);
   EXPECT_TRUE(r.port.replies().empty()) << "no reply before the store reports";
@@ -282,8 +286,9 @@ TEST(Store, SaveRepliesWhenTheStoreHasWrittenAndReadsNothingMeanwhile) {
   r.store.delay_polls = 20;
   r.port.clear();
   r.console.feed("save\n", 5, ++r.now);
-  for (int k = 0; k < 10; ++k) sent += r.console.telemetry(rec) == TelemetryWriter::Outcome::kSent;
-  EXPECT_EQ(sent, 10) << "the loop's telemetry goes on while the store writes";
+  const int before = sentNow();
+  for (int k = 0; k < 10; ++k) r.console.telemetry(in, st, h);
+  EXPECT_EQ(sentNow() - before, 10) << "the loop's telemetry goes on while the store writes";
   for (int k = 0; k < 40 && r.console.waiting(); ++k) r.console.poll(++r.now);
   const auto replies = r.port.replies();
   ASSERT_FALSE(replies.empty());
@@ -356,7 +361,33 @@ TEST(Params, StatusAndTelemetryReportTheRateTheLoopRuns) {
   Rig r;
   r.one("set ctl.hz 300");
   EXPECT_NE(r.one("status").find("\"ctl_hz\":300.03"), std::string::npos);
-  EXPECT_EQ(r.one("telemetry on").rfind("ok telemetry on 100.01", 0), 0u) << "decimated to the link";
+  // A Wii Remote's input records at 300 Hz fit 75 % of 230400; the state
+  // records get what they leave of the 60 % budget.
+  EXPECT_EQ(r.one("telemetry on"), "ok telemetry on 47.625813 input 300.03");
+  EXPECT_EQ(r.one("telemetry off").rfind("ok telemetry off ", 0), 0u);
+  r.one("set ctl.hz 250");
+  EXPECT_EQ(r.one("telemetry on"), "ok telemetry on 63.936844 input 250") << "state: what the inputs leave";
+  // On a 115200 link 300 Hz does not fit even a Wii Remote's inputs: refused, nothing changes.
+  test::FakePort port;
+  test::FakeDelegate del;
+  ConsoleConfig slow = test::registryConfig();
+  slow.baud = 115200;
+  Console c(port, r.store, del, slow, test::lynx());
+  c.begin(0);
+  port.in = "set ctl.hz 300\ntelemetry on\n";
+  for (int k = 0; k < 10; ++k) c.poll(2 + k);
+  const auto replies = port.replies();
+  ASSERT_EQ(replies.size(), 2u);
+  EXPECT_EQ(replies[1], "err link_budget input records of a Wii Remote at 300 Hz need 9300 B/s, the link carries "
+                        "8640 (75 % of 115200 baud): lower ctl.hz to 278 or less");
+  EXPECT_FALSE(c.telemetryWriter().enabled());
+  port.in += "set ctl.hz 250\ntelemetry on\nset ctl.hz 300\n";
+  for (int k = 0; k < 10; ++k) c.poll(21 + k);
+  EXPECT_EQ(port.replies().back().rfind("err conflict telemetry is on and input records of a Wii Remote at 300 Hz", 0),
+            0u)
+      << port.replies().back();
+  r.one("set ctl.hz 250");
+  EXPECT_NE(r.one("status").find("\"ctl_hz\":250,"), std::string::npos) << "the refused set changed nothing";
   r.one("set ctl.hz 100");
   EXPECT_NE(r.one("status").find("\"ctl_hz\":100,"), std::string::npos);
 }

@@ -75,6 +75,14 @@ enum PadButton : uint32_t {
   kPadCapture = 1u << 15, // Switch Capture / PS touchpad click / Xbox Share
 };
 
+constexpr int kWiiButtonCount = 13;  // bits 0..12 of WiiButton
+constexpr int kPadButtonCount = 16;  // bits 0..15 of PadButton
+// Lower-case names of bit i ("up", ..., "home", "c", "z"; "up", ...,
+// "south", ..., "capture"), "" past the end: the telemetry dictionary
+// names the bits with these, so the host never keeps its own list.
+const char* wiiButtonName(int bit);
+const char* padButtonName(int bit);
+
 // Every bit a sample may carry fits in 16 (the telemetry record's width).
 constexpr uint32_t kInputButtonMask = 0xFFFFu;
 
@@ -100,10 +108,6 @@ struct InputSample {
   int16_t axes[kInputAxes] = {0, 0, 0, 0, 0, 0};  // see InputAxis; +-kAxisFullScale
   uint32_t last_report_ms = 0;      // time of the latest report (same clock as the tick)
 };
-
-// The sample's name before there was more than the Wii Remote; kept so code
-// written against it (a branch in flight) still builds. New code: InputSample.
-using RemoteSample = InputSample;
 
 // A value clamped into an axis' range (drivers report -512..511 or wider).
 constexpr int16_t clampAxis(int32_t v) {

@@ -1,5 +1,6 @@
 #include "wiiarm/input_mapper.h"
 
+#include <cmath>
 #include <type_traits>
 
 namespace wiiarm {
@@ -90,6 +91,38 @@ void InputMapper::derive() {
   o.gripper = clampRate(o.gripper);
   o.tool_pitch = clampRate(o.tool_pitch);
   o.tool_yaw = clampRate(o.tool_yaw);
+}
+
+InputMapperState InputMapper::state() const {
+  InputMapperState st;
+  st.device = device_;
+  st.prev_buttons = prev_buttons_;
+  st.aiming = aiming_;
+  st.still = still_;
+  st.ctx = ctx_;
+  st.sample = sample_;
+  st.tilt = tilt_.state();
+  return st;
+}
+
+bool InputMapper::setState(const InputMapperState& st) {
+  const TiltState& t = st.tilt;
+  const float f[] = {t.g[0],      t.g[1],      t.g[2],     t.pitch_abs,    t.roll_abs,    t.rest_pitch,
+                     t.rest_roll, t.cmd.pitch, t.cmd.roll, t.cmd.pitch_deg, t.cmd.roll_deg};
+  for (float v : f)
+    if (!std::isfinite(v)) return false;
+  if (uint8_t(st.device) >= kInputDeviceCount || uint8_t(st.sample.device) >= kInputDeviceCount ||
+      uint8_t(st.ctx.mode) >= kModeCount)
+    return false;
+  device_ = st.device;
+  prev_buttons_ = st.prev_buttons;
+  aiming_ = st.aiming;
+  still_ = st.still;
+  ctx_ = st.ctx;
+  sample_ = st.sample;
+  tilt_.setState(st.tilt);
+  derive();
+  return true;
 }
 
 }  // namespace wiiarm

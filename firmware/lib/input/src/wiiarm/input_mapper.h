@@ -27,6 +27,19 @@ struct InputConfig {
   uint16_t input_timeout_ms = 300;
 };
 
+// What the mapper carries from one tick to the next (plain data: part of
+// the teleop snapshot, so a replay can start between any two ticks). The
+// intent is not in it: it is derived again from this.
+struct InputMapperState {
+  InputDevice device = InputDevice::kNone;  // of the last mapped sample
+  uint32_t prev_buttons = 0;
+  bool aiming = false;
+  bool still = false;
+  MapContext ctx{};
+  InputSample sample{};
+  TiltState tilt{};
+};
+
 class InputMapper {
  public:
   void configure(const InputConfig& cfg);
@@ -48,6 +61,11 @@ class InputMapper {
 
   const OperatorIntent& intent() const { return intent_; }
   InputDevice device() const { return device_; }
+
+  InputMapperState state() const;
+  // false (nothing changes) for a device or mode that does not exist or a
+  // non-finite filter value.
+  bool setState(const InputMapperState& st);
 
  private:
   void derive();  // rates of intent_ from sample_, tilt_, ctx_

@@ -90,6 +90,14 @@ struct Frame {
   float R[3][3];
 };
 
+// What a solver remembers between steps: the Chan-Dubey weights compare each
+// joint's limit gradient with the previous step's. A state snapshot carries
+// it, so a replay started mid-session continues bit for bit.
+struct SolverHistory {
+  JointArray prev_grad{};  // |dH/dq| of the last accepted step, per joint
+  JointArray last_winv{};  // W^-1 of that step (diagnostics)
+};
+
 class IkEngine {
  public:
   virtual ~IkEngine() = default;
@@ -113,6 +121,9 @@ class IkEngine {
                               const IkParams& params) = 0;
   // Forget the weight history (after a jump of q: home pose, re-center, load).
   virtual void reset() = 0;
+  // The weight history, and putting one back (entries past joints() are 0 / ignored).
+  virtual SolverHistory history() const = 0;
+  virtual void setHistory(const SolverHistory& h) = 0;
 };
 
 }  // namespace wiiarm

@@ -47,6 +47,14 @@ uint8_t ikMask(const ArmDescriptor& arm, int n, uint8_t requested) {
 
 }  // namespace
 
+const char* teleopFlagName(int bit) {
+  static const char* const kNames[kTeleopFlagCount] = {
+      "hold",         "homing",      "input_lost", "disconnected", "no_accel", "target_clamped",
+      "at_limit",     "step_limited", "ik_rejected", "ramping",     "recentred", "servo_ramping",
+      "orient_hold"};
+  return bit >= 0 && bit < kTeleopFlagCount ? kNames[bit] : "";
+}
+
 TeleopController::TeleopController(const ArmDescriptor& arm, IkEngine& engine)
     : arm_(arm), engine_(engine) {
   n_ = engine.joints() < int(arm.joints) ? engine.joints() : int(arm.joints);
@@ -141,7 +149,10 @@ void TeleopController::recenter(bool new_rest) {
     toolAxis(z);
     captureAxis(axis_hold_, axis_geo_, z, target_);
   }
-  if (new_rest) input_.captureRest();
+  if (new_rest) {
+    input_.captureRest();
+    recentred_ = true;
+  }
 }
 
 bool TeleopController::orientationActive() const {
@@ -403,6 +414,8 @@ void TeleopController::finish(bool operator_driving, const JointArray& q_before)
   if (held()) out_.flags |= kFlagHold;
   if (homing_) out_.flags |= kFlagHoming;
   if (!faulted_ && input_.intent().tilt_missing) out_.flags |= kFlagNoAccel;
+  if (recentred_) out_.flags |= kFlagRecentred;
+  recentred_ = false;
   publish();
 }
 

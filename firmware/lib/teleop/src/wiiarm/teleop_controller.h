@@ -32,6 +32,7 @@
 #include "wiiarm/limit_watch.h"
 #include "wiiarm/operator_intent.h"
 #include "wiiarm/teleop_config.h"
+#include "wiiarm/teleop_snapshot.h"
 #include "wiiarm/tool_axis_hold.h"
 
 namespace wiiarm {
@@ -49,9 +50,18 @@ enum TeleopFlag : uint16_t {
   // q is being brought into narrowed limits at the joints' speeds; the
   // application also sets it while a servo command ramps (servo_output.h).
   kFlagRamping = 1u << 9,
-  // Bit 10 is taken (exact-replay: re-centred).
-  kFlagOrientHold = 1u << 11,    // the tool axis is held (orientation hold on, in a mode that steers a target)
+  // The target was put on the end effector and the tilt rest pose captured
+  // again (mode entry, re-center, hold released, link back, home started or
+  // reached): from here the motion depends on nothing before this tick.
+  kFlagRecentred = 1u << 10,
+  // (Application) a servo command ramps toward its joint value: a calibration
+  // change, another arm, a load (servo_output.h). Set together with kFlagRamping.
+  kFlagServoRamping = 1u << 11,
+  kFlagOrientHold = 1u << 12,    // the tool axis is held (orientation hold on, in a mode that steers a target)
 };
+constexpr int kTeleopFlagCount = 13;
+// "hold", "homing", ... for bit i < kTeleopFlagCount (telemetry dictionary).
+const char* teleopFlagName(int bit);
 
 struct TeleopOutput {
   JointArray q{};              // joint command, rad / m; finite, inside the limits
@@ -95,6 +105,13 @@ class TeleopController {
 
   // One control tick on the connected device's raw sample.
   const TeleopOutput& tick(const InputSample& in, uint32_t now_ms);
+
+  // The whole internal state between two ticks, and putting it back
+  // (teleop_snapshot.h; configure() with the same settings first). restore()
+  // refuses (false, nothing changes) a snapshot with non-finite values or
+  // an unknown mode.
+  TeleopSnapshot capture() const;
+  bool restore(const TeleopSnapshot& snap);
 
   const TeleopOutput& output() const { return out_; }
   Mode mode() const { return mode_; }
@@ -159,6 +176,7 @@ class TeleopController {
   bool remote_hold_ = false;
   bool was_held_ = false;
   bool faulted_ = true;  // no device yet: the first good tick resumes like a reconnection
+  bool recentred_ = false;  // recenter(true) since the last tick's flags: kFlagRecentred
 
   bool homing_ = false;
   JointArray home_from_{};
