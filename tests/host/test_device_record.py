@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 from twin_fixtures import twin_factory, write_script  # noqa: F401  (fixture)
 
+from wiiarm import replay
 from wiiarm.cli import main
 from wiiarm.commands.record import Recorder
 from wiiarm.device import Device
@@ -226,5 +227,9 @@ def test_a_link_that_cannot_carry_the_inputs_is_refused_not_recorded(twin_factor
         dev.set("ctl.hz", 100)
     r = wiiarm("record", log, "--port", t.port, "--seconds", "0.5")
     assert r.code == 0, r.err
-    inputs = read_log(log).records.inputs["tick"]
+    full = read_log(log)
+    inputs = full.records.inputs["tick"]
     assert len(inputs) > 10 and list(inputs) == list(range(inputs[0], inputs[0] + len(inputs)))
+    result = replay.replay_log(full)      # and it replays exactly, at 115200 as at 230400
+    diff = replay.compare(result.recorded, result.ticks)
+    assert result.errors == [] and diff["exact"] and diff["ticks"] == len(full.ticks), diff
