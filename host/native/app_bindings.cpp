@@ -144,6 +144,26 @@ RemoteSample sampleOf(bool connected, bool fresh, bool accel_valid, uint16_t but
   return s;
 }
 
+// tick()'s `device` (an inputDeviceName; None: the Wii Remote while connected)
+// and `axes` (None: at rest) into the sample.
+void deviceAndAxes(RemoteSample& s, const std::optional<std::string>& device, nb::handle axes) {
+  if (device) {
+    bool known = false;
+    for (int d = 0; d < kInputDeviceCount && !known; ++d)
+      if (*device == inputDeviceName(static_cast<InputDevice>(d))) s.device = static_cast<InputDevice>(d), known = true;
+    if (!known) throw nb::value_error(("device '" + *device + "': not none, wii_remote, wii_nunchuk or gamepad").c_str());
+  }
+  if (axes.is_none()) return;
+  const DoubleVec v = toDoubleVec(axes, "axes", kInputAxes);
+  for (int k = 0; k < kInputAxes; ++k) {
+    const double x = v.view()(k);
+    if (!(x >= -kAxisFullScale && x <= kAxisFullScale))
+      throw nb::value_error(("axes: each axis is -" + std::to_string(kAxisFullScale) + ".." +
+                             std::to_string(kAxisFullScale)).c_str());
+    s.axes[k] = static_cast<int16_t>(x);
+  }
+}
+
 // A console line is one line: a line break inside would type two commands.
 const std::string& consoleLine(const std::string& line) {
   for (char c : line)
@@ -219,10 +239,11 @@ class PyApp {
   }
 
   nb::dict tick(int64_t t_ms, bool connected, bool fresh, bool accel_valid, uint16_t buttons, nb::handle accel,
-                const std::vector<std::string>& console) {
+                const std::vector<std::string>& console, std::optional<std::string> device, nb::handle axes) {
     TickInput in;
     in.t_ms = timeArg(t_ms);
     in.remote = sampleOf(connected, fresh, accel_valid, buttons, accel);
+    deviceAndAxes(in.remote, device, axes);
     if (static_cast<int32_t>(in.t_ms - session_->now()) < 0)
       throw nb::value_error(("t_ms " + std::to_string(in.t_ms) + " is before the session's time " +
                              std::to_string(session_->now())).c_str());
@@ -349,6 +370,9 @@ class PyApp {
     d["limit_mask"] = o.limit_mask;
     d["leds"] = o.leds;
     d["lambda"] = o.ik.lambda_used;
+    d["orientation_hold"] = o.orientation_hold;
+    d["axis_goal"] = nb::make_tuple(o.axis_goal[0], o.axis_goal[1], o.axis_goal[2]);
+    d["tool_axis"] = nb::make_tuple(o.tool_axis[0], o.tool_axis[1], o.tool_axis[2]);
     return d;
   }
 
@@ -378,9 +402,12 @@ void bindApp(nb::module_& m) {
            "budget assumes (0: unlimited). serial/pwm: which servo outputs are attached.")
       .def("tick", &PyApp::tick, "t_ms"_a, "connected"_a, "fresh"_a = true, "accel_valid"_a = true,
            "buttons"_a = 0, "accel"_a = nb::make_tuple(0, 0, 0), "console"_a = std::vector<std::string>{},
+           "device"_a = nb::none(), "axes"_a = nb::none(),
            "One control tick at t_ms (or as soon after as the loop's schedule allows) with this\n"
-           "remote state, after typing the console lines. Returns that tick's outputs (take())\n"
-           "plus 't_ms', when the tick ran.")
+           "input sample, after typing the console lines. device: none, wii_remote, wii_nunchuk or\n"
+           "gamepad (None: the Wii Remote while connected); axes: 6 values, -511..511 (None: at\n"
+           "rest; controls()['axes'] names them). Returns that tick's outputs (take()) plus 't_ms',\n"
+           "when the tick ran.")
       .def("run_ticks", &PyApp::runTicks, "t_ms"_a, "connected"_a, "fresh"_a, "accel_valid"_a, "buttons"_a,
            "accel"_a, "console"_a = std::vector<std::tuple<size_t, std::string>>{},
            "holds"_a = std::vector<std::tuple<size_t, nb::handle, int, float, bool>>{},

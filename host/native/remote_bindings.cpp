@@ -1,8 +1,10 @@
-// What an operator sees of the remote, from the firmware and twin code: the
-// control and LED tables of the teleop code (button_map.h) and the
-// scripted remote's tilt -> accelerometer model (scripted_remote.h). A
-// virtual remote on the host (wiiarm view) labels its controls and makes
-// its accelerometer counts with these, never with a copy.
+// What an operator sees of the input devices, from the firmware and twin
+// code: each device's controls table (firmware/lib/input, one mapping per
+// device), the LED table (control_mode.h), the bits and axes of the input
+// sample (hal input_sample.h), what orientation hold does on each arm
+// (tool_axis_hold.h), and the scripted remote's tilt -> accelerometer model
+// (scripted_remote.h). A virtual remote on the host (wiiarm view) labels
+// its controls and builds its samples with these, never with a copy.
 #include <nanobind/nanobind.h>
 
 #include <cmath>
@@ -10,31 +12,129 @@
 #include "array_io.h"
 #include "bindings.h"
 #include "scripted_remote.h"
-#include "wiiarm/button_map.h"
+#include "wiiarm/arm_model.h"
+#include "wiiarm/arm_registry.h"
+#include "wiiarm/control_mode.h"
+#include "wiiarm/device_mapping.h"
+#include "wiiarm/input_sample.h"
+#include "wiiarm/teleop_controller.h"
+#include "wiiarm/tool_axis_hold.h"
 
 namespace wiiarm::host {
 
 namespace {
 // The scripted remote's default counts per g (`gravity` in a .wiis script).
 constexpr float kScriptGravityCounts = 104.f;
+
+struct NamedBit {
+  const char* name;
+  uint32_t bit;
+};
+// The sample's button bits by the names the host uses (the telemetry's
+// button names for the Wii Remote; the positions of input_sample.h for a pad).
+constexpr NamedBit kWiiBits[] = {{"up", kBtnUp},     {"down", kBtnDown}, {"left", kBtnLeft},   {"right", kBtnRight},
+                                 {"a", kBtnA},       {"b", kBtnB},       {"one", kBtnOne},     {"two", kBtnTwo},
+                                 {"plus", kBtnPlus}, {"minus", kBtnMinus}, {"home", kBtnHome}};
+constexpr NamedBit kNunchukBits[] = {{"c", kBtnC}, {"z", kBtnZ}};
+constexpr NamedBit kPadBits[] = {{"up", kPadUp},       {"down", kPadDown},     {"left", kPadLeft},
+                                 {"right", kPadRight}, {"south", kPadSouth},   {"east", kPadEast},
+                                 {"west", kPadWest},   {"north", kPadNorth},   {"l1", kPadL1},
+                                 {"r1", kPadR1},       {"l3", kPadL3},         {"r3", kPadR3},
+                                 {"select", kPadSelect}, {"start", kPadStart}, {"system", kPadSystem},
+                                 {"capture", kPadCapture}};
+constexpr NamedBit kAxes[] = {{"lx", kAxisLX}, {"ly", kAxisLY}, {"rx", kAxisRX},
+                              {"ry", kAxisRY}, {"l2", kAxisL2}, {"r2", kAxisR2}};
+
+template <size_t N>
+void addBits(nb::dict& d, const NamedBit (&bits)[N]) {
+  for (const NamedBit& b : bits) d[b.name] = b.bit;
+}
+
+nb::dict buttonsOf(InputDevice dev) {
+  nb::dict d;
+  if (dev == InputDevice::kGamepad) {
+    addBits(d, kPadBits);
+  } else {
+    addBits(d, kWiiBits);
+    if (dev == InputDevice::kWiiNunchuk) addBits(d, kNunchukBits);
+  }
+  return d;
+}
+
+// The axes a device fills (the others stay 0).
+nb::list axesOf(InputDevice dev) {
+  nb::list l;
+  if (dev == InputDevice::kWiiNunchuk) {
+    l.append("lx");
+    l.append("ly");
+  } else if (dev == InputDevice::kGamepad) {
+    for (const NamedBit& a : kAxes) l.append(a.name);
+  }
+  return l;
+}
+
+const char* holdKindName(AxisHoldKind k) {
+  switch (k) {
+    case AxisHoldKind::kApproach: return "approach";
+    case AxisHoldKind::kFree: return "free";
+    case AxisHoldKind::kNone: break;
+  }
+  return "none";
+}
 }  // namespace
 
 void bindRemote(nb::module_& m) {
   m.def("controls", [] {
+    size_t count = 0;
+    const DeviceMapping* const* all = deviceMappings(&count);
+    nb::list devices;
+    for (size_t k = 0; k < count; ++k) {
+      const DeviceMapping& dm = *all[k];
+      nb::list rows;
+      for (size_t i = 0; i < dm.row_count; ++i) {
+        const ControlRow& r = dm.rows[i];
+        rows.append(nb::make_tuple(r.control, r.cartesian, r.spherical, r.joint, r.needs));
+      }
+      nb::dict d;
+      d["name"] = inputDeviceName(dm.device);
+      d["id"] = static_cast<int>(dm.device);
+      d["title"] = dm.title;
+      d["uses_tilt"] = dm.uses_tilt;
+      d["rows"] = rows;
+      d["buttons"] = buttonsOf(dm.device);
+      d["axes"] = axesOf(dm.device);
+      devices.append(d);
+    }
     size_t n = 0;
-    const ButtonMapRow* rows = buttonMapRows(&n);
-    nb::list buttons;
-    for (size_t i = 0; i < n; ++i)
-      buttons.append(nb::make_tuple(rows[i].control, rows[i].cartesian, rows[i].spherical, rows[i].joint));
     const LedRow* leds = ledRows(&n);
     nb::list led_rows;
     for (size_t i = 0; i < n; ++i) led_rows.append(nb::make_tuple(leds[i].state, leds[i].mask, leds[i].leds));
+    nb::dict needs;
+    needs["wrist"] = static_cast<int>(kNeedsWrist);
+    needs["tool_yaw"] = static_cast<int>(kNeedsToolYaw);
+    nb::dict axes;
+    for (const NamedBit& a : kAxes) axes[a.name] = a.bit;
+    nb::dict hold;
+    for (int i = 0; i < armCount(); ++i) {
+      const ArmDescriptor& arm = armAt(i);
+      ArmSolver solver(arm);
+      hold[arm.name] = holdKindName(axisHoldGeometry(arm, solver.engine(), ikActiveMask(arm)).kind);
+    }
     nb::dict d;
-    d["buttons"] = buttons;
+    d["devices"] = devices;
     d["leds"] = led_rows;
+    d["needs"] = needs;
+    d["axes"] = axes;
+    d["axis_full_scale"] = static_cast<int>(kAxisFullScale);
+    d["orientation_hold"] = hold;
+    d["orientation_hold_flag"] = static_cast<int>(kFlagOrientHold);
     return d;
-  }, "The operator's tables (firmware/lib/teleop button_map.h): 'buttons': (control, cartesian,\n"
-     "spherical, joint) per row; 'leds': (state, mask, text) per row, mask bit0 = LED1.");
+  }, "The operator's tables (firmware/lib/input). 'devices': per input device (README order)\n"
+     "name, id (InputDevice), title, uses_tilt, rows [(control, cartesian, spherical, joint,\n"
+     "needs)], buttons {name: bit} and the axes it fills; 'needs': the bits of a row's needs\n"
+     "(wrist, tool_yaw); 'leds': (state, mask, text) per row, mask bit0 = LED1; 'axes': {name:\n"
+     "index} of a sample's axes, full scale 'axis_full_scale'; 'orientation_hold': {arm: none |\n"
+     "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis.");
   m.def("accel_for_tilt", [](float pitch_deg, float roll_deg, float g_counts) {
     if (!(std::isfinite(pitch_deg) && std::isfinite(roll_deg) && std::isfinite(g_counts)))
       throw nb::value_error("accel_for_tilt: pitch, roll and gravity must be finite");

@@ -11,9 +11,16 @@ from wiiarm.native import extension
 from wiiarm.telemetry import FLAG_NAMES
 from wiiarm.view import panels, remote_panel
 from wiiarm.view.remote import (HOLD_HZ, HOLD_MISSES, KEY_FIRST_S, KEY_REPEAT_S, MIN_PRESS_S,
-                                VirtualRemote, bit)
+                                VirtualRemote, device_table)
 from wiiarm.view.trail import BIG, SMALL, PointStore, TrailDrawing
 from wiiarm.view.tuning import shown_text
+
+CONTROLS = extension().controls()
+
+
+def bit(name, device="wii_nunchuk"):
+    """A button's bit in the firmware's input sample (input_sample.h, via controls())."""
+    return device_table(CONTROLS, device)["buttons"][name]
 
 
 class FakeHandle:
@@ -87,7 +94,7 @@ def test_the_trail_follows_a_playhead_back_and_forth():
 
 def test_a_button_held_in_the_page_lasts_while_hold_messages_come():
     t = [100.0]
-    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    r = VirtualRemote(lambda p, q: (0, 0, 104), CONTROLS, clock=lambda: t[0])
     r.hold("a")
     assert r.held() == ["a"]
     t[0] += HOLD_MISSES / HOLD_HZ - 0.01
@@ -97,12 +104,12 @@ def test_a_button_held_in_the_page_lasts_while_hold_messages_come():
     t[0] += 0.02                             # messages stopped: released
     assert r.held() == []
     with pytest.raises(ValueError):
-        r.hold("c")                          # not a Wii Remote button
+        r.hold("south")                      # a gamepad's, not the Wii Remote's
 
 
 def test_letting_go_of_a_page_button_releases_it_at_once_but_never_before_a_tick_saw_it():
     t = [10.0]
-    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    r = VirtualRemote(lambda p, q: (0, 0, 104), CONTROLS, clock=lambda: t[0])
     r.hold("minus")
     t[0] += 0.005
     r.let_go("minus")                        # a very quick click
@@ -119,7 +126,7 @@ def test_letting_go_of_a_page_button_releases_it_at_once_but_never_before_a_tick
 
 def test_a_click_reaches_the_firmware_even_when_the_control_loop_was_late():
     t = [10.0]
-    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    r = VirtualRemote(lambda p, q: (0, 0, 104), CONTROLS, clock=lambda: t[0])
     assert r.sample(0)["buttons"] == 0
     r.hold("minus")
     t[0] += 0.01
@@ -134,7 +141,7 @@ def test_a_click_reaches_the_firmware_even_when_the_control_loop_was_late():
 
 def test_a_key_held_down_holds_its_button_and_a_tap_is_a_short_press():
     t = [0.0]
-    r = VirtualRemote(lambda p, q: (0, 0, 104), clock=lambda: t[0])
+    r = VirtualRemote(lambda p, q: (0, 0, 104), CONTROLS, clock=lambda: t[0])
     r.key("M", "minus")                      # a tap
     t[0] += KEY_FIRST_S - 0.01
     assert r.held() == ["minus"]
@@ -151,7 +158,7 @@ def test_a_key_held_down_holds_its_button_and_a_tap_is_a_short_press():
 
 def test_the_remote_reports_every_10_ms_in_accelerometer_mode_and_on_change_without():
     native = extension()
-    r = VirtualRemote(native.accel_for_tilt, clock=lambda: 0.0)
+    r = VirtualRemote(native.accel_for_tilt, native.controls(), clock=lambda: 0.0)
     r.set_tilt(pitch=20)
     fresh = [r.sample(t)["fresh"] for t in range(0, 100, 5)]      # a 200 Hz control loop
     assert fresh == [True, False] * 10
@@ -174,14 +181,45 @@ def test_button_labels_come_from_the_firmwares_control_table():
     native = extension()
     info = native.arm_info("lynx6")
     names = [j["name"] for j in info["joints"]]
-    labels = remote_panel.action_labels(native.controls()["buttons"],
-                                        [names[k] for k in info["defaults"]["joint_mode"]])
+    jm = [names[k] for k in info["defaults"]["joint_mode"]]
+    c = native.controls()
+    labels = remote_panel.action_labels(device_table(c, "wii_remote"), jm, c["needs"], "approach")
     assert labels["cartesian"]["up"] == "x: forward +" and labels["cartesian"]["down"] == "back -"
     assert labels["cartesian"]["right"] == "wrist rotate +" and labels["cartesian"]["left"] == "wrist rotate -"
     assert labels["cartesian"]["b"] == "gripper close"
-    assert labels["cartesian"]["two"] == ""                      # "-": nothing in this mode
-    assert labels["joint"]["one"] == f"{names[info['defaults']['joint_mode'][3]]} -"
+    assert labels["cartesian"]["two"] == "orientation hold on / off"   # issue 10: the hold toggle
+    assert labels["joint"]["one"] == f"{jm[3]} -"
     assert labels["spherical"]["minus"] == "next mode: joint"
+    assert "c" not in labels["cartesian"]                                # the remote alone has no C
+    # With the Nunchuk: C / Z lift and lower, A / B share a row, the d-pad
+    # pitches the tool only while the orientation is held.
+    nun = remote_panel.action_labels(device_table(c, "wii_nunchuk"), jm, c["needs"], "approach")
+    assert nun["cartesian"]["c"] == "z: up +" and nun["cartesian"]["z"] == "down -"
+    assert nun["joint"]["c"] == f"{jm[1]} +" and nun["joint"]["z"] == f"{jm[1]} -"
+    assert nun["cartesian"]["a"] == "gripper open" and nun["cartesian"]["b"] == "close"
+    assert nun["cartesian"]["up"] == "tool pitch: up + (orientation hold on)"
+    assert nun["joint"]["up"] == "" and nun["cartesian"]["right"] == "wrist rotate +"
+    # An arm without a wrist (the Kesla crane) says so instead of offering the hold.
+    assert c["orientation_hold"]["kesla2024"] == "none" and c["orientation_hold"]["lynx6"] == "approach"
+    crane = remote_panel.action_labels(device_table(c, "wii_nunchuk"), jm, c["needs"], "none")
+    assert crane["cartesian"]["two"] == remote_panel.NOT_ON_THIS_ARM["wrist"]
+    assert crane["joint"]["two"] == f"{jm[3]} +"
+    # The slider hints: the Nunchuk's table has no roll row (roll does nothing with it).
+    hints = remote_panel.analog_hints(device_table(c, "wii_nunchuk"), jm)
+    assert "roll" not in hints and "stick up" in hints["stick_y"] and "stick left" in hints["stick_x"]
+
+
+def test_every_button_of_every_wii_table_is_a_button_of_the_virtual_remote():
+    """A row the panel cannot place (a new control spelled another way) fails here,
+    not silently as a button without a label."""
+    c = extension().controls()
+    for name in ("wii_remote", "wii_nunchuk"):
+        dev = device_table(c, name)
+        placed = {b for control, *_ in dev["rows"] for b in remote_panel.parse_control(control, dev["buttons"])[0]}
+        analog = [control for control, *_ in dev["rows"]
+                  if not remote_panel.parse_control(control, dev["buttons"])[0]]
+        assert placed == set(dev["buttons"]), (name, set(dev["buttons"]) - placed)
+        assert all(a.startswith(("tilt", "stick", "1 (held) + tilt")) for a in analog), analog
 
 
 def test_the_panel_says_what_stops_the_arm_and_derives_the_leds():
@@ -200,6 +238,20 @@ def test_the_panel_says_what_stops_the_arm_and_derives_the_leds():
                                            1, True, False, "twin", True, "")
 
 
+def test_the_leds_of_a_held_orientation_come_from_the_firmwares_flag_and_led_table(monkeypatch):
+    c = extension().controls()
+    monkeypatch.setattr(panels, "ORIENTATION_FLAG", c["orientation_hold_flag"])   # as ViewApp sets it
+    table = {s: m for s, m, _ in c["leds"]}
+    held = c["orientation_hold_flag"]
+    assert panels.derived_leds(c["leds"], {"flags": held, "mode": 0}) == table["cartesian, orientation hold"]
+    assert panels.derived_leds(c["leds"], {"flags": held, "mode": 1}) == table["spherical, orientation hold"]
+    assert panels.derived_leds(c["leds"], {"flags": 0, "mode": 0}) == table["cartesian"]
+    assert panels.orientation_held(held) and not panels.orientation_held(held - 1 & ~held)
+    assert "TOOL AXIS HELD" in panels.status_html({"flags": held, "mode": 0, "accel_valid": True, "ee": [0, 0, 0],
+                                                   "gripper": 0, "lambda": 0.05, "t_ms": 0},
+                                                  3, True, False, "twin", True, "")
+
+
 def test_tuning_fields_show_angles_in_degrees_with_their_unit():
     assert shown_text({"type": "float", "unit": "rad/s"}, 0.5235988) == "30 deg/s"
     assert shown_text({"type": "float", "unit": "m"}, 0.05) == "0.05 m"
@@ -211,7 +263,7 @@ def test_tuning_fields_show_angles_in_degrees_with_their_unit():
 
 class FedSource:
     """A board-like source whose records the test hands over."""
-    kind, writable, stick_supported = "device", False, False
+    kind, writable = "device", False
 
     def __init__(self, native, arm="lynx6"):
         from wiiarm.twin import param_entries
@@ -308,55 +360,91 @@ def test_states_colour_the_arm_and_the_target_shows_its_clamp(fed_view):
     assert "#e03c3c" in app.joints_html.content        # waist's bar: on its limit
 
 
-def test_the_tool_axis_is_always_drawn_and_highlighted_while_the_orientation_is_held(fed_view, monkeypatch):
+def test_the_tool_axis_is_always_drawn_and_highlighted_while_the_orientation_is_held(fed_view):
     from wiiarm.view.scene import TOOL_AXIS, TOOL_AXIS_HELD
     app, src, native = fed_view
+    held = native.controls()["orientation_hold_flag"]
     home = [j["home"] for j in native.arm_info("lynx6")["joints"]]
     src.pending = [record(0, home)]
     app.step()
     assert app.scene.tool_axis.visible and app.scene.tool_axis.color == TOOL_AXIS
-    # The firmware's orientation-hold flag, once telemetry has one (issue 10): bit 12 here.
-    monkeypatch.setattr(panels, "FLAG_NAMES", FLAG_NAMES + ("flag10", "flag11", "orientation_hold"))
-    monkeypatch.setattr(panels, "ORIENTATION_FLAGS", ("orientation_hold",))
-    src.pending = [record(1, home, flags=1 << 12)]
+    assert not app.scene.held_goal.visible
+    # The firmware's orientation-hold flag (a board's or a log's record: no goal axis in it).
+    src.pending = [record(1, home, flags=held)]
     app.step()
-    assert app.scene.tool_axis.color == TOOL_AXIS_HELD
+    assert app.scene.tool_axis.color == TOOL_AXIS_HELD and not app.scene.held_goal.visible
+    # The twin's record has the axis the firmware holds: drawn from the tip along it.
+    src.pending = [record(2, home, flags=held, axis_goal=[0.0, 0.6, -0.8])]
+    app.step()
+    assert app.scene.held_goal.visible
+    a, b = np.asarray(app.scene.held_goal.points[0], dtype=float)
+    assert np.allclose(a, [0.2, 2e-4, 0.2], atol=1e-6)
+    d = (b - a) / np.linalg.norm(b - a)
+    assert np.allclose(d, [0.0, 0.6, -0.8], atol=1e-5)
+    src.pending = [record(3, home)]
+    app.step()
+    assert app.scene.tool_axis.color == TOOL_AXIS and not app.scene.held_goal.visible
 
 
-def test_the_nunchuk_stick_lights_up_when_the_firmware_takes_it():
-    """A native App whose tick takes `axes` (as issue 10 will add) gets the stick."""
+def twin_ticks(src, n):
+    for _ in range(n):
+        src._tick(src.app.now + 10)
+    return src.app.output
+
+
+def test_the_virtual_nunchuks_stick_drives_the_firmware_and_released_it_stops():
+    """The in-process twin, ticked by the test: the stick's sample reaches the
+    firmware as the Nunchuk's (device, axes), moves the target forward, and
+    centred the arm stops; plugging the Nunchuk in or out moves nothing."""
     from wiiarm.view.twin_source import TwinSource
     native = extension()
-    seen = []
+    remote = VirtualRemote(native.accel_for_tilt, native.controls())
+    src = TwinSource(native, "lynx6", remote)
+    start = twin_ticks(src, 30)
+    remote.plug_nunchuk(True)
+    s = remote.sample(src.app.now + 10)
+    assert s["device"] == "wii_nunchuk" and s["fresh"]            # a plug is a report of its own
+    plugged = twin_ticks(src, 30)
+    assert np.allclose(plugged["q"], start["q"], atol=1e-6), "plugging the Nunchuk in moved the arm"
+    remote.set_stick(y=1.0)                                        # pushed away: forward (x +)
+    assert remote.sample(src.app.now + 10)["axes"][CONTROLS["axes"]["ly"]] == CONTROLS["axis_full_scale"]
+    moved = twin_ticks(src, 50)
+    assert moved["target"][0] > plugged["target"][0] + 0.02, "the stick held did not move the target forward"
+    assert abs(moved["target"][1] - plugged["target"][1]) < 1e-3
+    remote.set_stick(0.0, 0.0)
+    settled = twin_ticks(src, 30)
+    after = twin_ticks(src, 30)
+    assert np.allclose(after["q"], settled["q"], atol=1e-6), "the arm went on after the stick was let go"
+    remote.plug_nunchuk(False)
+    out = twin_ticks(src, 30)
+    assert np.allclose(out["q"], after["q"], atol=1e-6), "unplugging the Nunchuk moved the arm"
+    assert not out["flags"] & 0b1100                               # neither input lost nor disconnected
 
-    class App(native.App):
-        def tick(self, t_ms, connected, fresh=True, accel_valid=True, buttons=0, accel=(0, 0, 0), console=(),
-                 axes=(0, 0, 0, 0, 0, 0), device=0):
-            """tick(self, t_ms: int, connected: bool, fresh: bool = True, accel_valid: bool = True, buttons: int = 0, accel: object = (0, 0, 0), console: list = [], axes: object = (0, 0, 0, 0, 0, 0), device: int = 0) -> dict"""
-            seen.append((tuple(axes), device))
-            return super().tick(t_ms, connected, fresh=fresh, accel_valid=accel_valid, buttons=buttons,
-                                accel=accel)
 
-    class Native:
-        def __getattr__(self, name):
-            return getattr(native, name)
-    fake = Native()
-    fake.App = App
-    remote = VirtualRemote(native.accel_for_tilt)
-    src = TwinSource(fake, "lynx6", remote)
-    assert src.stick_supported and src.device_supported
-    remote.nunchuk, remote.stick = True, (0.5, -1.0)
-    src._tick(src.app.now + 10)
-    assert seen[-1] == ((256, -511, 0, 0, 0, 0), 2)       # stick x, y in axes[0..1]; kWiiNunchuk
-    plain = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt))
-    assert not plain.stick_supported                       # today's App: no stick offered
+def test_c_and_z_are_the_nunchuks_and_the_sample_says_which_device_is_connected():
+    r = VirtualRemote(lambda p, q: (0, 0, 104), CONTROLS, clock=lambda: 0.0)
+    r.hold("c", 1e9)
+    s = r.sample(0)
+    assert s["device"] == "wii_remote" and s["buttons"] == 0       # no Nunchuk: its C reaches nothing
+    r.plug_nunchuk(True)
+    s = r.sample(1)
+    assert s["fresh"] and s["device"] == "wii_nunchuk" and s["buttons"] == bit("c")
+    r.release("c")
+    r.accel_mode = False                                           # buttons only: the Nunchuk still streams
+    assert [r.sample(t)["fresh"] for t in (20, 25, 30, 40)] == [True, False, True, True]
+    r.set_stick(x=0.5, y=-2)
+    assert r.sample(41)["fresh"] and r.sample(50)["axes"][:2] == (256, -511)
+    r.connected = False
+    assert r.sample(60)["device"] == "none" and r.sample(60)["axes"] == (0,) * 6
+    with pytest.raises(ValueError):
+        r.hold("south")
 
 
 def test_the_twins_settings_file_is_read_at_start_and_written_by_save(tmp_path):
     from wiiarm.view.twin_source import TwinSource
     native = extension()
     settings = tmp_path / "flash.bin"
-    src = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=settings)
+    src = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt, native.controls()), settings=settings)
     src.start()
     try:
         assert src.request("set ik.lambda 0.15") == "ik.lambda 0.15"
@@ -365,7 +453,7 @@ def test_the_twins_settings_file_is_read_at_start_and_written_by_save(tmp_path):
         assert settings.exists()
     finally:
         src.stop()
-    again = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=settings)
+    again = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt, native.controls()), settings=settings)
     assert again.values["ik.lambda"] == 0.15
 
 
@@ -374,7 +462,7 @@ def test_a_save_the_settings_file_cannot_take_is_an_error(tmp_path):
     from wiiarm.view.twin_source import TwinSource
     native = extension()
     settings = tmp_path / "flash.bin"
-    src = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=settings)
+    src = TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt, native.controls()), settings=settings)
     src.start()
     try:
         src.request("set ik.lambda 0.3")
@@ -395,6 +483,6 @@ def test_settings_that_are_not_a_file_are_refused_at_start(tmp_path, make):
     if make:
         make(path)
     with pytest.raises(UserError, match="not a regular file|does not exist"):
-        TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings=path)
+        TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt, native.controls()), settings=path)
     with pytest.raises(UserError, match="not a regular file"):
-        TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt), settings="/dev/zero")
+        TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt, native.controls()), settings="/dev/zero")

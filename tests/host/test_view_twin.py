@@ -268,3 +268,78 @@ def test_two_browsers_at_once_and_one_closing_mid_stream(view, page):
     page.mouse("mousePressed", x, y)
     wait_until(lambda: view.latest["gripper"] <= 0.0, "A held in the first page")
     page.mouse("mouseReleased", x, y)
+
+
+def _checkbox(page, label):
+    def locate():
+        x, y, w, h = page._near_label(label, "input", "a checkbox")
+        return x + w / 2, y + h / 2
+    return locate
+
+
+def _still(view, n=30):
+    """The arm's joints over n control ticks: unchanged (to 1e-6 rad)."""
+    q0 = np.array(view.latest["q"])
+    ticks_later(view, n)
+    return np.allclose(view.latest["q"], q0, atol=1e-6)
+
+
+def _at_home(view):
+    """The arm at its home pose and at rest (the tests before may leave it stretched out)."""
+    view.source.request("home")
+    wait_until(lambda: not view.latest["flags"] & 2, "the arm home", 20)     # homing (bit 1) over
+    wait_until(lambda: _still(view), "the arm at rest", 10)
+
+
+def test_the_nunchuk_from_the_page_plugs_in_without_a_jump_and_its_stick_drives_and_stops(view, page):
+    page.click(*page.center_of_text("Nunchuk"))
+    wait_until(lambda: "Nunchuk plugged in" in page_text(page), "the Nunchuk folder open")
+    _at_home(view)
+    q0 = np.array(view.latest["q"])
+    page.click_until(_checkbox(page, "Nunchuk plugged in"), lambda: view.remote.nunchuk, "plug the Nunchuk in")
+    wait_until(lambda: view.latest.get("device") == "wii_nunchuk", "the firmware to get the Nunchuk's samples")
+    assert _still(view) and np.allclose(view.latest["q"], q0, atol=1e-6), "plugging the Nunchuk in moved the arm"
+    assert not view.latest["flags"] & 0b1100, "plugging the Nunchuk in lost the input"
+    # Its buttons now say what they do, from the Nunchuk's table.
+    wait_until(lambda: "C — z: up +" in page_text(page), "C labelled from the Nunchuk's table")
+    # The stick pushed away (y +): the target goes forward (x +) while held.
+    x0, y, w = page.slider_track("Stick y %")
+    target0 = view.latest["target"][0]
+    page.click(x0 + 0.97 * w, y)
+    wait_until(lambda: view.remote.stick[1] > 0.8, "the slider to push the stick")
+    wait_until(lambda: view.latest["target"][0] > target0 + 0.02, "the target to go forward")
+    page.click(*page.center_of_button("Center the stick"))
+    wait_until(lambda: view.remote.stick == (0.0, 0.0) and view.latest["axes"][1] == 0, "the stick centred")
+    wait_until(lambda: _still(view), "the arm to stop once the stick is let go", 10)
+    q1 = np.array(view.latest["q"])
+    page.click_until(_checkbox(page, "Nunchuk plugged in"), lambda: not view.remote.nunchuk, "unplug the Nunchuk")
+    wait_until(lambda: view.latest.get("device") == "wii_remote", "the firmware to get the remote's samples")
+    assert _still(view) and np.allclose(view.latest["q"], q1, atol=1e-6), "unplugging the Nunchuk moved the arm"
+    wait_until(lambda: "C — plug in the Nunchuk" in page_text(page), "C without a Nunchuk")
+
+
+def test_orientation_hold_from_the_page_lights_its_leds_and_draws_the_tool_axis(view, page):
+    from view_fixtures import held_axis_pixels
+    from wiiarm.view.scene import TOOL_AXIS_HELD
+    held = view.controls["orientation_hold_flag"]
+    leds = {s: m for s, m, _ in view.controls["leds"]}
+    _at_home(view)
+    assert not view.latest["flags"] & held and held_axis_pixels(page.pixels()) < 20
+    x, y = page.center_of_button("2 —")
+    wait_until(lambda: "2 — orientation hold on / off" in page_text(page), "2 labelled as the hold toggle")
+    page.click(x, y)
+    try:
+        wait_until(lambda: view.latest["flags"] & held, "the firmware to hold the tool axis")
+        wait_until(lambda: view.leds == leds["cartesian, orientation hold"], "the hold's LEDs")
+        wait_until(lambda: 'title="LED 2" style="display:inline-block;width:14px;height:14px;border-radius:7px;'
+                   'margin-right:5px;background:#3498db' in view.status.content, "LED 2 lit in the panel too")
+        assert "TOOL AXIS HELD" in view.status.content
+        assert view.scene.tool_axis.color == TOOL_AXIS_HELD and view.scene.held_goal.visible
+        # Drawn in the browser: the held axis' colour on the page.
+        wait_until(lambda: held_axis_pixels(page.pixels()) > 40, "the held tool axis on the page", 20)
+    finally:
+        wait_until(lambda: not view.remote.held(), "2 let go")
+        page.click(x, y)
+    wait_until(lambda: not view.latest["flags"] & held, "the hold off again")
+    wait_until(lambda: view.leds == leds["cartesian"], "the mode's LEDs again")
+    wait_until(lambda: held_axis_pixels(page.pixels()) < 20, "the held axis gone from the page", 20)

@@ -121,9 +121,10 @@ class Browser:
         (a folder's title, a tab)."""
         js = ("(() => { let best = null; for (const el of document.querySelectorAll('*')) {"
               f" if (!el.innerText || el.innerText.trim() !== {json.dumps(text)}) continue;"
-              " const r = el.getBoundingClientRect(); if (r.width > 0) best = [r.x + r.width / 2, r.y + r.height / 2];"
-              " } return best; })()")
-        return self.wait_for(js, timeout, f"the text '{text}'")
+              " const r = el.getBoundingClientRect(); if (r.width > 0) best = el;"
+              " } if (!best) return null; best.scrollIntoView({block: 'nearest'});"
+              " const r = best.getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2]; })()")
+        return self._settled(js, timeout, f"the text '{text}'")
 
     def _near_label(self, label, selector, what, timeout=30.0):
         """The rect of the `selector` element in the row of the element whose

@@ -79,7 +79,7 @@ def make_twin_source(arm="lynx6", settings=None, pty=True):
     from wiiarm.view.remote import VirtualRemote
     from wiiarm.view.twin_source import TwinSource
     native = extension()
-    return TwinSource(native, arm, VirtualRemote(native.accel_for_tilt), settings=settings,
+    return TwinSource(native, arm, VirtualRemote(native.accel_for_tilt, native.controls()), settings=settings,
                       pty=PtyConsole() if pty else None)
 
 
@@ -110,3 +110,10 @@ def page_text(browser):
         return browser.evaluate("document.body.innerText") or ""
     except BrowserError:
         return ""
+
+
+def held_axis_pixels(px):
+    """Pixels of the held tool axis' magenta (scene.py TOOL_AXIS_HELD, HELD_GOAL) in the scene."""
+    p = px[SCENE].astype(int)
+    r, g, b = p[..., 0], p[..., 1], p[..., 2]
+    return int(((r > 90) & (b > 90) & (r - g > 60) & (b - g > 60) & (abs(r - b) < 70)).sum())

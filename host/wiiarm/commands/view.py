@@ -36,7 +36,7 @@ def _run(args):
         from wiiarm.view.pty_console import PtyConsole
         from wiiarm.view.remote import VirtualRemote
         from wiiarm.view.twin_source import TwinSource
-        remote = VirtualRemote(native.accel_for_tilt)
+        remote = VirtualRemote(native.accel_for_tilt, native.controls())
         console = None if args.no_console else PtyConsole()
         source = TwinSource(native, args.arm or "lynx6", remote, settings=args.settings, pty=console)
     elif args.port:

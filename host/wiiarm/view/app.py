@@ -52,6 +52,7 @@ class ViewApp:
                             f"{len(self.info['joints'])}")
         self.arm = load_arm(ARMS_DIR / f"{source.arm}.toml")
         self.controls = native.controls()
+        panels.ORIENTATION_FLAG = self.controls["orientation_hold_flag"]
         with contextlib.redirect_stdout(io.StringIO()):   # viser's banner: this command prints the address
             self.server = viser.ViserServer(host=host, port=port, label="WiiArm", verbose=False)
         self.url = f"http://{host}:{self.server.get_port()}"
@@ -113,8 +114,7 @@ class ViewApp:
             from wiiarm.view.remote_panel import RemotePanel
             panel = gui.add_panel()
             with panel.add_tab("Virtual Wii Remote"):
-                self.remote_panel = RemotePanel(self.server, self.remote, self.controls, self.info,
-                                                src.stick_supported)
+                self.remote_panel = RemotePanel(self.server, self.remote, self.controls, self.info)
             panel.dock_left()
             panel.set_width(300)
         if src.writable:

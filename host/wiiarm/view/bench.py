@@ -145,7 +145,7 @@ def run_twin(seconds):
     from wiiarm.view.remote import VirtualRemote
     from wiiarm.view.twin_source import TwinSource
     native = extension()
-    remote = VirtualRemote(native.accel_for_tilt)
+    remote = VirtualRemote(native.accel_for_tilt, native.controls())
     app = ViewApp(TwinSource(native, "lynx6", remote), native, port=0)
 
     def drive(stop):

@@ -22,7 +22,6 @@ PUMP_S = 0.02
 class DeviceSource:
     kind = "device"
     writable = True
-    stick_supported = False
 
     def __init__(self, port, timeout=2.0, device_class=Device):
         self.port = port

@@ -24,7 +24,6 @@ STEP_S = 0.02
 class LogSource:
     kind = "log"
     writable = False
-    stick_supported = False
 
     def __init__(self, path, clock=time.monotonic):
         self.path = path

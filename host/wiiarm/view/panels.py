@@ -22,21 +22,24 @@ FLAG_LOOK = {
     "step_limited": ("SPEED LIMITED", "#8e44ad"),
     "ik_rejected": ("IK REJECTED", "#c0392b"),
     "ramping": ("RAMPING", "#b7950b"),
+    "orientation_hold": ("TOOL AXIS HELD", "#8e44ad"),
 }
 # Flags that stop the operator's motion: the big label above the arm.
 STOPPING = ("disconnected", "input_lost", "hold", "ramping", "homing")
-# The telemetry flag for "the tool's orientation is held" (issue 10), once
-# the firmware has one: any flag named so.
-ORIENTATION_FLAGS = tuple(n for n in FLAG_NAMES if n.startswith(("orient", "axis_hold", "tool_axis")))
 MODE_COLOR = {"cartesian": "#1f77b4", "spherical": "#2ca02c", "joint": "#9467bd"}
+# The TeleopFlag bit of a held tool axis: the firmware's
+# (controls()["orientation_hold_flag"]); ViewApp sets it at start.
+ORIENTATION_FLAG = 0
 
 
 def flag_set(flags):
-    return [FLAG_NAMES[i] if i < len(FLAG_NAMES) else f"flag{i}" for i in range(16) if flags >> i & 1]
+    """The names of the flags set; the orientation hold's bit by the firmware's own number."""
+    return ["orientation_hold" if 1 << i == ORIENTATION_FLAG else
+            FLAG_NAMES[i] if i < len(FLAG_NAMES) else f"flag{i}" for i in range(16) if flags >> i & 1]
 
 
 def orientation_held(flags) -> bool:
-    return any(flags >> FLAG_NAMES.index(n) & 1 for n in ORIENTATION_FLAGS)
+    return bool(ORIENTATION_FLAG and flags & ORIENTATION_FLAG)
 
 
 def state_text(flags) -> str:
@@ -60,7 +63,10 @@ def derived_leds(led_rows, rec) -> int:
         return table.get("emergency hold", 0)
     if "homing" in names:
         return table.get("going home", 0)
-    return table.get(MODE_NAMES[rec["mode"]], 0)
+    mode = MODE_NAMES[rec["mode"]]
+    if "orientation_hold" in names and f"{mode}, orientation hold" in table:
+        return table[f"{mode}, orientation hold"]
+    return table.get(mode, 0)
 
 
 def _badge(text, color):

@@ -15,15 +15,21 @@ busy machine) still sees a click that was shorter than its lateness.
 
 Tilt is an attitude, not a button: the sliders stay where they are put
 (the remote stays tilted), the keys I K J L tilt by KEY_TILT_DEG while held.
+So is the Nunchuk's stick: it stays where its sliders put it until centred.
 The accelerometer counts for a tilt are the scripted remote's model
 (wiiarm._native.accel_for_tilt); reports come every REPORT_MS in
-accelerometer mode (a real remote's 100 Hz), on a change only without it.
+accelerometer mode (a real remote's 100 Hz) and with a Nunchuk plugged in
+(its own accelerometer keeps every report changing), on a change only
+otherwise; plugging the Nunchuk in or out is a report of its own, as on
+the scripted remote (firmware/src/twin/scripted_remote.cpp).
+
+What the sample means -- the device names, the button bits of each device,
+the axes and their full scale -- is the firmware's (wiiarm._native.controls(),
+from firmware/lib/hal input_sample.h): nothing of it is written here.
 """
 
 import threading
 import time
-
-from wiiarm.telemetry import BUTTON_NAMES
 
 REPORT_MS = 10
 HOLD_HZ = 20.0
@@ -34,32 +40,41 @@ MIN_PRESS_S = 0.03     # two control ticks at 100 Hz: the firmware sees every cl
 MIN_PRESS_REPORTS = 2
 KEY_TILT_DEG = 25.0
 TILT_RANGE_DEG = 45.0
-STICK_FULL = 511       # the input sample's axes: signed, full scale +-511
-NUNCHUK = 2            # InputDevice::kWiiNunchuk
-WII_REMOTE = 1         # InputDevice::kWiiRemote
+WII_REMOTE = "wii_remote"   # the firmware's device names (inputDeviceName)
+NUNCHUK = "wii_nunchuk"
 
 # The remote's buttons in the page, in the order they are laid out, with the
 # key that holds them. viser's page moves the camera with W A S D Q E and the
 # arrows, so none of those: tilt on I K J L, the d-pad on T G F H, A and B
-# on O and C (open, close), Home on X and the Home key.
+# on O and C (open, close), Home on X and the Home key; the Nunchuk's C and
+# Z (up and down in its table) on Y and N.
 BUTTONS = (("up", "T"), ("down", "G"), ("left", "F"), ("right", "H"),
            ("a", "O"), ("b", "C"), ("one", "1"), ("two", "2"),
            ("minus", "M"), ("plus", "P"), ("home", "X"))
+NUNCHUK_BUTTONS = (("c", "Y"), ("z", "N"))
 EXTRA_KEYS = (("home", "home"),)
 TILT_KEYS = (("I", "pitch", +1), ("K", "pitch", -1), ("J", "roll", +1), ("L", "roll", -1))
 
 
-def bit(name: str) -> int:
-    return 1 << BUTTON_NAMES.index(name)
+def device_table(controls, name):
+    """The firmware's entry for a device (controls()["devices"])."""
+    for d in controls["devices"]:
+        if d["name"] == name:
+            return d
+    raise ValueError(f"the firmware has no input device {name!r}")
 
 
 class VirtualRemote:
     """The remote's state; thread-safe (the page's callbacks and the twin's
-    control thread)."""
+    control thread). controls: wiiarm._native.controls()."""
 
-    def __init__(self, accel_for_tilt, clock=time.monotonic):
+    def __init__(self, accel_for_tilt, controls, clock=time.monotonic):
         self._accel_for_tilt = accel_for_tilt
         self._clock = clock
+        self._bits = {d: device_table(controls, d)["buttons"] for d in (WII_REMOTE, NUNCHUK)}
+        self._axis = controls["axes"]
+        self._full = controls["axis_full_scale"]
+        self.button_names = tuple(self._bits[NUNCHUK])   # every button this remote has (C and Z with the Nunchuk)
         self._lock = threading.Lock()
         self._until = {}            # button -> monotonic time it is held until
         self._since = {}            # button -> when this press began
@@ -71,8 +86,8 @@ class VirtualRemote:
         self.connected = True
         self.silent = False         # connected, but out of range: no reports
         self.accel_mode = True      # connected holding A: accelerometer reports
-        self.nunchuk = False        # a Nunchuk plugged in (where the firmware takes one)
-        self.stick = (0.0, 0.0)     # Nunchuk stick, -1..1
+        self.nunchuk = False        # a Nunchuk plugged in
+        self.stick = (0.0, 0.0)     # Nunchuk stick (x right +, y away +), -1..1
         self._last_report = None
         self._last_sent = None
 
@@ -80,8 +95,8 @@ class VirtualRemote:
 
     def hold(self, name, seconds=HOLD_MISSES / HOLD_HZ):
         """Holds a button for `seconds` from now (a hold message, a test)."""
-        if name not in BUTTON_NAMES:
-            raise ValueError(f"the Wii Remote has no button {name!r}")
+        if name not in self.button_names:
+            raise ValueError(f"the Wii Remote and its Nunchuk have no button {name!r}")
         now = self._clock()
         with self._lock:
             if self._until.get(name, 0.0) <= now:
@@ -127,6 +142,20 @@ class VirtualRemote:
             if roll is not None:
                 self.roll = max(-90.0, min(90.0, float(roll)))
 
+    def set_stick(self, x=None, y=None):
+        """The Nunchuk's stick, -1..1 per axis (it stays there, as a held stick)."""
+        with self._lock:
+            sx, sy = self.stick
+            if x is not None:
+                sx = max(-1.0, min(1.0, float(x)))
+            if y is not None:
+                sy = max(-1.0, min(1.0, float(y)))
+            self.stick = (sx, sy)
+
+    def plug_nunchuk(self, plugged):
+        with self._lock:
+            self.nunchuk = bool(plugged)
+
     def level(self):
         with self._lock:
             self.pitch = self.roll = 0.0
@@ -153,30 +182,41 @@ class VirtualRemote:
                         roll += sign * KEY_TILT_DEG
         return max(-90.0, min(90.0, pitch)), max(-90.0, min(90.0, roll))
 
+    def device(self):
+        """The firmware's name of what is connected now."""
+        return NUNCHUK if self.nunchuk else WII_REMOTE
+
     def sample(self, t_ms):
-        """The remote's state for a control tick at t_ms: connected, fresh,
-        accel_valid, buttons, accel (and, with the Nunchuk, device and axes)."""
-        buttons = 0
-        for name in self.held():
-            buttons |= bit(name)
+        """The input sample for a control tick at t_ms: connected, fresh,
+        accel_valid, buttons, accel, device (a firmware device name) and axes
+        (the sample's 6, at full scale +-axis_full_scale)."""
+        held = self.held()
         pitch, roll = self.tilt()
         with self._lock:
             connected, silent, accel_mode = self.connected, self.silent, self.accel_mode
             nunchuk, stick = self.nunchuk, self.stick
             owed = [n for n, k in self._owed.items() if k > 0]
-        for name in owed:
-            buttons |= bit(name)
+        device = NUNCHUK if nunchuk else WII_REMOTE
+        bits = self._bits[device]           # C and Z exist only with the Nunchuk plugged in
+        buttons = 0
+        for name in set(held) | set(owed):
+            buttons |= bits.get(name, 0)
         accel = tuple(self._accel_for_tilt(pitch, roll)) if accel_mode else (0, 0, 0)
-        axes = (round(stick[0] * STICK_FULL), round(stick[1] * STICK_FULL), 0, 0, 0, 0) if nunchuk \
-            else (0,) * 6
-        state = (buttons, accel, axes)
+        axes = [0] * len(self._axis)
+        if nunchuk:
+            axes[self._axis["lx"]] = round(stick[0] * self._full)
+            axes[self._axis["ly"]] = round(stick[1] * self._full)
+        axes = tuple(axes)
+        state = (buttons, accel, axes, device)
         if not connected:
             self._last_report, self._last_sent = None, None
             fresh = False
         elif silent:
             fresh = False
-        elif accel_mode:
-            fresh = self._last_report is None or t_ms - self._last_report >= REPORT_MS
+        elif accel_mode or nunchuk:         # a steady stream; a change (a press, a plug) is reported at once
+            last = self._last_sent
+            fresh = last is None or t_ms - self._last_report >= REPORT_MS or \
+                (buttons, axes, device) != (last[0], last[2], last[3])
         else:
             fresh = state != self._last_sent
         if fresh:
@@ -185,8 +225,7 @@ class VirtualRemote:
                 for name in owed:
                     self._owed[name] -= 1
         elif self._last_sent is not None:
-            buttons, accel, axes = self._last_sent   # between reports the firmware has the last one
+            buttons, accel, axes, device = self._last_sent   # between reports the firmware has the last one
         return {"connected": connected, "fresh": fresh, "accel_valid": connected and accel_mode,
                 "buttons": buttons if connected else 0, "accel": accel if connected else (0, 0, 0),
-                "axes": axes if connected else (0,) * 6,
-                "device": (NUNCHUK if nunchuk else WII_REMOTE) if connected else 0}
+                "axes": axes if connected else (0,) * len(axes), "device": device if connected else "none"}

@@ -14,6 +14,8 @@ Nodes (viser scene names):
                         z, red on a limit, amber near one), "triad": x y z (optional)
     /arm/tool           the tool frame; children: fingers (gripper opening), the tool
                         z axis (highlighted while the orientation is held), rumble flash
+    /held_axis          while the orientation is held: the axis the firmware holds (its
+                        goal for the solver), from the tool point, where the record has it
     /target             the target; amber and joined to the tip while clamped
     /clamp              the reach the target may lead the tip by (ik.max_dist)
     /trail              the tip's trail (trail.py)
@@ -37,6 +39,7 @@ CLAMPED = (240, 140, 0)
 TRAIL = (0, 140, 170)
 TOOL_AXIS = (60, 90, 200)
 TOOL_AXIS_HELD = (200, 40, 200)
+HELD_GOAL = (120, 20, 120)
 FLASH = (255, 40, 40)
 NEAR_FRACTION = 0.08
 
@@ -98,6 +101,9 @@ class ArmScene:
                                         position=(0.0, 0.0, axis_len / 2), opacity=0.8)
         self.tool_tip = s.add_icosphere("/arm/tool/z_tip", radius=r / 1.5, color=TOOL_AXIS,
                                         position=(0.0, 0.0, axis_len))
+        self.axis_len = axis_len
+        self.held_goal = s.add_line_segments("/held_axis", np.zeros((1, 2, 3), np.float32), HELD_GOAL,
+                                             thickness=4.0, thickness_units="screen", visible=False)
         self.flash = s.add_icosphere("/arm/tool/flash", radius=4 * r, color=FLASH, opacity=0.35, visible=False)
         self.target = s.add_icosphere("/target", radius=1.1 * r, color=TARGET)
         self.clamp_line = s.add_line_segments("/clamp/line", np.zeros((1, 2, 3), np.float32), CLAMPED,
@@ -184,6 +190,13 @@ class ArmScene:
             color = TOOL_AXIS_HELD if held else TOOL_AXIS
             self.tool_axis.color = self.tool_tip.color = color
             self.tool_axis.radius = self.r / (1.6 if held else 3)
+        goal = rec.get("axis_goal") if held else None
+        if self._changed("held_goal", None if goal is None else tuple(np.round(np.r_[rec["ee"], goal], 4))):
+            self.held_goal.visible = goal is not None
+            if goal is not None:
+                ee = np.asarray(rec["ee"], dtype=np.float64)
+                tip = ee + 2.0 * self.axis_len * np.asarray(goal, dtype=np.float64)
+                self.held_goal.points = np.array([[ee, tip]], dtype=np.float32)
         if self._changed("flash", bool(look["flash"])):
             self.flash.visible = bool(look["flash"])
         text = look["state_text"]

@@ -19,7 +19,6 @@ import concurrent.futures
 import json
 import os
 import queue
-import re
 import threading
 import time
 from pathlib import Path
@@ -31,13 +30,6 @@ from wiiarm.view.sources import Update, apply_param_events, parse_reply
 
 MAX_LAG_MS = 250
 REQUEST_TIMEOUT_S = 5.0
-
-
-def _tick_takes(app_class, name):
-    """Whether App.tick takes an argument (the input sample grows: the
-    Nunchuk stick, the input device)."""
-    signature = (app_class.tick.__doc__ or "").split("\n", 1)[0]   # nanobind: "tick(self, t_ms: int, ...)"
-    return re.search(rf"[(,]\s*{name}\s*[:=]", signature) is not None
 
 
 class TwinSource:
@@ -70,8 +62,6 @@ class TwinSource:
         self._saves = self.app.saves
         self.arm = self.app.arm
         self.joints = self.app.joints
-        self.stick_supported = _tick_takes(native.App, "axes")
-        self.device_supported = _tick_takes(native.App, "device")
         self.pty = pty
         self._requests = queue.Queue()
         self._lock = threading.Lock()
@@ -218,22 +208,16 @@ class TwinSource:
 
     def _tick(self, t_ms):
         s = self.remote.sample(t_ms)
-        extra = {}
-        if self.stick_supported:
-            extra["axes"] = s["axes"]
-        if self.device_supported:
-            extra["device"] = s["device"]
         out = self.app.tick(t_ms, s["connected"], fresh=s["fresh"], accel_valid=s["accel_valid"],
-                            buttons=s["buttons"], accel=s["accel"], **extra)
+                            buttons=s["buttons"], accel=s["accel"], device=s["device"], axes=s["axes"])
         o = self.app.output
         rec = {"tick": self.app.ticks & 0xFFFFFFFF, "t_ms": int(out["t_ms"]), "mode": int(o["mode"]),
                "connected": s["connected"], "fresh": s["fresh"], "accel_valid": s["accel_valid"],
                "buttons": s["buttons"], "accel": list(s["accel"]), "target": list(o["target"]),
                "ee": list(o["ee"]), "q": o["q"].tolist(), "gripper": float(o["gripper"]),
                "lambda": float(o["lambda"]), "flags": int(o["flags"]), "limit_mask": int(o["limit_mask"]),
-               "leds": int(o["leds"])}
-        if self.stick_supported:
-            rec["axes"] = list(s["axes"])
+               "leds": int(o["leds"]), "device": s["device"], "axes": list(s["axes"]),
+               "axis_goal": list(o["axis_goal"]) if o["orientation_hold"] else None}
         self._take(out, [rec])
         self.ticks_run += 1
         return rec["t_ms"]
