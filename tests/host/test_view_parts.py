@@ -419,6 +419,15 @@ def test_the_virtual_nunchuks_stick_drives_the_firmware_and_released_it_stops():
     out = twin_ticks(src, 30)
     assert np.allclose(out["q"], after["q"], atol=1e-6), "unplugging the Nunchuk moved the arm"
     assert not out["flags"] & 0b1100                               # neither input lost nor disconnected
+    # Unplugged with the stick pushed, plugged in again: it starts at rest.
+    remote.plug_nunchuk(True)
+    remote.set_stick(x=1.0)
+    twin_ticks(src, 5)
+    remote.plug_nunchuk(False)
+    gone = twin_ticks(src, 30)
+    remote.plug_nunchuk(True)
+    again = twin_ticks(src, 30)
+    assert np.allclose(again["q"], gone["q"], atol=1e-6), "plugging in again drove with the stick of before"
 
 
 def test_c_and_z_are_the_nunchuks_and_the_sample_says_which_device_is_connected():

@@ -153,8 +153,12 @@ class VirtualRemote:
             self.stick = (sx, sy)
 
     def plug_nunchuk(self, plugged):
+        """Plugged in or out; out, its stick is let go (centred): the stick
+        held on the way out must not drive the moment it is plugged in again."""
         with self._lock:
             self.nunchuk = bool(plugged)
+            if not plugged:
+                self.stick = (0.0, 0.0)
 
     def level(self):
         with self._lock:

@@ -210,11 +210,10 @@ class RemotePanel:
         self.roll.value = 0.0
 
     def plug(self, plugged):
-        """The Nunchuk plugged in or out; out, its stick is let go (centred),
-        so plugging it in again starts at rest."""
+        """The Nunchuk plugged in or out (out: its stick centred, the sliders too)."""
         self.remote.plug_nunchuk(plugged)
         if not plugged:
-            self.center_stick()
+            self.stick_x.value = self.stick_y.value = 0
         self.show_mode(self.mode)
 
     def center_stick(self):
