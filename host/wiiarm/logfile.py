@@ -341,7 +341,7 @@ class _Reader:
                     self.codec.decode_frame(telemetry.frame_of(payload))
                 except telemetry.TelemetryError:
                     t_rows = t_rows[t_rows < complete_upto]
-                    self._cut(row + 1)
+                    self._cut(row + 1, kept=len(t_rows))
             self.t_starts = starts[t_rows] + 2
             self.t_lengths = ends[t_rows] - starts[t_rows] - 2
             self.t_lines = t_rows + 1
@@ -371,8 +371,9 @@ class _Reader:
             self.fail(number, f"corrupt record ({err})")
         self._record(rec, number)
 
-    def _cut(self, number):
-        kept = len(self.t_lines) if self.header["version"] >= 2 and hasattr(self, "t_lines") else len(self.ticks)
+    def _cut(self, number, kept=None):
+        if kept is None:  # a JSON line cut off: the telemetry lines before it are all kept
+            kept = len(self.t_lines) if self.header["version"] >= 2 else len(self.ticks)
         warnings.warn(f"{self.path}:{number}: the last line is cut off (recording interrupted?); "
                       f"kept the {kept} records before it", LogWarning, stacklevel=4)
 

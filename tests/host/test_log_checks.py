@@ -378,7 +378,8 @@ def test_a_log_cut_off_mid_line_is_kept_up_to_that_line(session_log, tmp_path):
     lines = data.split(b"\n")
     last_state = max(i for i, l in enumerate(lines) if l.startswith(b"T ") and kind(l.decode()) == "state")
     cut.write_bytes(b"\n".join(lines[:last_state]) + b"\n" + lines[last_state][:30])  # a recorder killed
-    with pytest.warns(LogWarning, match=r"cut.ndjson:\d+: the last line is cut off"):
+    kept = sum(1 for l in lines[:last_state] if l.startswith(b"T "))
+    with pytest.warns(LogWarning, match=rf"cut.ndjson:\d+: the last line is cut off .*; kept the {kept} records before it"):
         header, ticks, _ = read_log(cut)
     assert len(ticks) == len(read_log(session_log).ticks) - 1
     # the same in a version 1 log, and for an event line
