@@ -37,14 +37,17 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
 
 // The first field of two snapshot records that differs, "" if none. Time
 // and the loop's own health counters are not state (a replay runs on a
-// virtual clock): left out.
+// virtual clock): left out. So is the servo ramp's event state
+// (app.ramp_sent): it follows the servo outputs' ramping, and a replay
+// does not run the servo outputs (a calibration change ramping in would
+// make every snapshot taken meanwhile "differ").
 std::string firstDifference(const SnapshotRecord& a, const SnapshotRecord& b) {
   const auto* pa = reinterpret_cast<const uint8_t*>(&a);
   const auto* pb = reinterpret_cast<const uint8_t*>(&b);
   for (int i = 0; i < kSnapshotLayout.field_count; ++i) {
     const WireField& f = kSnapshotLayout.fields[i];
     const std::string name = f.name;
-    if (name == "t_ms" || name == "app.late_ticks" || name == "app.overruns") continue;
+    if (name == "t_ms" || name == "app.late_ticks" || name == "app.overruns" || name == "app.ramp_sent") continue;
     if (f.type == WireType::kBytes) {
       WireBytes x, y;
       std::memcpy(&x, pa + f.offset, sizeof x);

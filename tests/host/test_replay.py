@@ -267,6 +267,18 @@ def test_snapshots_during_a_recording_match_the_replay(tmp_path):
     assert len(result.checkpoints) == len(log.records.snapshots) - 1
 
 
+def test_a_snapshot_while_a_calibration_ramps_in_matches_the_replay(tmp_path):
+    """A calibration change ramps the servo command in (the servo output's
+    ramp, which a replay does not run): a snapshot taken meanwhile still
+    matches the replay's state."""
+    script = with_events(session("lynx6", 0.5), "0.000 console set out.kind mini_ssc\n"
+                         "1.500 console set j3.raw_b 100\n1.600 console snapshot")
+    log = record(tmp_path, "lynx6", script, "cal")
+    assert any(s["tick"] > log.records.snapshots[0]["tick"] for s in log.records.snapshots)
+    result = assert_exact(log)
+    assert result.checkpoints
+
+
 def test_a_checkpoint_that_differs_is_reported(tmp_path):
     log = record(tmp_path, "lynx6", with_events(session("lynx6", 0.5), "3.900 console snapshot"), "cp")
     frame = bytearray(log.records.snapshots[1]["frame"])
