@@ -238,6 +238,19 @@ def test_exact_at_the_uart_rates_with_default_settings(baud, tmp_path):
     assert len(result.ticks) == n_inputs
 
 
+def test_an_exact_replay_of_decimated_records_shows_the_same_metrics(tmp_path, capsys):
+    """With the state records decimated (tlm.hz below ctl.hz, as at 115200
+    baud) the replay has every tick, the recording every d-th: the two
+    metrics rows of an exact replay are of the same ticks, so they agree."""
+    log = record(tmp_path, "lynx6", with_events(session("lynx6", 0.5), "0.000 console set tlm.hz 30"), "dec")
+    assert len(log.ticks) < 0.5 * len(log.records.inputs["tick"]), "state records decimated"
+    capsys.readouterr()
+    assert main(["replay", str(tmp_path / "dec.ndjson"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["compare"]["exact"]
+    assert out["recorded"] == out["replayed"]
+
+
 def test_set_is_what_another_value_would_have_done(tmp_path):
     """Recording A sets lambda 0.2 right as telemetry starts; B is the same
     session without it. B replayed with --set lambda=0.2 is A, bit for bit --

@@ -86,7 +86,9 @@ def _replay(args):
     recorded = result.recorded_part()
     replayed = result.free_part()
     diff = replay.compare(recorded, replayed)
-    m_rec, m_rep = replay.metrics(recorded), replay.metrics(replayed)
+    # Both rows of the same ticks: with decimated state records the replay
+    # has every tick, and speed, oscillation and error depend on the rate.
+    m_rec, m_rep = replay.metrics(recorded), replay.metrics(result.at_recorded())
     bad_checks = [c for c in result.checkpoints if not c[1]]
     if args.json:
         print(json.dumps({"compare": diff, "recorded": vars(m_rec), "replayed": vars(m_rep),
