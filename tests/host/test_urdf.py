@@ -193,6 +193,26 @@ def _mdh_fk(arm, q):
     return t @ tr(*arm.tool)
 
 
+def test_urdf_into_a_pipe_or_device_writes_it_in_place(tmp_path, capsys):
+    """`-o /dev/null`, `-o /dev/full`, a FIFO: written into, never replaced
+    by a regular file (renaming a temporary file over a device node as root
+    replaced /dev/full)."""
+    import os
+    import stat
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        assert main(["urdf", "--arm", "lynx6", "-o", str(fifo)]) == 0
+        assert stat.S_ISFIFO(os.stat(fifo).st_mode), "the FIFO is still a FIFO"
+        assert b"<robot" in os.read(reader, 1 << 16)
+    finally:
+        os.close(reader)
+    assert main(["urdf", "--arm", "lynx6", "-o", "/dev/full"]) == 2
+    assert "cannot write /dev/full: No space left on device" in capsys.readouterr().err
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
 def test_urdf_of_every_dh_term_matches_modified_dh(tmp_path):
     from wiiarm.armfile import load_arm
     from wiiarm.urdf import to_urdf

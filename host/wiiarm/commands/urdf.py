@@ -2,27 +2,19 @@
 with joint limits, simple link geometry and the tool frame, for RViz,
 Foxglove, MeshCat or any URDF library."""
 
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from wiiarm.cli import UserError
 
 
 def _write_atomically(path: Path, text: str) -> None:
-    """All or nothing: a full disk or a kill mid-write never leaves half a file."""
-    directory = path.parent if str(path.parent) else Path(".")
-    if not directory.is_dir():
-        raise UserError(f"cannot write {path}: directory {directory} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.replace(tmp, path)
-    except OSError as err:
-        os.unlink(tmp)
-        raise UserError(f"cannot write {path}: {err.strerror or err}") from err
+    """All or nothing: a full disk or a kill mid-write never leaves half a
+    file; a device or a FIFO (/dev/null, /dev/full) is written in place, not
+    replaced by a rename (safe_write)."""
+    from wiiarm.safe_write import replace_atomically
+    with replace_atomically(path) as out:
+        out.write(text)
 
 
 def _run(args):
