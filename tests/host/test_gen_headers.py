@@ -126,6 +126,15 @@ def test_check_on_an_empty_directory_lists_every_header_missing(arms_dir, tmp_pa
     assert not out.exists()
 
 
+@pytest.mark.parametrize("mode", [(), ("--check",)])
+def test_an_out_dir_that_is_a_file_is_refused(arms_dir, tmp_path, capsys, mode):
+    out = tmp_path / "out"
+    out.write_text("mine\n")
+    assert gen(arms_dir, out, *mode) == 2
+    assert f"--out-dir {out}: not a directory" in capsys.readouterr().err
+    assert out.read_text() == "mine\n"
+
+
 @pytest.mark.parametrize(("value", "literal"), [
     (0.05, "0.05f"), (2.0, "2.0f"), (-0.0, "0.0f"), (1e-5, "0.00001f"),
     (math.pi, "3.1415927f"), (math.radians(-90), "-1.5707964f"), (3.8, "3.8f"),

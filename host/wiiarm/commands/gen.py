@@ -49,6 +49,9 @@ def run(args) -> int:
         args.arms_dir = args.arms_dir or root / "arms"
         if args.bounds_out == BOUNDS_MODULE:  # not the installed copy: the checkout's
             args.bounds_out = root / "host" / "wiiarm" / "data" / gen_bounds.MODULE_NAME
+    for name, directory in (("--out-dir", args.out_dir), ("--bounds-out", args.bounds_out.parent)):
+        if directory.exists() and not directory.is_dir():
+            raise UserError(f"{name} {directory}: not a directory")
     try:
         bounds_text = gen_bounds.render()
     except gen_bounds.BoundsSourceError as err:
