@@ -38,7 +38,8 @@ from wiiarm.metrics import Metrics, columns as _columns, lag_max, metrics  # noq
 from wiiarm.paramtable import ParamTable, ParamValueError, format_value
 from wiiarm.telemetry import TickTable
 
-# Parameters that describe the device, not the control: not replayed.
+# Parameters that describe the device, not the control: `--set` of one is
+# refused (it would change nothing a replay computes).
 NOT_REPLAYED = {"bt.paired", "tlm.boot", "tlm.hz", "out.kind", "out.baud"}
 ALIASES = {"lambda": "ik.lambda"}
 # Flag bits a replay does not reproduce: the servo outputs are not replayed.
@@ -282,8 +283,11 @@ def run(log, prepared, checkpoints=True):
                if first < s["tick"] <= last] if checkpoints and not overridden else []
         cmds = [(t, s, text) for t, s, text, _ in commands if first <= t <= last + 1]
         try:
+            # Recorded sets of NOT_REPLAYED names are typed too: they change
+            # nothing the replay computes, but they are in the device's count
+            # of changes and its settings, which later snapshots hold.
             out = native.replay(arm, part.snapshot["frame"], _inputs(inp, a, b), cmds, lines, overridden,
-                                sorted(NOT_REPLAYED), cps)
+                                [], cps)
         except ValueError as err:
             raise ReplayError(f"{_where(log, part.snapshot['line'])}: {err}") from None
         ran = int(out["ran"])

@@ -292,6 +292,19 @@ def test_a_snapshot_while_a_calibration_ramps_in_matches_the_replay(tmp_path):
     assert result.checkpoints
 
 
+def test_device_parameters_changed_while_recording_keep_the_snapshots_matching(tmp_path):
+    """`set tlm.hz`, `out.kind`, `out.baud`, `bt.paired` mid-recording change
+    nothing a replay computes, but they are console changes in the device's
+    count and values in its settings: snapshots after them still match."""
+    script = with_events(session("lynx6", 0.5), "\n".join([
+        "1.000 console set tlm.hz 20", "1.100 console set out.kind ssc32", "1.200 console set out.baud 115200",
+        "1.300 console snapshot", "1.400 console set bt.paired 0", "1.500 console set out.kind mini_ssc",
+        "1.600 console snapshot", "2.100 console set bt.paired 1", "2.200 console snapshot"]))
+    log = record(tmp_path, "lynx6", script, "dev")
+    result = assert_exact(log)
+    assert len(result.checkpoints) >= 3
+
+
 def test_a_checkpoint_that_differs_is_reported(tmp_path):
     log = record(tmp_path, "lynx6", with_events(session("lynx6", 0.5), "3.900 console snapshot"), "cp")
     frame = bytearray(log.records.snapshots[1]["frame"])
