@@ -607,17 +607,33 @@ class LogWriter:
             raise UserError(f"cannot write {path}: {err.strerror or err}") from err
         self.ticks = 0
         self.events = 0
-        self.write(dict(header, type="header"))
-        self.flush()
+        try:
+            self.write(dict(header, type="header"))
+            self.flush()
+        except UserError:
+            try:
+                self._f.close()
+            except OSError:
+                pass  # the same full disk: reported above
+            raise
+
+    def _put(self, text: str):
+        # A full disk is the user's to fix, not a traceback; what was written
+        # before stays a readable log (whole lines, the last maybe cut).
+        try:
+            self._f.write(text)
+        except OSError as err:
+            raise UserError(f"cannot write {self.path}: {err.strerror or err} "
+                            f"(the log keeps the {self.ticks} records before)") from err
 
     def write(self, rec: dict):
-        self._f.write(json.dumps(rec, separators=(",", ":")) + "\n")
+        self._put(json.dumps(rec, separators=(",", ":")) + "\n")
 
     def telemetry(self, line: str):
         """A ``T <base64>`` line as the device sent it (no newline)."""
         if not line.startswith("T ") or "\n" in line or "\r" in line:
             raise ValueError(f"not a telemetry line: {line[:40]!r}")
-        self._f.write(line + "\n")
+        self._put(line + "\n")
         self.ticks += 1
 
     def event(self, ev: dict):
@@ -632,7 +648,10 @@ class LogWriter:
         self.events += 1
 
     def flush(self):
-        self._f.flush()
+        try:
+            self._f.flush()
+        except OSError as err:
+            raise UserError(f"cannot write {self.path}: {err.strerror or err}") from err
         try:
             os.fsync(self._f.fileno())
         except OSError:
@@ -640,8 +659,10 @@ class LogWriter:
 
     def close(self):
         if not self._f.closed:
-            self._f.flush()
-            self._f.close()
+            try:
+                self._f.close()  # flushes
+            except OSError as err:
+                raise UserError(f"cannot write {self.path}: {err.strerror or err}") from err
 
     def __enter__(self):
         return self

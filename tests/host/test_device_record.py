@@ -233,3 +233,14 @@ def test_a_link_that_cannot_carry_the_inputs_is_refused_not_recorded(twin_factor
     result = replay.replay_log(full)      # and it replays exactly, at 115200 as at 230400
     diff = replay.compare(result.recorded, result.ticks)
     assert result.errors == [] and diff["exact"] and diff["ticks"] == len(full.ticks), diff
+
+
+def test_recording_onto_a_full_disk_is_an_error_not_a_traceback(twin_factory, wiiarm):
+    """`record /dev/full`: the header cannot be written. A clear error, exit
+    2, and telemetry not left on."""
+    t = twin_factory(SESSION, virtual_clock=True)
+    r = wiiarm("record", "/dev/full", "--port", t.port, "--seconds", "1")
+    assert r.code == 2
+    assert "cannot write /dev/full: No space left on device" in r.err
+    with Device(t.port) as dev:
+        assert dev.status()["telemetry"] is False
