@@ -238,6 +238,19 @@ def test_exact_at_the_uart_rates_with_default_settings(baud, tmp_path):
     assert len(result.ticks) == n_inputs
 
 
+def test_an_exact_replay_of_decimated_records_shows_the_same_metrics(tmp_path, capsys):
+    """With the state records decimated (tlm.hz below ctl.hz, as at 115200
+    baud) the replay has every tick, the recording every d-th: the two
+    metrics rows of an exact replay are of the same ticks, so they agree."""
+    log = record(tmp_path, "lynx6", with_events(session("lynx6", 0.5), "0.000 console set tlm.hz 30"), "dec")
+    assert len(log.ticks) < 0.5 * len(log.records.inputs["tick"]), "state records decimated"
+    capsys.readouterr()
+    assert main(["replay", str(tmp_path / "dec.ndjson"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["compare"]["exact"]
+    assert out["recorded"] == out["replayed"]
+
+
 def test_set_is_what_another_value_would_have_done(tmp_path):
     """Recording A sets lambda 0.2 right as telemetry starts; B is the same
     session without it. B replayed with --set lambda=0.2 is A, bit for bit --
@@ -265,6 +278,31 @@ def test_snapshots_during_a_recording_match_the_replay(tmp_path):
     assert len(log.records.snapshots) > 5
     result = assert_exact(log)
     assert len(result.checkpoints) == len(log.records.snapshots) - 1
+
+
+def test_a_snapshot_while_a_calibration_ramps_in_matches_the_replay(tmp_path):
+    """A calibration change ramps the servo command in (the servo output's
+    ramp, which a replay does not run): a snapshot taken meanwhile still
+    matches the replay's state."""
+    script = with_events(session("lynx6", 0.5), "0.000 console set out.kind mini_ssc\n"
+                         "1.500 console set j3.raw_b 100\n1.600 console snapshot")
+    log = record(tmp_path, "lynx6", script, "cal")
+    assert any(s["tick"] > log.records.snapshots[0]["tick"] for s in log.records.snapshots)
+    result = assert_exact(log)
+    assert result.checkpoints
+
+
+def test_device_parameters_changed_while_recording_keep_the_snapshots_matching(tmp_path):
+    """`set tlm.hz`, `out.kind`, `out.baud`, `bt.paired` mid-recording change
+    nothing a replay computes, but they are console changes in the device's
+    count and values in its settings: snapshots after them still match."""
+    script = with_events(session("lynx6", 0.5), "\n".join([
+        "1.000 console set tlm.hz 20", "1.100 console set out.kind ssc32", "1.200 console set out.baud 115200",
+        "1.300 console snapshot", "1.400 console set bt.paired 0", "1.500 console set out.kind mini_ssc",
+        "1.600 console snapshot", "2.100 console set bt.paired 1", "2.200 console snapshot"]))
+    log = record(tmp_path, "lynx6", script, "dev")
+    result = assert_exact(log)
+    assert len(result.checkpoints) >= 3
 
 
 def test_a_checkpoint_that_differs_is_reported(tmp_path):
