@@ -283,9 +283,13 @@ class Device:
                     line = self._take_line()
 
     def _resync(self):
-        """After a timeout a late reply may still come: wait a little and
-        drop replies so the next command gets its own."""
-        end = time.monotonic() + 0.3
+        """After a timeout a late reply may still come: drop as many replies
+        as are owed, waiting for them as long as a command may take, so the
+        next command gets its own (a reply that came 0.3 s late on a loaded
+        machine was once taken for the next command's). The device answers
+        every line once, in order: only a line lost on the wire leaves this
+        waiting for the whole timeout."""
+        end = time.monotonic() + max(0.3, self.timeout)
         while self._stale and time.monotonic() < end:
             line = self._take_line()
             if line is None:

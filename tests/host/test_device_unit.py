@@ -217,3 +217,68 @@ def test_device_error_is_a_user_error():
 def test_ports_lists_without_error(capsys):
     assert main(["ports", "--json"]) == 0
     assert isinstance(json.loads(capsys.readouterr().out), list)
+
+
+class _SlowConsole:
+    """A fake serial port on a fake clock: answers each command line with
+    `ok <n>` (n counts the commands) after the delay given for it; reads
+    move the clock instead of sleeping."""
+
+    def __init__(self, clock, delays):
+        self.clock, self.delays = clock, list(delays)
+        self.pending = []          # (time, bytes)
+        self.count = 0
+        self.dtr = self.rts = False
+
+    def open(self):
+        pass
+
+    def close(self):
+        pass
+
+    def flush(self):
+        pass
+
+    def write(self, data):
+        for line in data.split(b"\n")[:-1]:
+            if line.startswith(b"\x15"):
+                self.pending.append((self.clock.now, b"err bad_char\n"))
+                continue
+            self.count += 1
+            delay = self.delays.pop(0) if self.delays else 0.0
+            self.pending.append((self.clock.now + delay, f"ok {self.count}\n".encode()))
+        return len(data)
+
+    def _due(self):
+        out = b""
+        while self.pending and self.pending[0][0] <= self.clock.now:
+            out += self.pending.pop(0)[1]
+        return out
+
+    @property
+    def in_waiting(self):
+        return len(b"".join(d for t, d in self.pending if t <= self.clock.now))
+
+    def read(self, n=1):
+        data = self._due()
+        if not data:
+            self.clock.now += 0.02          # a READ_SLICE passes
+            data = self._due()
+        return data                         # all that is due: the client takes whole chunks
+
+
+def test_a_reply_that_comes_after_the_timeout_is_never_taken_for_the_next_one(monkeypatch):
+    """The reply to a command that timed out (0.9 s for a 0.5 s timeout: a
+    loaded machine) arrives while the next command waits: it is dropped,
+    and the next command gets its own reply."""
+    import types
+    import pytest
+    from wiiarm import device as device_mod
+    clock = types.SimpleNamespace(now=0.0)
+    monkeypatch.setattr(device_mod.time, "monotonic", lambda: clock.now)
+    port = _SlowConsole(clock, [0.9, 0.0])
+    monkeypatch.setattr(device_mod.serial, "serial_for_url", lambda *a, **k: port)
+    dev = device_mod.Device("fake://", timeout=0.5)
+    with pytest.raises(device_mod.DeviceTimeout):
+        dev.command("first")
+    assert dev.command("second") == "ok 2"
