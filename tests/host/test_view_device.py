@@ -86,6 +86,10 @@ def test_a_board_live_in_the_page_through_a_link_that_goes_and_comes_back(twin_f
         wait_until(lambda: app.records > 150, "telemetry from the board")
         z0 = 0.171
         wait_until(lambda: app.latest["ee"][2] > z0 + 0.02, "the board's arm to rise")
+        # Each state record drawn carries the inputs of its tick (the board sends them apart).
+        rec = app.latest
+        assert rec["connected"] and rec["accel_valid"] and any(rec["accel"]), rec
+        assert app.source.bad_records == 0 and app.source.restarts == 0
         wait_until(lambda: f"board on {url}" in page_text(page), "the link on the page")
         wait_until(lambda: link_pixels(page.pixels())[0] > 300, "the arm on the page", 60)
         # Tuning the board from the page, as `wiiarm set` would.

@@ -231,16 +231,22 @@ def test_a_joint_reaching_its_limit_rumbles_and_the_page_flashes(view, page):
 
 
 def test_the_twins_console_on_its_pty_streams_telemetry_like_a_board(view):
-    from wiiarm.telemetry import decode
+    from wiiarm.telemetry import Codec
     with Device(view.source.pty.path) as dev:
+        codec = Codec(dev.dictionary())          # decoded with the twin's own dictionary, as `record` does
         assert dev.telemetry_on(True) == 100
         try:
-            wait_until(lambda: dev.pump() or len(dev.telemetry) >= 20, "20 telemetry records on the pty")
+            wait_until(lambda: dev.pump() or len(dev.telemetry) >= 60, "60 telemetry records on the pty")
         finally:
             dev.telemetry_on(False)
-        recs = [decode(line) for line in list(dev.telemetry)]
-    ticks = [r["tick"] for r in recs]
-    assert ticks == sorted(ticks) and len(recs[0]["q"]) == 5
+        recs = [codec.decode(line) for line in list(dev.telemetry)]
+    kinds = [k for k, _ in recs]
+    assert kinds[0] == "snapshot"                 # telemetry on: where a replay starts
+    inputs = [r["tick"] for k, r in recs if k in ("input", "input_axes")]
+    states = [r for k, r in recs if k == "state"]
+    assert len(inputs) >= 20 and all((b - a) & 0xFFFF == 1 for a, b in zip(inputs, inputs[1:]))  # every tick
+    assert states and [r["tick"] for r in states] == sorted(r["tick"] for r in states)
+    assert all(len(r["q"]) == 5 for r in states)
 
 
 def test_two_browsers_at_once_and_one_closing_mid_stream(view, page):

@@ -1,5 +1,12 @@
 """--port DEV: a board's telemetry live, through the device client
-(wiiarm.device) and the telemetry decoder (wiiarm.telemetry).
+(wiiarm.device) and the telemetry decoder (wiiarm.telemetry), with the
+board's own dictionary (its record layouts, read at every open).
+
+The board sends an input record every control tick and a state record
+every few; what the view draws is each state record joined with the input
+record of its tick (the dict every tool uses, wiiarm.telemetry.FIELDS).
+Input records that never arrived (a gap in their 16-bit tick numbers) are
+counted as lost; a tick counter that goes back is the board restarting.
 
 One thread pumps the port (records and events arrive through the Device's
 callbacks); the page's console commands share the Device, which takes one
@@ -12,11 +19,12 @@ import threading
 
 from wiiarm.cli import UserError
 from wiiarm.device import Device
-from wiiarm.telemetry import TelemetryError, decode
+from wiiarm.telemetry import Codec, TelemetryError
 from wiiarm.view.sources import Update, apply_param_events
 
 RETRY_S = 1.0
 PUMP_S = 0.02
+INPUTS_KEPT = 256        # input records kept to join a state record with (a state is a few ticks behind at most)
 
 
 class DeviceSource:
@@ -32,9 +40,11 @@ class DeviceSource:
         self._pending = Update()
         self._stop = threading.Event()
         self.bad_records = 0
-        self.gaps = 0            # records the board sent that never arrived (tick numbers)
-        self._last_tick = None
-        self._tick_step = 1
+        self.gaps = 0            # input records the board sent that never arrived (tick numbers)
+        self.restarts = 0        # the tick counter went back: the board restarted
+        self._last_tick = None   # of the last input record (16 bits)
+        self._inputs = {}        # tick (16 bits) -> its input record, the latest INPUTS_KEPT
+        self._codec = None
         self.dev = None
         self.entries, self.values = [], {}   # filled by _open (events may arrive while it opens)
         self._reread = False     # a settings event: read the values again (in the pump thread)
@@ -50,17 +60,21 @@ class DeviceSource:
         dev = self._device_class(self.port, timeout=self.timeout, on_event=self._on_event,
                                  on_telemetry=self._on_telemetry)
         try:
+            dictionary = dev.dictionary()
+            try:
+                self._codec = Codec(dictionary)
+            except (TelemetryError, KeyError, TypeError, ValueError) as err:
+                raise UserError(f"{self.port}: the board's dictionary does not describe its records: {err}") \
+                    from None
             self.entries = dev.param_entries(True)
             self.values = {e["name"]: e["value"] for e in self.entries}
-            ctl, tlm = self.values.get("ctl.hz"), self.values.get("tlm.hz")
-            if isinstance(ctl, int) and isinstance(tlm, int) and tlm > 0:
-                self._tick_step = max(1, ctl // tlm)
             dev.telemetry_on(True)
         except BaseException:
             dev.close()
             raise
         self.dev = dev
         self._last_tick = None
+        self._inputs.clear()
 
     def start(self):
         with self._lock:
@@ -95,20 +109,51 @@ class DeviceSource:
     # --- Device callbacks (the reading thread, the Device's lock held) --------
 
     def _on_telemetry(self, line):
+        codec = self._codec
+        if codec is None:      # a line before the dictionary was read (the open is under way)
+            return
         try:
-            rec = decode(line)
+            kind, rec = codec.decode(line)
         except TelemetryError:
             self.bad_records += 1
             return
+        if kind in ("input", "input_axes"):
+            self._on_input(rec)
+        elif kind == "state":
+            tick = self._joined(rec)
+            with self._lock:
+                self._pending.records.append(tick)
+        # snapshots and health records: for a recorder and a replay, not for drawing
+
+    def _on_input(self, rec):
+        tick = rec["tick"]
         if self._last_tick is not None:
-            step = (rec["tick"] - self._last_tick) & 0xFFFFFFFF
-            if step >= 0x80000000:     # went back: the board restarted (not a wrap)
-                step = 0
-            if step > self._tick_step:
-                self.gaps += step // self._tick_step - 1
-        self._last_tick = rec["tick"]
-        with self._lock:
-            self._pending.records.append(rec)
+            step = (tick - self._last_tick) & 0xFFFF
+            if step == 0 or step >= 0x8000:   # went back: the board restarted (not a wrap)
+                self.restarts += 1
+                self._inputs.clear()
+            elif step > 1:
+                self.gaps += step - 1
+        self._last_tick = tick
+        self._inputs[tick] = rec
+        if len(self._inputs) > INPUTS_KEPT:
+            del self._inputs[next(iter(self._inputs))]
+
+    def _joined(self, state):
+        """A state record with the inputs of its tick (the last input before
+        it when that one was lost)."""
+        inp = self._inputs.get(state["tick"] & 0xFFFF)
+        if inp is None and self._inputs:
+            inp = self._inputs[next(reversed(self._inputs))]
+        rec = {k: state[k] for k in ("tick", "t_ms", "mode", "target", "ee", "q", "gripper", "lambda",
+                                     "flags", "limit_mask")}
+        if inp is None:
+            rec.update(connected=False, fresh=False, accel_valid=False, buttons=0, accel=[0, 0, 0])
+        else:
+            rec.update({k: inp[k] for k in ("connected", "fresh", "accel_valid", "buttons", "accel", "device")})
+            if "axes" in inp:
+                rec["axes"] = inp["axes"]
+        return rec
 
     def _on_event(self, ev):
         if apply_param_events(self.values, [ev]):

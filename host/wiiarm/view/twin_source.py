@@ -153,12 +153,8 @@ class TwinSource:
         if self.pty is not None:
             for _, text in out["events"]:
                 self.pty.send("E " + text)
-            tlm = out.get("telemetry")
-            if tlm is not None and len(tlm["t_ms"]):
-                from wiiarm.telemetry import encode
-                from wiiarm.twin import telemetry_records
-                for rec in telemetry_records(tlm):
-                    self.pty.send(encode(rec), droppable=True)
+            for _, line in out["telemetry"]:   # the firmware's own T lines, as a board sends them
+                self.pty.send(line, droppable=True)
 
     def _reread_values(self):
         out = self.app.console(["params"])
