@@ -11,6 +11,7 @@ import pytest
 from view_fixtures import link_pixels, need_browser, open_browser, page_text, view_factory, wait_until  # noqa: F401
 from wiiarm.logfile import read_log
 from wiiarm.native import extension
+from wiiarm.telemetry import Codec
 from wiiarm.view.app import ViewApp
 from wiiarm.view.log_source import LogSource
 from wiiarm.view.trail import BIG, SMALL
@@ -70,12 +71,14 @@ def test_scrubbing_in_the_page_moves_the_arm_to_the_recorded_pose(log_view, page
 def test_play_moves_on_and_stops_at_the_end(log_view, page):
     src = log_view.source
     src.seek(src.start_ms)
-    page.click(*page.center_of_button("▶ Play"))
-    wait_until(lambda: src.playing, "playing")
+    # The speed first, while the panel stands still (playing changes the state lines above it).
     page.click_until(lambda: page.input_for_label("Speed"),     # open the dropdown ...
                      lambda: page.evaluate("[...document.querySelectorAll('[role=option]')]"
-                                           ".some(o => o.innerText.trim() === '10×')"), "open the speeds")
+                                           ".some(o => o.innerText.trim() === '10×'"
+                                           " && o.getBoundingClientRect().width > 0)"), "open the speeds")
     page.click_until(lambda: page.center_of_text("10×"), lambda: src.speed == 10.0, "choose 10×")
+    page.click(*page.center_of_button("▶ Play"))
+    wait_until(lambda: src.playing or src.index() == len(src.ticks) - 1, "playing")
     wait_until(lambda: not src.playing and src.index() == len(src.ticks) - 1, "the end of the log", 60)
     wait_until(lambda: "▶ Play" in page_text(page), "the button to say Play again")
 
@@ -98,9 +101,11 @@ def test_stepping_a_record_at_a_time_and_the_parameters_at_the_playhead(log_view
 
 def test_a_log_with_one_tick(session_log, tmp_path, view_factory, open_browser):
     lines = session_log.read_text().splitlines()
-    first_tick = next(line for line in lines if json.loads(line).get("type") == "tick")
-    one = tmp_path / "one.ndjson"
-    one.write_text(lines[0] + "\n" + first_tick + "\n")
+    codec = Codec(json.loads(lines[0])["dictionary"])
+    first_state = next(k for k, line in enumerate(lines)
+                       if line.startswith("T ") and codec.decode(line)[0] == "state")
+    one = tmp_path / "one.ndjson"            # the recording cut right after its first state record
+    one.write_text("\n".join(lines[:first_state + 1]) + "\n")
     app = view_factory(LogSource(one))
     page = open_browser(app.url)
     wait_until(lambda: "record 1 of 1" in page_text(page), "the readout of a one-record log")
@@ -119,14 +124,22 @@ def test_a_log_without_ticks_is_an_error(session_log, tmp_path):
 
 
 def test_a_long_log_draws_every_record_in_few_nodes(session_log, tmp_path, view_factory):
-    header, ticks, events = read_log(session_log)
+    lines = session_log.read_text().splitlines()
+    header = json.loads(lines[0])
+    codec = Codec(header["dictionary"])
+    recs = [codec.decode(line) for line in lines if line.startswith("T ")]
+    inp = next(r for k, r in reversed(recs) if k == "input")
+    base = next(r for k, r in reversed(recs) if k == "state")
+    log = read_log(session_log)
+    tick0 = max(int(log.records.inputs["tick"][-1]), base["tick"]) + 1
+    t0 = max(int(log.records.inputs["t_ms"][-1]), base["t_ms"]) + 10
     n = 3 * BIG + 1000
-    lines = [json.dumps({**header, "type": "header"})]
-    base = ticks[-1]
-    for k in range(n):
-        rec = dict(base, tick=base["tick"] + k, t_ms=base["t_ms"] + 10 * k,
-                   ee=[base["ee"][0], base["ee"][1] + 1e-5 * k, base["ee"][2]])
-        lines.append(json.dumps({"type": "tick", **rec}))
+    for k in range(n):                           # an input and a state record every tick, as a board sends
+        tick, t_ms = tick0 + k, t0 + 10 * k
+        lines.append(codec.encode("input", dict(inp, tick=tick & 0xFFFF, t_ms=t_ms & 0xFFFF)))
+        lines.append(codec.encode("state", dict(base, tick=tick, t_ms=t_ms,
+                                                ee=[base["ee"][0], base["ee"][1] + 1e-5 * k, base["ee"][2]])))
+    n += len(log.ticks)
     big = tmp_path / "long.ndjson"
     big.write_text("\n".join(lines) + "\n")
     app = view_factory(LogSource(big))

@@ -39,8 +39,13 @@ class LogSource:
         self.arm = header["arm"]
         self.joints = header["joints"]
         self.dh_hash = header.get("dh_hash")
-        self.t_ms = [t["t_ms"] for t in ticks]
-        self.ee = np.array([t["ee"] for t in ticks], dtype=np.float32).reshape(-1, 3)
+        cols = getattr(ticks, "columns", None)     # version 2: the state records as columns
+        if cols:
+            self.t_ms = cols["t_ms"].tolist()
+            self.ee = np.ascontiguousarray(cols["ee"], dtype=np.float32).reshape(-1, 3)
+        else:                                       # version 1: one dict per tick line
+            self.t_ms = [t["t_ms"] for t in ticks]
+            self.ee = np.array([t["ee"] for t in ticks], dtype=np.float32).reshape(-1, 3)
         self._changes = params_over_time(header, events)
         self._change_t = [t for t, _ in self._changes]
         table = header.get("table")
