@@ -7,6 +7,7 @@ import os
 import numpy as np
 import pytest
 
+from wiiarm import protocol
 from wiiarm.native import extension
 from wiiarm.telemetry import FLAG_NAMES
 from wiiarm.view import panels, remote_panel
@@ -97,7 +98,7 @@ def test_a_button_held_in_the_page_lasts_while_hold_messages_come():
     t[0] += 0.02                             # messages stopped: released
     assert r.held() == []
     with pytest.raises(ValueError):
-        r.hold("c")                          # not a Wii Remote button
+        r.hold("start")                      # a gamepad's, not the Wii Remote's (c and z: its Nunchuk's)
 
 
 def test_letting_go_of_a_page_button_releases_it_at_once_but_never_before_a_tick_saw_it():
@@ -179,7 +180,9 @@ def test_button_labels_come_from_the_firmwares_control_table():
     assert labels["cartesian"]["up"] == "x: forward +" and labels["cartesian"]["down"] == "back -"
     assert labels["cartesian"]["right"] == "wrist rotate +" and labels["cartesian"]["left"] == "wrist rotate -"
     assert labels["cartesian"]["b"] == "gripper close"
-    assert labels["cartesian"]["two"] == ""                      # "-": nothing in this mode
+    assert labels["cartesian"]["two"] == "orientation hold on / off"
+    rows = [("2", "-", "-", "joint_mode[3] +") if r[0] == "2" else r for r in native.controls()["buttons"]]
+    assert remote_panel.action_labels(rows, names)["cartesian"]["two"] == ""   # "-": nothing in this mode
     assert labels["joint"]["one"] == f"{names[info['defaults']['joint_mode'][3]]} -"
     assert labels["spherical"]["minus"] == "next mode: joint"
 
@@ -308,17 +311,15 @@ def test_states_colour_the_arm_and_the_target_shows_its_clamp(fed_view):
     assert "#e03c3c" in app.joints_html.content        # waist's bar: on its limit
 
 
-def test_the_tool_axis_is_always_drawn_and_highlighted_while_the_orientation_is_held(fed_view, monkeypatch):
+def test_the_tool_axis_is_always_drawn_and_highlighted_while_the_orientation_is_held(fed_view):
     from wiiarm.view.scene import TOOL_AXIS, TOOL_AXIS_HELD
     app, src, native = fed_view
     home = [j["home"] for j in native.arm_info("lynx6")["joints"]]
     src.pending = [record(0, home)]
     app.step()
     assert app.scene.tool_axis.visible and app.scene.tool_axis.color == TOOL_AXIS
-    # The firmware's orientation-hold flag, once telemetry has one (issue 10): bit 12 here.
-    monkeypatch.setattr(panels, "FLAG_NAMES", FLAG_NAMES + ("flag10", "flag11", "orientation_hold"))
-    monkeypatch.setattr(panels, "ORIENTATION_FLAGS", ("orientation_hold",))
-    src.pending = [record(1, home, flags=1 << 12)]
+    # The firmware's orientation-hold flag (its dictionary names it).
+    src.pending = [record(1, home, flags=protocol.flag_bit("orient_hold"))]
     app.step()
     assert app.scene.tool_axis.color == TOOL_AXIS_HELD
 

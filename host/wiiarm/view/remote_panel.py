@@ -10,6 +10,7 @@ with the joint names of the arm for joint mode.
 
 import re
 
+from wiiarm.protocol import MODE_NAMES
 from wiiarm.view.remote import BUTTONS, EXTRA_KEYS, HOLD_HZ, KEY_TILT_DEG, TILT_KEYS, TILT_RANGE_DEG
 
 SYMBOL = {"up": "▲ Up", "down": "▼ Down", "left": "◀ Left", "right": "▶ Right", "a": "A", "b": "B",
@@ -21,7 +22,7 @@ COLOR = {"up": "gray", "down": "gray", "left": "gray", "right": "gray", "a": "te
 ROW_OF = {"up": ("d-pad up", 0), "down": ("d-pad up", 1), "right": ("d-pad right", 0),
           "left": ("d-pad right", 1), "a": ("A", None), "b": ("B", None), "one": ("1", None),
           "two": ("2", None), "minus": ("-", None), "plus": ("+", None), "home": ("Home", None)}
-MODES = ("cartesian", "spherical", "joint")
+MODES = MODE_NAMES    # the firmware's dictionary, in mode-number order
 
 INTRO = """**Drive the arm.** Tilt the remote with the **pitch** and **roll** sliders
 (or hold **I K J L**): the green target moves, the arm follows it. Hold **A** /

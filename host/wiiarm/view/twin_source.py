@@ -17,7 +17,6 @@ FILE.pairing, as the twin program keeps them) after every `save`.
 
 import concurrent.futures
 import json
-import os
 import queue
 import re
 import threading
