@@ -102,10 +102,9 @@ def test_stepping_a_record_at_a_time_and_the_parameters_at_the_playhead(log_view
 def test_a_log_with_one_tick(session_log, tmp_path, view_factory, open_browser):
     lines = session_log.read_text().splitlines()
     codec = Codec(json.loads(lines[0])["dictionary"])
-    first_state = next(k for k, line in enumerate(lines)
-                       if line.startswith("T ") and codec.decode(line)[0] == "state")
-    one = tmp_path / "one.ndjson"            # the recording cut right after its first state record
-    one.write_text("\n".join(lines[:first_state + 1]) + "\n")
+    first_state = next(line for line in lines if line.startswith("T ") and codec.decode(line)[0] == "state")
+    one = tmp_path / "one.ndjson"            # the header and one state record (no inputs to replay)
+    one.write_text(lines[0] + "\n" + first_state + "\n")
     app = view_factory(LogSource(one))
     page = open_browser(app.url)
     wait_until(lambda: "record 1 of 1" in page_text(page), "the readout of a one-record log")
@@ -151,3 +150,40 @@ def test_a_long_log_draws_every_record_in_few_nodes(session_log, tmp_path, view_
     src.seek(src.start_ms + (src.end_ms - src.start_ms) / 2)
     wait_until(lambda: app.scene.trail.shown == src.index(), "half the trail")
     assert sum(h.visible for h in t.big.values()) == src.index() // BIG
+
+
+THINNED = "0.0 console set tlm.hz 20\n0.0 console telemetry on"
+
+
+def test_a_thinned_log_is_filled_in_to_every_tick_by_the_exact_replay(twin_log):
+    """State records every 5th tick (tlm.hz 20 of ctl.hz 100): the replay
+    adds the ticks between, and they are what the device computed there --
+    the same session recorded at the full rate has them all."""
+    from conftest import SESSION_SCRIPT
+    thin = LogSource(twin_log(SESSION_SCRIPT.replace("0.0 console telemetry on", THINNED), name="thin"))
+    full = read_log(twin_log(SESSION_SCRIPT, name="full"))
+    recorded = thin.log.ticks
+    assert len(recorded) * 4 < len(thin.ticks) == len(thin.log.records.inputs["tick"])   # every tick
+    assert np.all(np.diff(thin.ticks.columns["tick"]) == 1) and thin.replayed == len(thin.ticks) - len(recorded)
+    assert "exact replay" in thin.poll().status
+    by_tick = {r["tick"]: r for r in thin.ticks}
+    assert all(by_tick[r["tick"]] == r for r in recorded)       # the recorded states as they were sent
+    both = [(by_tick[r["tick"]], r) for r in full.ticks if r["tick"] in by_tick]
+    assert len(both) > 500
+    for a, b in both:
+        assert {k: a[k] for k in ("q", "ee", "target", "gripper", "mode", "limit_mask", "buttons", "accel")} == \
+               {k: b[k] for k in ("q", "ee", "target", "gripper", "mode", "limit_mask", "buttons", "accel")}, a["tick"]
+    assert len(thin.t_ms) == len(thin.ticks) and len(thin.ee) == len(thin.ticks)   # the trail has every tick
+
+
+def test_a_thinned_log_that_cannot_be_replayed_shows_its_state_records_and_says_why(twin_log, tmp_path):
+    from conftest import SESSION_SCRIPT
+    path = twin_log(SESSION_SCRIPT.replace("0.0 console telemetry on", THINNED), name="thin")
+    lines = path.read_text().splitlines()
+    codec = Codec(json.loads(lines[0])["dictionary"])
+    cut = tmp_path / "no_snapshot.ndjson"    # the snapshot lost: nothing to start a replay from
+    cut.write_text("\n".join(line for line in lines
+                             if not (line.startswith("T ") and codec.decode(line)[0] == "snapshot")) + "\n")
+    src = LogSource(cut)
+    assert len(src.ticks) == len(src.log.ticks) and src.replayed == 0
+    assert "state records only" in src.poll().status and "snapshot" in src.not_filled

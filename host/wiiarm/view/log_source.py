@@ -3,9 +3,17 @@
 The whole log is read and checked first (a bad log is an error naming its
 line, before the page opens). The playhead is a time in the log's clock;
 the record shown is the last one at or before it, so the arm is always in
-a pose the device recorded. Playing moves the playhead with the wall clock
+a pose the device computed. Playing moves the playhead with the wall clock
 times the speed; scrubbing sets it. Nothing is thinned out: the trail
 shows every record up to the playhead.
+
+A board sends its state only every few ticks when tlm.hz is below ctl.hz,
+but its input every tick. Such a log is filled in to every tick by the
+exact replay (wiiarm.replay: the firmware's loop restored from the log's
+snapshot, fed the recorded inputs), used only when it is exact: every
+checkpoint snapshot and every recorded state equal to the replay's. The
+recorded state records stay as they were; the replay adds the ticks
+between them. Otherwise the view shows the state records alone and says why.
 """
 
 import bisect
@@ -34,6 +42,12 @@ class LogSource:
             from wiiarm.cli import UserError
             raise UserError(f"{path}: the log has no tick records: nothing to show")
         self.header = header
+        self.replayed = 0          # ticks the exact replay added between the state records
+        self.filled, why = _every_tick(self.log)
+        if self.filled is not None:
+            self.replayed = len(self.filled) - len(ticks)
+            ticks = self.filled
+        self.not_filled = why      # why a thinned log was not filled in (None: it was, or needs none)
         self.ticks = ticks
         self.events = events
         self.arm = header["arm"]
@@ -76,7 +90,13 @@ class LogSource:
     def poll(self) -> Update:
         if not self._sent_status:
             self._sent_status = True
-            return Update(status=f"log {self.path}")
+            if self.replayed:
+                how = f"; {self.replayed} ticks between its state records from the exact replay"
+            elif self.not_filled:
+                how = f"; its state records only ({self.not_filled})"
+            else:
+                how = ""
+            return Update(status=f"log {self.path}{how}")
         return Update()
 
     def describe(self):
@@ -136,3 +156,41 @@ class LogSource:
                 if self.playhead >= self.end_ms:
                     self.playhead = float(self.end_ms)
                     self.playing = False
+
+
+def _every_tick(log):
+    """(TickTable of every tick, None) for a version 2 log whose state
+    records skip ticks and whose exact replay reproduces them; (None, why
+    not) for one that cannot be filled in; (None, None) when nothing is
+    missing (or the log is version 1: no inputs to replay)."""
+    from wiiarm.replay import ReplayError, replay_log
+    from wiiarm.telemetry import TickTable
+    st = getattr(log.ticks, "columns", None)
+    inp = log.records.inputs if getattr(log, "records", None) is not None else None
+    if not st or not inp or len(inp["tick"]) <= len(st["tick"]):
+        return None, None
+    try:
+        rep = replay_log(log)
+    except ReplayError as err:
+        return None, str(err)
+    if rep.errors:
+        return None, rep.errors[0]
+    bad = next((c for c in rep.checkpoints if not c[1]), None)
+    if bad is not None:
+        return None, f"the replay differs from the snapshot at tick {bad[0]} ({bad[2]})"
+    rc = rep.ticks.columns
+    at = rep.at_recorded().columns
+    n = log.header["joints"]
+    if any(
+            not np.array_equal(at[k][:, :n] if k == "q" else at[k], rep.recorded.columns[k][:, :n] if k == "q"
+                               else rep.recorded.columns[k]) for k in ("tick", "q", "ee", "target", "mode")):
+        return None, "the replay does not reproduce every recorded state"
+    every = np.union1d(rc["tick"], st["tick"])
+    from_replay, from_log = np.searchsorted(every, rc["tick"]), np.searchsorted(every, st["tick"])
+    cols = {}
+    for k, col in st.items():
+        out = np.zeros((len(every),) + col.shape[1:], dtype=col.dtype)
+        out[from_replay] = np.asarray(rc[k]).reshape((len(from_replay),) + col.shape[1:]).astype(col.dtype)
+        out[from_log] = col                 # what the device sent, as it sent it
+        cols[k] = out
+    return TickTable(cols, n), None
