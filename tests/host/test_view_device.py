@@ -114,3 +114,47 @@ def test_a_board_live_in_the_page_through_a_link_that_goes_and_comes_back(twin_f
 def test_a_port_that_does_not_open_is_an_error_naming_it(tmp_path):
     with pytest.raises(UserError, match="cannot open"):
         DeviceSource(str(tmp_path / "no-such-port"))
+
+
+def test_state_records_get_their_ticks_inputs_and_lost_inputs_are_counted():
+    """Fed lines as a board sends them (the package's dictionary): each state
+    drawn carries its tick's input record, a gap in the input ticks counts as
+    lost, a tick counter that goes back is a restart, a bad line is counted."""
+    from wiiarm import protocol
+    from wiiarm.telemetry import Codec
+    codec = Codec(protocol.DICTIONARY)
+
+    class Board:
+        def __init__(self, port, timeout, on_event, on_telemetry):
+            self.feed = on_telemetry
+
+        def dictionary(self):
+            return protocol.DICTIONARY
+
+        def param_entries(self, refresh):
+            return [{"name": "ctl.hz", "value": 100}]
+
+        def telemetry_on(self, on):
+            return 100
+
+        def id(self):
+            return {"arm": "lynx6", "joints": 5, "dh_hash": "0055e36e"}
+
+        def close(self):
+            pass
+
+    src = DeviceSource("fake", device_class=Board)
+    feed = src.dev.feed
+    state = {"tick": 0, "t_ms": 0, "mode": 0, "limit_mask": 0, "flags": 0, "target": [0.2, 0, 0.1],
+             "ee": [0.2, 0, 0.1], "gripper": 0.0, "lambda": 0.05, "joints": 5, "q": [0.0] * 5}
+    for tick in [1, 2, 3, 6, 7, 2, 3]:        # 4 and 5 lost; then the board restarts
+        feed(codec.encode("input", {"tick": tick, "t_ms": 10 * tick, "connected": 1, "fresh": 1,
+                                    "accel_valid": 1, "device": 1, "report_age_ms": 0, "buttons": tick,
+                                    "accel": [tick, 0, 104], "seq": 0}))
+        if tick in (3, 7):
+            feed(codec.encode("state", dict(state, tick=tick, t_ms=10 * tick)))
+    feed("T AAAA")
+    recs = src.poll().records
+    assert [(r["tick"], r["buttons"], r["accel"][0], r["connected"]) for r in recs] == \
+        [(3, 3, 3, True), (7, 7, 7, True), (3, 3, 3, True)]
+    assert src.gaps == 2 and src.restarts == 1 and src.bad_records == 1

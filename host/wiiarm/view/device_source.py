@@ -63,7 +63,7 @@ class DeviceSource:
             dictionary = dev.dictionary()
             try:
                 self._codec = Codec(dictionary)
-            except (TelemetryError, KeyError, TypeError, ValueError) as err:
+            except (TelemetryError, AttributeError, KeyError, TypeError, ValueError) as err:
                 raise UserError(f"{self.port}: the board's dictionary does not describe its records: {err}") \
                     from None
             self.entries = dev.param_entries(True)
