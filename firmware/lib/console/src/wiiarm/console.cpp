@@ -242,6 +242,11 @@ size_t Console::encodeSnapshot(uint8_t* buf, size_t cap) {
 
 void Console::serviceSnapshot() {
   if (!tlm_.enabled() || !(snapshot_wanted_ || tlm_.resyncWanted())) return;
+  // Asked for by a host (not telemetry on, not lost inputs): only after a
+  // few state records since the previous snapshot.
+  if (snapshot_requested_ && !tlm_.resyncWanted() && tlm_.snapshots() > 0 &&
+      tlm_.statesSinceSnapshot() < kStatesBetweenRequestedSnapshots)
+    return;
   if (!tlm_.snapshotRoom(maxSnapshotFrame())) return;
   SnapshotRecord s;
   fillSnapshot(s);
@@ -251,6 +256,7 @@ void Console::serviceSnapshot() {
   tlm_.queue().commit(n);
   tlm_.snapshotQueued(n);
   snapshot_wanted_ = false;
+  snapshot_requested_ = false;
 }
 
 // --- input ---------------------------------------------------------------

@@ -226,6 +226,7 @@ class Console {
   int stream_next_ = -1;  // next piece of the streamed reply, -1 = idle
   uint8_t stream_kind_ = 0;  // 0: params, 1: dictionary
   bool snapshot_wanted_ = false;
+  bool snapshot_requested_ = false;  // by the `snapshot` command: waits for state records since the last one
   uint32_t changes_ = 0;
   uint32_t next_tick_ = 0;
   InputDevice device_ = InputDevice::kNone;  // of the latest input record (the budget depends on it)

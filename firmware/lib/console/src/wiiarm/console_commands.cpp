@@ -304,6 +304,7 @@ void ConsoleCommands::telemetry(Console& c, int, char** argv) {
   c.commitLine(t);
   if (on) {
     c.snapshot_wanted_ = true;  // the first record: where a replay starts
+    c.snapshot_requested_ = false;
     c.serviceSnapshot();
   }
 }
@@ -313,7 +314,10 @@ void ConsoleCommands::snapshot(Console& c, int, char**) {
     c.replyErr("refused", "telemetry is off: a snapshot is a telemetry record (telemetry on sends one)");
     return;
   }
-  c.snapshot_wanted_ = true;  // goes out as soon as the queue has room (never two at once)
+  // Goes out as soon as the queue has room (never two at once), and a few
+  // state records after the previous snapshot (kStatesBetweenRequestedSnapshots).
+  if (!c.snapshot_wanted_) c.snapshot_requested_ = true;
+  c.snapshot_wanted_ = true;
   TextOut t = c.beginLine();
   t.raw("ok snapshot ");
   t.integer(c.next_tick_);

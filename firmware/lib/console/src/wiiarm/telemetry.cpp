@@ -317,6 +317,7 @@ bool TelemetryWriter::snapshotRoom(size_t frame_bytes) const {
 
 void TelemetryWriter::snapshotQueued(size_t n) {
   ++snapshots_;
+  states_at_snapshot_ = states_;
   resync_ = false;
   if (income_ > 0.f) tokens_ -= static_cast<float>(telemetryLineSize(n));
 }

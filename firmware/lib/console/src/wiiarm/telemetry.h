@@ -162,6 +162,11 @@ class TelemetryQueue {
 
 // The console's telemetry: queue, budget, decimation, counters. Never blocks
 // the control loop; the console drains the queue between its own lines.
+// A snapshot on request goes out after this many state records since the
+// previous one (at the default 100 Hz about every 50 ms at most: a few per
+// cent of the link even when a host asks all the time).
+constexpr uint32_t kStatesBetweenRequestedSnapshots = 5;
+
 class TelemetryWriter {
  public:
   void configure(uint16_t control_hz, uint16_t telemetry_hz, uint32_t baud);
@@ -178,6 +183,11 @@ class TelemetryWriter {
   bool snapshotRoom(size_t frame_bytes) const;
   // The snapshot was encoded in place (queue().append / commit): count it.
   void snapshotQueued(size_t n);
+  // State records sent since the last snapshot (all since telemetry on, if
+  // none yet): a snapshot asked for by the `snapshot` command waits for
+  // kStatesBetweenRequestedSnapshots of them, so a flood of requests cannot
+  // take the state records' share of the link.
+  uint32_t statesSinceSnapshot() const { return states_ - states_at_snapshot_; }
   // Input records were lost since the last snapshot: one is due.
   bool resyncWanted() const { return resync_; }
 
@@ -208,6 +218,7 @@ class TelemetryWriter {
   uint32_t since_state_ = 0;
   uint32_t since_health_ = 0;
   uint32_t inputs_ = 0, states_ = 0, snapshots_ = 0, healths_ = 0;
+  uint32_t states_at_snapshot_ = 0;
   uint32_t state_dropped_ = 0, input_lost_ = 0;
 };
 
