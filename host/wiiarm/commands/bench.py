@@ -256,6 +256,8 @@ def render(rows, state, tlm=None, rep=None, native=None):
         "The last columns are the agreement of the two on single steps (float vs double).",
         "These are x86 numbers. The ESP32 (Xtensa) cost of the step and of a whole",
         "control tick, from the compiled objects: [esp32_cost.md](esp32_cost.md).",
+        "The live view's CPU at 100 Hz with a browser connected (`python3 -m",
+        "wiiarm.view.bench --write`): [view_benchmark.md](view_benchmark.md).",
         "",
     ]
     if tlm:
