@@ -197,12 +197,20 @@ class Codec:
 
     def __init__(self, dictionary: dict):
         self.dictionary = dictionary
+        if not isinstance(dictionary, dict):
+            raise TelemetryError(f"a dictionary is a JSON object, not {type(dictionary).__name__}")
         version = dictionary.get("telemetry_version")
         if version != protocol.TELEMETRY_VERSION:
             raise TelemetryError(f"telemetry version {version!r}; this host reads version "
                                  f"{protocol.TELEMETRY_VERSION}")
-        self.layouts = {name: Layout(name, spec) for name, spec in dictionary["records"].items()}
-        self.by_code = {lay.code: lay for lay in self.layouts.values()}
+        # A device (or a log) whose dictionary is malformed is refused with
+        # a reason, whatever part of it is wrong: never a traceback later.
+        try:
+            self.layouts = {name: Layout(name, spec) for name, spec in dictionary["records"].items()}
+            self.by_code = {lay.code: lay for lay in self.layouts.values()}
+        except (KeyError, TypeError, AttributeError, ValueError, IndexError) as err:
+            raise TelemetryError(f"the dictionary does not describe its records ({type(err).__name__}: "
+                                 f"{err})") from err
 
     def decode_frame(self, frame: bytes):
         """(kind, dict) of one binary frame."""

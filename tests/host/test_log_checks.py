@@ -536,3 +536,17 @@ def test_inputs_out_of_order_past_the_reader_name_the_log(session_log):
 def test_tolerance_must_be_a_number(session_log, wiiarm, no_replay):
     r = wiiarm("replay", session_log, "--tolerance", "nan")
     assert r.code == 2 and "--tolerance nan" in r.err
+
+
+@pytest.mark.parametrize("records", [None, [], "x", {"state": "x"}, {"state": {"code": "z", "fields": 5}},
+                                     {"state": {"code": 1, "fields": [{"name": 1}]}}])
+def test_a_malformed_dictionary_is_a_telemetry_error_with_a_reason(records):
+    """Whatever part of a device's or a log's dictionary is wrong, the codec
+    refuses it with a TelemetryError (which every caller reports), never a
+    KeyError, TypeError or AttributeError that would end in a traceback."""
+    from wiiarm import protocol
+    d = {"telemetry_version": protocol.TELEMETRY_VERSION}
+    if records is not None:
+        d["records"] = records
+    with pytest.raises(telemetry.TelemetryError, match="does not describe its records"):
+        telemetry.Codec(d)
