@@ -68,17 +68,35 @@ def test_scrubbing_in_the_page_moves_the_arm_to_the_recorded_pose(log_view, page
     wait_until(lambda: drawn_at_record(log_view, j) and log_view.scene.trail.shown == j, "the scene back")
 
 
-def test_play_moves_on_and_stops_at_the_end(log_view, page):
+SPEED_Y = ("(() => { for (const el of document.querySelectorAll('label')) {"
+           " if (el.innerText.trim() !== 'Speed') continue; let row = el;"
+           " for (let k = 0; k < 6 && row; k++) { row = row.parentElement;"
+           " const i = row && row.querySelector('input:not([type=hidden])');"
+           " if (i) return i.getBoundingClientRect().top; } } return null; })()")
+
+
+def test_play_moves_on_and_the_panel_stands_still_while_it_plays(log_view, page):
+    """The status lines above the controls change with every record (the
+    flags, the numbers): the controls must not move under the mouse."""
     src = log_view.source
     src.seek(src.start_ms)
-    # The speed first, while the panel stands still (playing changes the state lines above it).
+    wait_until(lambda: log_view.latest is src.ticks[0], "the first record drawn")
+    page.click(*page.center_of_button("▶ Play"))
+    wait_until(lambda: src.playing, "playing")
+    tops, flags, shown = set(), set(), set()
+    while src.playing and src.t_ms[src.index()] < src.start_ms + 2500:   # disconnected, connected, tilting
+        tops.add(page.evaluate(SPEED_Y))
+        flags.add(log_view.latest["flags"])
+        shown.add(log_view.status.content)
+    assert len(flags) >= 2 and len(shown) >= 10, "the test saw too little change to tell"
+    assert len(tops) == 1 and None not in tops, f"the Speed dropdown moved while playing: {sorted(tops)}"
+    # The speed chosen while it plays, where the mouse finds it.
     page.click_until(lambda: page.input_for_label("Speed"),     # open the dropdown ...
                      lambda: page.evaluate("[...document.querySelectorAll('[role=option]')]"
                                            ".some(o => o.innerText.trim() === '10×'"
-                                           " && o.getBoundingClientRect().width > 0)"), "open the speeds")
-    page.click_until(lambda: page.center_of_text("10×"), lambda: src.speed == 10.0, "choose 10×")
-    page.click(*page.center_of_button("▶ Play"))
-    wait_until(lambda: src.playing or src.index() == len(src.ticks) - 1, "playing")
+                                           " && o.getBoundingClientRect().width > 0)"), "open the speeds", tries=1)
+    page.click_until(lambda: page.center_of_text("10×"), lambda: src.speed == 10.0, "choose 10×", tries=1)
+    assert src.playing
     wait_until(lambda: not src.playing and src.index() == len(src.ticks) - 1, "the end of the log", 60)
     wait_until(lambda: "▶ Play" in page_text(page), "the button to say Play again")
 

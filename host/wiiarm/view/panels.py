@@ -89,31 +89,50 @@ def leds_html(mask, accel_mode, exact=True):
     return "".join(dots) + note
 
 
+# The status block's rows, each of a fixed height (px), so the block is one
+# height whatever a record says: the controls under it never move while a
+# log plays or the flags change (a click lands where the user aimed). A row
+# that would wrap is cut with an ellipsis (its full text in its tooltip);
+# the badges have two rows' room and scroll past that.
+ROW_PX = {"link": 18, "mode": 30, "badges": 44, "numbers": 17}
+STATUS_PX = ROW_PX["link"] + ROW_PX["mode"] + ROW_PX["badges"] + 2 * ROW_PX["numbers"]
+
+
+def _row(kind, content, style="", title=None):
+    tip = f' title="{html.escape(title)}"' if title else ""
+    clip = "overflow-y:auto" if kind == "badges" else \
+        "white-space:nowrap;overflow:hidden;text-overflow:ellipsis"
+    return (f'<div{tip} style="height:{ROW_PX[kind]}px;box-sizing:border-box;{clip};{style}">'
+            f'{content}</div>')
+
+
 def status_html(rec, leds, exact_leds, flash, link_text, link_ok, stats):
-    """The panel's top: link, mode, LEDs, badges, numbers."""
+    """The panel's top: link, mode, LEDs, badges, numbers; STATUS_PX high
+    whatever they say."""
     mode = MODE_NAMES[rec["mode"]] if rec is not None and rec["mode"] < len(MODE_NAMES) else "?"
-    parts = [f'<div style="font-size:0.8em;color:{"#27ae60" if link_ok else "#c0392b"}">'
-             f'● {html.escape(link_text)}</div>']
+    parts = [_row("link", f'● {html.escape(link_text)}',
+                  f'font-size:0.8em;color:{"#27ae60" if link_ok else "#c0392b"}', title=link_text)]
     if rec is None:
-        parts.append('<div style="color:#888">waiting for the first record…</div>')
-        return "".join(parts)
-    bg = "#fdecea" if flash else "transparent"
-    parts.append(f'<div style="background:{bg};border-radius:6px;padding:4px 0;transition:background 0.1s">')
-    parts.append(f'<span style="font-size:1.25em;font-weight:700;color:{MODE_COLOR.get(mode, "#333")}">'
-                 f'{mode}</span>&nbsp;&nbsp;{leds_html(leds, rec["accel_valid"], exact_leds)}')
-    if flash:
-        parts.append(_badge("RUMBLE", "#e74c3c"))
-    parts.append("</div><div>")
-    for n in flag_set(rec["flags"]):
-        text, color = FLAG_LOOK.get(n, (n.upper().replace("_", " "), "#555"))
-        parts.append(_badge(text, color))
-    parts.append("</div>")
-    ee = rec["ee"]
-    parts.append(f'<div style="font-size:0.78em;color:#555;margin-top:2px">tip '
-                 f'{ee[0] * 1000:.0f}, {ee[1] * 1000:.0f}, {ee[2] * 1000:.0f} mm · gripper '
-                 f'{rec["gripper"] * 100:.0f} % closed · λ {rec["lambda"]:.3g} · t {rec["t_ms"] / 1000:.2f} s'
-                 f'<br>{html.escape(stats)}</div>')
-    return "".join(parts)
+        parts.append(_row("mode", "waiting for the first record…", "color:#888"))
+    else:
+        bg = "#fdecea" if flash else "transparent"
+        rumble = _badge("RUMBLE", "#e74c3c") if flash else ""
+        parts.append(_row("mode", f'<span style="font-size:1.25em;font-weight:700;'
+                                  f'color:{MODE_COLOR.get(mode, "#333")}">{mode}</span>&nbsp;&nbsp;'
+                                  f'{leds_html(leds, rec["accel_valid"], exact_leds)}{rumble}',
+                          f"background:{bg};border-radius:6px;padding-top:3px;transition:background 0.1s"))
+        badges = []
+        for n in flag_set(rec["flags"]):
+            text, color = FLAG_LOOK.get(n, (n.upper().replace("_", " "), "#555"))
+            badges.append(_badge(text, color))
+        parts.append(_row("badges", "".join(badges)))
+        ee = rec["ee"]
+        numbers = (f'tip {ee[0] * 1000:.0f}, {ee[1] * 1000:.0f}, {ee[2] * 1000:.0f} mm · gripper '
+                   f'{rec["gripper"] * 100:.0f} % closed · λ {rec["lambda"]:.3g} · t {rec["t_ms"] / 1000:.2f} s')
+        small = "font-size:0.78em;color:#555"
+        parts.append(_row("numbers", html.escape(numbers), small, title=numbers))
+        parts.append(_row("numbers", html.escape(stats), small, title=stats))
+    return f'<div style="height:{STATUS_PX}px;overflow:hidden">{"".join(parts)}</div>'
 
 
 def _shown(value, unit):

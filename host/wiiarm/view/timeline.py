@@ -30,7 +30,7 @@ class TimelinePanel:
         fwd = gui.add_button("one record ▶")
         back.on_click(lambda _: self.step(-1))
         fwd.on_click(lambda _: self.step(+1))
-        self.readout = gui.add_markdown("")
+        self.readout = gui.add_html("")
         self.params = gui.add_html("")
         self._shown_index = None
         self._shown_playing = None
@@ -65,8 +65,10 @@ class TimelinePanel:
         rel = (t - src.start_ms) / 1000.0
         if abs(self.scrub.value - rel) > 0.011:
             self.scrub.value = round(rel, 2)
-        self.readout.content = (f"**{rel:.2f} s** of {(src.end_ms - src.start_ms) / 1000:.2f} s · record "
-                                f"{i + 1} of {len(src.ticks)} · tick {src.ticks[i]['tick']}")
+        # One line whatever the numbers: the parameters under it stay put.
+        self.readout.content = (f"<div style='white-space:nowrap;overflow:hidden;text-overflow:ellipsis'>"
+                                f"<b>{rel:.2f} s</b> of {(src.end_ms - src.start_ms) / 1000:.2f} s · record "
+                                f"{i + 1} of {len(src.ticks)} · tick {src.ticks[i]['tick']}</div>")
         values = src.params_at(t)
         key = tuple(values.get(n) for n in self.names)
         if key != self._params_key:
