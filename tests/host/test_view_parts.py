@@ -206,7 +206,7 @@ def test_button_labels_come_from_the_firmwares_control_table():
     assert crane["joint"]["two"] == f"{jm[3]} +"
     # The slider hints: the Nunchuk's table has no roll row (roll does nothing with it).
     hints = remote_panel.analog_hints(device_table(c, "wii_nunchuk"), jm)
-    assert "roll" not in hints and "stick up" in hints["stick_y"] and "stick left" in hints["stick_x"]
+    assert "roll" not in hints and "stick up" in hints["ly"] and "stick left" in hints["lx"]
 
 
 def test_every_button_of_every_wii_table_is_a_button_of_the_virtual_remote():
@@ -495,3 +495,74 @@ def test_settings_that_are_not_a_file_are_refused_at_start(tmp_path, make):
         TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt, native.controls()), settings=path)
     with pytest.raises(UserError, match="not a regular file"):
         TwinSource(native, "lynx6", VirtualRemote(native.accel_for_tilt, native.controls()), settings="/dev/zero")
+
+
+def test_the_virtual_gamepads_sticks_and_triggers_drive_the_firmware_and_switching_moves_nothing():
+    """The gamepad in the hand: its left stick held drives the target
+    forward, the right stick lifts it, a trigger pulled closes the gripper,
+    let go the arm stops; switching the device (with a button held, a stick
+    pushed, the remote tilted) moves nothing, either way."""
+    from wiiarm.view.twin_source import TwinSource
+    native = extension()
+    c = native.controls()
+    remote = VirtualRemote(native.accel_for_tilt, c)
+    src = TwinSource(native, "lynx6", remote)
+    twin_ticks(src, 30)
+    remote.set_tilt(pitch=30)                                      # the remote tilted and B held ...
+    remote.hold("b", 1e9)
+    start = twin_ticks(src, 5)
+    remote.choose("gamepad")                                       # ... put down for the gamepad
+    s = remote.sample(src.app.now + 10)
+    assert s["device"] == "gamepad" and not s["accel_valid"] and s["buttons"] == 0 and s["fresh"]
+    switched = twin_ticks(src, 30)
+    assert not switched["flags"] & 0b1100, "switching to the gamepad lost the input"
+    still = twin_ticks(src, 30)
+    assert np.allclose(still["q"], switched["q"], atol=1e-6), "the arm moved on after switching to the gamepad"
+    assert np.allclose(switched["target"], start["target"], atol=0.01)
+    remote.set_axis(ly=1.0)                                        # left stick away: forward (x +)
+    assert remote.sample(src.app.now + 10)["axes"][c["axes"]["ly"]] == c["axis_full_scale"]
+    moved = twin_ticks(src, 50)
+    assert moved["target"][0] > still["target"][0] + 0.02, "the left stick held did not move the target forward"
+    remote.set_axis(ly=0.0, ry=1.0)                                # right stick up: z +
+    lifted = twin_ticks(src, 50)
+    assert lifted["target"][2] > moved["target"][2] + 0.02, "the right stick did not lift the target"
+    remote.set_axis(ry=0.0, r2=1.0)                                # R2 pulled: close
+    closed = twin_ticks(src, 50)
+    assert closed["gripper"] > lifted["gripper"] + 0.1, "R2 did not close the gripper"
+    remote.center()
+    settled = twin_ticks(src, 30)
+    after = twin_ticks(src, 30)
+    assert np.allclose(after["q"], settled["q"], atol=1e-6), "the arm went on after the gamepad was let go"
+    # A button held and a stick pushed, back to the Wii Remote: it starts at rest.
+    remote.hold("r1", 1e9)
+    remote.set_axis(lx=1.0)
+    twin_ticks(src, 2)
+    remote.choose("wii_remote")
+    s = remote.sample(src.app.now + 10)
+    assert s["device"] == "wii_remote" and s["buttons"] == 0 and s["axes"] == (0,) * 6
+    gone = twin_ticks(src, 30)
+    back = twin_ticks(src, 30)
+    assert np.allclose(back["q"], gone["q"], atol=1e-6), "switching back to the Wii Remote drove the arm"
+    assert remote.tilt() == (0.0, 0.0) and not back["flags"] & 0b1100
+    with pytest.raises(ValueError):
+        remote.choose("keyboard")
+    remote.choose("gamepad")
+    with pytest.raises(ValueError):
+        remote.plug_nunchuk(True)                                  # a Nunchuk plugs into the remote only
+
+
+def test_shift_and_the_tilt_keys_push_the_stick_while_held():
+    t = [0.0]
+    r = VirtualRemote(lambda p, q: (0, 0, 104), CONTROLS, clock=lambda: t[0])
+    r.plug_nunchuk(True)
+    r.key("shift+I", ("axis", "ly", +1))
+    r.key("shift+J", ("axis", "lx", -1))
+    assert r.stick == (-1.0, 1.0) and r.tilt() == (0.0, 0.0)      # the stick, not the tilt
+    full = CONTROLS["axis_full_scale"]
+    ax = r.sample(0)["axes"]
+    assert (ax[CONTROLS["axes"]["lx"]], ax[CONTROLS["axes"]["ly"]]) == (-full, full)
+    t[0] += 1.0                                                    # the keys let go (no repeats)
+    assert r.stick == (0.0, 0.0)
+    r.set_stick(y=0.5)
+    r.key("shift+K", ("axis", "ly", -1))
+    assert r.stick == (0.0, -0.5)                                  # on top of where the slider is

@@ -58,7 +58,7 @@ def test_the_browser_connects_and_the_scene_has_the_arm(view, page):
     text = page_text(page)
     for joint in ("waist", "shoulder", "elbow", "wrist", "wrist_rotate"):
         assert joint in text            # a bar per joint
-    assert "cartesian" in text and "Virtual Wii Remote" in text
+    assert "cartesian" in text and "Virtual controller" in text
 
 
 def test_tilting_with_a_key_moves_the_arm_in_the_scene_and_on_the_page(view, page):

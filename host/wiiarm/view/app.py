@@ -113,7 +113,7 @@ class ViewApp:
         if src.kind == "twin":
             from wiiarm.view.remote_panel import RemotePanel
             panel = gui.add_panel()
-            with panel.add_tab("Virtual Wii Remote"):
+            with panel.add_tab("Virtual controller"):
                 self.remote_panel = RemotePanel(self.server, self.remote, self.controls, self.info)
             panel.dock_left()
             panel.set_width(300)

@@ -1,5 +1,6 @@
-"""The virtual Wii Remote: what the page's controls and the keyboard hold,
-turned into one remote sample per control tick for the in-process twin.
+"""The virtual controller: a Wii Remote (with its Nunchuk plugged in or not)
+or a standard gamepad, what the page's controls and the keyboard hold,
+turned into one input sample per control tick for the in-process twin.
 
 Held, as on the real remote: a page button is pressed while the mouse
 holds it down (viser sends hold messages at HOLD_HZ while it is down; the
@@ -15,13 +16,19 @@ busy machine) still sees a click that was shorter than its lateness.
 
 Tilt is an attitude, not a button: the sliders stay where they are put
 (the remote stays tilted), the keys I K J L tilt by KEY_TILT_DEG while held.
-So is the Nunchuk's stick: it stays where its sliders put it until centred.
+So are the sticks and the triggers (the Nunchuk's stick, the gamepad's two
+sticks and two triggers): they stay where their sliders put them until
+centred; Shift with I K J L pushes the stick (the gamepad's left one) fully
+while held.
 The accelerometer counts for a tilt are the scripted remote's model
 (wiiarm._native.accel_for_tilt); reports come every REPORT_MS in
 accelerometer mode (a real remote's 100 Hz) and with a Nunchuk plugged in
 (its own accelerometer keeps every report changing), on a change only
 otherwise; plugging the Nunchuk in or out is a report of its own, as on
-the scripted remote (firmware/src/twin/scripted_remote.cpp).
+the scripted remote (firmware/src/twin/scripted_remote.cpp). The gamepad
+has no accelerometer (its table does not use tilt) and streams like the
+Nunchuk. Choosing another device is another controller in the hand: what
+was held or pushed on the one before is let go.
 
 What the sample means -- the device names, the button bits of each device,
 the axes and their full scale -- is the firmware's (wiiarm._native.controls(),
@@ -42,8 +49,9 @@ MIN_PRESS_S = 0.03     # two control ticks at 100 Hz: the firmware sees every cl
 MIN_PRESS_REPORTS = 2
 KEY_TILT_DEG = 25.0
 TILT_RANGE_DEG = 45.0
-# The firmware's names of InputDevice 1 and 2 (the dictionary's device list).
-WII_REMOTE, NUNCHUK = protocol.DEVICE_NAMES[1], protocol.DEVICE_NAMES[2]
+# The firmware's names of InputDevice 1, 2 and 3 (the dictionary's device list).
+WII_REMOTE, NUNCHUK, GAMEPAD = protocol.DEVICE_NAMES[1], protocol.DEVICE_NAMES[2], protocol.DEVICE_NAMES[3]
+DEVICES = (WII_REMOTE, NUNCHUK, GAMEPAD)
 
 # The remote's buttons in the page, in the order they are laid out, with the
 # key that holds them. viser's page moves the camera with W A S D Q E and the
@@ -56,6 +64,11 @@ BUTTONS = (("up", "T"), ("down", "G"), ("left", "F"), ("right", "H"),
 NUNCHUK_BUTTONS = (("c", "Y"), ("z", "N"))
 EXTRA_KEYS = (("home", "home"),)
 TILT_KEYS = (("I", "pitch", +1), ("K", "pitch", -1), ("J", "roll", +1), ("L", "roll", -1))
+# Shift with the tilt keys: the stick (the Nunchuk's; the gamepad's left
+# one), pushed fully while held; the axes by the firmware's names (x right +,
+# y away +). Shift is no camera key in viser's page.
+STICK_MODIFIER = "shift"
+STICK_KEYS = (("I", "ly", +1), ("K", "ly", -1), ("J", "lx", -1), ("L", "lx", +1))
 
 
 def device_table(controls, name):
@@ -67,38 +80,55 @@ def device_table(controls, name):
 
 
 class VirtualRemote:
-    """The remote's state; thread-safe (the page's callbacks and the twin's
-    control thread). controls: wiiarm._native.controls()."""
+    """The controller's state; thread-safe (the page's callbacks and the
+    twin's control thread). controls: wiiarm._native.controls()."""
 
     def __init__(self, accel_for_tilt, controls, clock=time.monotonic):
         self._accel_for_tilt = accel_for_tilt
         self._clock = clock
-        self._bits = {d: device_table(controls, d)["buttons"] for d in (WII_REMOTE, NUNCHUK)}
+        tables = {d: device_table(controls, d) for d in DEVICES}
+        self._bits = {d: t["buttons"] for d, t in tables.items()}
+        self._axes_of = {d: tuple(t["axes"]) for d, t in tables.items()}
+        self._tilt_of = {d: t["uses_tilt"] for d, t in tables.items()}
         self._axis = controls["axes"]
         self._full = controls["axis_full_scale"]
-        self.button_names = tuple(self._bits[NUNCHUK])   # every button this remote has (C and Z with the Nunchuk)
+        # every button of every device (the Wii Remote's with its Nunchuk's C and Z, the gamepad's)
+        self.button_names = tuple(dict.fromkeys(n for d in DEVICES for n in self._bits[d]))
         self._lock = threading.Lock()
         self._until = {}            # button -> monotonic time it is held until
         self._since = {}            # button -> when this press began
         self._owed = {}             # button -> reports that must still carry this press
         self._key_seen = {}         # key -> time of its last event
         self._key_tilt = {}         # ("pitch"|"roll", sign) -> held until
+        self._key_axis = {}         # (axis name, sign) -> held until
         self.pitch = 0.0            # slider tilt, degrees (nose up +)
         self.roll = 0.0             # degrees (left side down +)
         self.connected = True
         self.silent = False         # connected, but out of range: no reports
         self.accel_mode = True      # connected holding A: accelerometer reports
-        self.nunchuk = False        # a Nunchuk plugged in
-        self.stick = (0.0, 0.0)     # Nunchuk stick (x right +, y away +), -1..1
+        self.chosen = WII_REMOTE    # the device in the hand (a firmware device name)
+        self.analog = dict.fromkeys(self._axis, 0.0)   # axis name -> -1..1 where its slider is
         self._last_report = None
         self._last_sent = None
+
+    @property
+    def nunchuk(self):
+        """A Nunchuk plugged in."""
+        return self.chosen == NUNCHUK
+
+    @property
+    def stick(self):
+        """The Nunchuk's (the gamepad's left) stick (x right +, y away +), -1..1, keys included."""
+        a = self.axes_now()
+        return a["lx"], a["ly"]
 
     # --- what the page and the keys do -------------------------------------
 
     def hold(self, name, seconds=HOLD_MISSES / HOLD_HZ):
         """Holds a button for `seconds` from now (a hold message, a test)."""
-        if name not in self.button_names:
-            raise ValueError(f"the Wii Remote and its Nunchuk have no button {name!r}")
+        hand = self._bits[GAMEPAD if self.chosen == GAMEPAD else NUNCHUK]   # the remote's with C and Z
+        if name not in hand:
+            raise ValueError(f"the {self.chosen} in the hand has no button {name!r}: it has {', '.join(hand)}")
         now = self._clock()
         with self._lock:
             if self._until.get(name, 0.0) <= now:
@@ -125,17 +155,22 @@ class VirtualRemote:
             self._until.pop(name, None)
 
     def key(self, key, target):
-        """A key event (down or a repeat) for a button or a tilt target."""
+        """A key event (down or a repeat) for a button, a tilt target
+        ("pitch"|"roll", sign) or a stick ("axis", name, sign)."""
         now = self._clock()
         with self._lock:
             last = self._key_seen.get(key)
             self._key_seen[key] = now
             repeat = last is not None and now - last < KEY_FIRST_S + 0.1
             until = now + (KEY_REPEAT_S if repeat else KEY_FIRST_S)
-            if isinstance(target, tuple):
-                self._key_tilt[target] = max(self._key_tilt.get(target, 0.0), until)
+            if isinstance(target, tuple) and target[0] == "axis":
+                held = self._key_axis
+                target = target[1:]
+            elif isinstance(target, tuple):
+                held = self._key_tilt
             else:
-                self._until[target] = max(self._until.get(target, 0.0), until)
+                held = self._until
+            held[target] = max(held.get(target, 0.0), until)
 
     def set_tilt(self, pitch=None, roll=None):
         with self._lock:
@@ -145,22 +180,51 @@ class VirtualRemote:
                 self.roll = max(-90.0, min(90.0, float(roll)))
 
     def set_stick(self, x=None, y=None):
-        """The Nunchuk's stick, -1..1 per axis (it stays there, as a held stick)."""
+        """The Nunchuk's (the gamepad's left) stick, -1..1 per axis (it stays there, as a held stick)."""
+        self.set_axis(lx=x, ly=y)
+
+    def set_axis(self, **values):
+        """Sticks and triggers by the firmware's axis names, -1..1 (None: unchanged)."""
         with self._lock:
-            sx, sy = self.stick
-            if x is not None:
-                sx = max(-1.0, min(1.0, float(x)))
-            if y is not None:
-                sy = max(-1.0, min(1.0, float(y)))
-            self.stick = (sx, sy)
+            for name, v in values.items():
+                if name not in self.analog:
+                    raise ValueError(f"the firmware has no axis {name!r}")
+                if v is not None:
+                    self.analog[name] = max(-1.0, min(1.0, float(v)))
+
+    def center(self):
+        """Every stick and trigger let go."""
+        with self._lock:
+            self.analog = dict.fromkeys(self.analog, 0.0)
+            self._key_axis.clear()
 
     def plug_nunchuk(self, plugged):
-        """Plugged in or out; out, its stick is let go (centred): the stick
-        held on the way out must not drive the moment it is plugged in again."""
+        """Plugged in or out of the Wii Remote; out, its stick is let go
+        (centred): the stick held on the way out must not drive the moment
+        it is plugged in again. Buttons held on the remote stay held."""
         with self._lock:
-            self.nunchuk = bool(plugged)
+            if self.chosen == GAMEPAD:
+                raise ValueError("a Nunchuk plugs into the Wii Remote, not into the gamepad")
+            self.chosen = NUNCHUK if plugged else WII_REMOTE
             if not plugged:
-                self.stick = (0.0, 0.0)
+                self.analog = dict.fromkeys(self.analog, 0.0)
+                self._key_axis.clear()
+
+    def choose(self, device):
+        """Another device in the hand (a firmware device name): what was
+        held, pushed or tilted is let go (a Nunchuk plugged in or out keeps the
+        remote's buttons: plug_nunchuk)."""
+        if device not in DEVICES:
+            raise ValueError(f"no virtual device {device!r}: {', '.join(DEVICES)}")
+        if {device, self.chosen} <= {WII_REMOTE, NUNCHUK}:
+            self.plug_nunchuk(device == NUNCHUK)
+            return
+        with self._lock:
+            self.chosen = device
+            self.analog = dict.fromkeys(self.analog, 0.0)
+            self.pitch = self.roll = 0.0            # the remote picked up again is held level
+            for held in (self._until, self._since, self._owed, self._key_tilt, self._key_axis):
+                held.clear()
 
     def level(self):
         with self._lock:
@@ -188,9 +252,19 @@ class VirtualRemote:
                         roll += sign * KEY_TILT_DEG
         return max(-90.0, min(90.0, pitch)), max(-90.0, min(90.0, roll))
 
+    def axes_now(self):
+        """{axis name: -1..1}: the sliders plus the stick keys held."""
+        now = self._clock()
+        with self._lock:
+            out = dict(self.analog)
+            for (axis, sign), until in self._key_axis.items():
+                if until > now:
+                    out[axis] = max(-1.0, min(1.0, out[axis] + sign))
+        return out
+
     def device(self):
         """The firmware's name of what is connected now."""
-        return NUNCHUK if self.nunchuk else WII_REMOTE
+        return self.chosen
 
     def sample(self, t_ms):
         """The input sample for a control tick at t_ms: connected, fresh,
@@ -198,20 +272,20 @@ class VirtualRemote:
         (the sample's 6, at full scale +-axis_full_scale)."""
         held = self.held()
         pitch, roll = self.tilt()
+        analog = self.axes_now()
         with self._lock:
             connected, silent, accel_mode = self.connected, self.silent, self.accel_mode
-            nunchuk, stick = self.nunchuk, self.stick
+            device = self.chosen
             owed = [n for n, k in self._owed.items() if k > 0]
-        device = NUNCHUK if nunchuk else WII_REMOTE
         bits = self._bits[device]           # C and Z exist only with the Nunchuk plugged in
         buttons = 0
         for name in set(held) | set(owed):
             buttons |= bits.get(name, 0)
+        accel_mode = accel_mode and self._tilt_of[device]   # a gamepad has no accelerometer
         accel = tuple(self._accel_for_tilt(pitch, roll)) if accel_mode else (0, 0, 0)
         axes = [0] * len(self._axis)
-        if nunchuk:
-            axes[self._axis["lx"]] = round(stick[0] * self._full)
-            axes[self._axis["ly"]] = round(stick[1] * self._full)
+        for name in self._axes_of[device]:  # the axes this device fills
+            axes[self._axis[name]] = round(analog[name] * self._full)
         axes = tuple(axes)
         state = (buttons, accel, axes, device)
         if not connected:
@@ -219,7 +293,7 @@ class VirtualRemote:
             fresh = False
         elif silent:
             fresh = False
-        elif accel_mode or nunchuk:         # a steady stream; a change (a press, a plug) is reported at once
+        elif accel_mode or self._axes_of[device]:   # a steady stream; a change (a press, a plug) at once
             last = self._last_sent
             fresh = last is None or t_ms - self._last_report >= REPORT_MS or \
                 (buttons, axes, device) != (last[0], last[2], last[3])

@@ -1,20 +1,24 @@
-"""The virtual remote in the page: tilt sliders, every button (held while
-the mouse holds it), the connection, the Nunchuk (plugged in or not, its
-stick and its C and Z buttons), and keyboard shortcuts (viser hotkeys: they
-also list in the command palette, Ctrl+K).
+"""The virtual controller in the page: the device in the hand (the Wii
+Remote, the Wii Remote with its Nunchuk, or a standard gamepad), and for
+the Wii Remote tilt sliders, every button (held while the mouse holds it),
+the Nunchuk (plugged in or not, its stick and its C and Z buttons) and
+keyboard shortcuts (viser hotkeys: they also list in the command palette,
+Ctrl+K); for the gamepad its two sticks and two triggers as sliders and its
+buttons; the connection for both.
 
 Each button's label says what it does in the current mode with the device
-connected now (the Wii Remote alone or with its Nunchuk), read from the
-firmware's own controls table for that device (wiiarm._native.controls(),
-firmware/lib/input), with the joint names of the arm for joint mode; a row
-the arm cannot do (orientation hold without a wrist) says so.
+connected now, read from the firmware's own controls table for that device
+(wiiarm._native.controls(), firmware/lib/input), with the joint names of
+the arm for joint mode; a row the arm cannot do (orientation hold without a
+wrist) says so. The gamepad's buttons are named as its table spells them.
 """
 
 import re
 
 from wiiarm import protocol
-from wiiarm.view.remote import (BUTTONS, EXTRA_KEYS, HOLD_HZ, KEY_TILT_DEG, NUNCHUK, NUNCHUK_BUTTONS,
-                                TILT_KEYS, TILT_RANGE_DEG, WII_REMOTE, device_table)
+from wiiarm.view.remote import (BUTTONS, DEVICES, EXTRA_KEYS, GAMEPAD, HOLD_HZ, KEY_TILT_DEG, NUNCHUK,
+                                NUNCHUK_BUTTONS, STICK_KEYS, STICK_MODIFIER, TILT_KEYS, TILT_RANGE_DEG,
+                                WII_REMOTE, device_table)
 
 SYMBOL = {"up": "▲ Up", "down": "▼ Down", "left": "◀ Left", "right": "▶ Right", "a": "A", "b": "B",
           "one": "1", "two": "2", "minus": "− Minus", "plus": "+ Plus", "home": "⌂ Home",
@@ -32,11 +36,11 @@ INTRO = """**Drive the arm.** Tilt the remote with the **pitch** and **roll** sl
 (or hold **I K J L**): the green target moves, the arm follows it. Hold **A** /
 **B** to open / close the gripper, **−** changes mode, **+** goes home,
 **Home** is the emergency hold, **2** holds the tool's orientation (LEDs and
-the tool axis show it). Plug in the Nunchuk (below) for its stick and C / Z.
+the tool axis show it). Plug in the Nunchuk (below) for its stick and C / Z, or choose a gamepad above.
 
 Keys (held = held): **I K J L** tilt · **T G F H** d-pad · **O** A (open) ·
 **C** B (close) · **1 2** · **M** − · **P** + · **X** Home · **Y N** C / Z ·
-**Space** level. All of them: Ctrl+K. The mouse and W A S D / arrows move the camera."""
+**Shift + I K J L** the Nunchuk's stick · **Space** level. All of them: Ctrl+K. The mouse and W A S D / arrows move the camera."""
 
 
 def _split(cell, half):
@@ -109,17 +113,77 @@ def action_labels(device, joint_names, needs_bits=None, hold_kind="free"):
     return {m: {b: " · ".join(t) for b, t in labels.items()} for m, labels in out.items()}
 
 
+GAMEPAD_INTRO = """**Drive the arm with a gamepad.** Push the sticks and pull the
+triggers with the sliders (they stay where they are put: **Center** lets go;
+**Shift + I K J L** push the left stick while held), hold the buttons. Each
+says what it does now, from the firmware's gamepad table."""
+
+
+def _cells(control, cells, joint_names):
+    c = [_joint_names(cell, joint_names) for cell in cells]
+    return f"{control} — cartesian: {c[0]}; spherical: {c[1]}; joint: {c[2]}"
+
+
 def analog_hints(device, joint_names):
-    """Hints of the sliders from the rows about tilt and the stick: {"pitch",
-    "roll", "stick_x", "stick_y"} -> text (only those the device's table has)."""
+    """Hints of the sliders from the rows about tilt, sticks and triggers:
+    {"pitch", "roll", or an axis name of the device ("lx", "r2", ...)} ->
+    text (only those the device's table has). A row "stick up / down" is the
+    y axis of the device's one stick, "right stick right / left" the x of
+    the right one; "L2 / R2 (pull)" names its axes."""
+    axes = device["axes"]
     hints = {}
     for control, *cells, _ in device["rows"]:
-        for key, start in (("pitch", "tilt pitch"), ("roll", "tilt roll"), ("stick_y", "stick up"),
-                           ("stick_x", "stick left")):
-            if control.startswith(start) and key not in hints:
-                c = [_joint_names(cell, joint_names) for cell in cells]
-                hints[key] = f"{control} — cartesian: {c[0]}; spherical: {c[1]}; joint: {c[2]}"
+        keys = []
+        if control.startswith(("tilt pitch", "tilt roll")):
+            keys = [control.split()[1]]
+        stick = re.match(r"(?:(left|right) )?stick (up|down|left|right)\b", control)
+        if stick:
+            side = (stick.group(1) or "left")[0]           # a device with one stick: its first (lx, ly)
+            keys = [side + ("y" if stick.group(2) in ("up", "down") else "x")]
+        elif not keys:
+            base = re.sub(r"\s*\([^)]*\)", "", control).strip()
+            keys = [p.strip().lower() for p in base.split(" / ")]
+            if not all(k in axes for k in keys):
+                keys = []
+        for key in keys:
+            if key in ("pitch", "roll") or key in axes:
+                hints.setdefault(key, _cells(control, cells, joint_names))
     return hints
+
+
+def pulled_axes(device):
+    """The axes a row calls pulled ("L2 / R2 (pull)"): 0 at rest, pulled to
+    full scale (the triggers); the other axes are sticks, -1..1."""
+    out = []
+    for control, *_ in device["rows"]:
+        if "(pull)" in control:
+            base = control.split("(")[0].strip()
+            out += [p.strip().lower() for p in base.split(" / ") if p.strip().lower() in device["axes"]]
+    return out
+
+
+def spellings(device):
+    """{button: (how the table writes it, what it adds in brackets)}: "South"
+    with "Xbox A, PlayStation Cross, Switch B"."""
+    out = {}
+    for control, *_ in device["rows"]:
+        names, _ = parse_control(control, device["buttons"])
+        if not names:
+            continue
+        base = re.sub(r"\s*\([^)]*\)", "", control).strip().partition(", ")[0]
+        aside = re.search(r"\(([^)]*)\)", control)
+        aside = aside.group(1) if aside and aside.group(1) not in ("hold", "pull") else ""
+        parts = [p.strip() for p in base.split(" / ")]
+        for name, part in zip(names, parts):
+            out.setdefault(name, (part, aside))
+    return out
+
+
+def axis_label(name, pulled):
+    """A gamepad slider's label: "Left stick x %", "L2 pull %"."""
+    if pulled:
+        return f"{name.upper()} pull %"
+    return f"{'Left' if name.startswith('l') else 'Right'} stick {name[-1]} %"
 
 
 class RemotePanel:
@@ -129,10 +193,17 @@ class RemotePanel:
         names = [j["name"] for j in info["joints"]]
         joint_names = [names[k] if 0 <= k < len(names) else "?" for k in info["defaults"]["joint_mode"]]
         hold_kind = controls["orientation_hold"].get(info["name"], "none")
-        self.actions = {d: action_labels(device_table(controls, d), joint_names, controls["needs"], hold_kind)
-                        for d in (WII_REMOTE, NUNCHUK)}
-        self.hints = {d: analog_hints(device_table(controls, d), joint_names) for d in (WII_REMOTE, NUNCHUK)}
-        gui.add_markdown(INTRO)
+        tables = {d: device_table(controls, d) for d in DEVICES}
+        self.actions = {d: action_labels(t, joint_names, controls["needs"], hold_kind) for d, t in tables.items()}
+        self.hints = {d: analog_hints(t, joint_names) for d, t in tables.items()}
+        self.titles = {d: t["title"] for d, t in tables.items()}
+        self.mode, self.device = "cartesian", remote.device()
+        self.choice = gui.add_dropdown("Device", options=[self.titles[d] for d in DEVICES],
+                                       initial_value=self.titles[self.device],
+                                       hint="the controller in the hand: another one lets go of what was held")
+        self.choice.on_update(lambda e: self.choose(self._by_title(self.choice.value)))
+        self.wii = []                       # the handles shown with the Wii Remote only
+        self.wii.append(gui.add_markdown(INTRO))
         hints = self.hints[WII_REMOTE]
         self.pitch = gui.add_slider("Pitch °", min=-TILT_RANGE_DEG, max=TILT_RANGE_DEG, step=1.0,
                                     initial_value=0.0, hint=hints.get("pitch"))
@@ -149,22 +220,26 @@ class RemotePanel:
 
         level = gui.add_button("Level the remote [Space]", color="gray")
         level.on_click(lambda _: self.level())
+        self.wii += [self.pitch, self.roll, level]
         self.buttons = {}
         for name, key in BUTTONS:
             self.buttons[name] = (self._button(gui, name, key), key)
-        self.mode, self.device = "cartesian", WII_REMOTE
+            self.wii.append(self.buttons[name][0])
+        self.pad = self._gamepad(gui, tables[GAMEPAD])
         with gui.add_folder("Connection", expand_by_default=False):
             connected = gui.add_checkbox("Remote connected", initial_value=remote.connected,
-                                         hint="off: the remote is gone (the arm holds, LEDs dark)")
+                                         hint="off: the controller is gone (the arm holds, LEDs dark)")
             silent = gui.add_checkbox("Out of range", initial_value=False,
                                       hint="connected but no reports: the firmware holds after in.timeout")
             accel = gui.add_checkbox("Accelerometer (A held at connection)", initial_value=remote.accel_mode,
-                                     hint="off: buttons only, tilt does nothing (LED 3 dark)")
+                                     hint="off: buttons only, tilt does nothing (LED 3 dark); "
+                                          "the Wii Remote's only")
         connected.on_update(lambda e: setattr(remote, "connected", connected.value))
         silent.on_update(lambda e: setattr(remote, "silent", silent.value))
         accel.on_update(lambda e: setattr(remote, "accel_mode", accel.value))
         self.connected, self.silent, self.accel = connected, silent, accel
-        with gui.add_folder("Nunchuk", expand_by_default=False):
+        self.nunchuk_folder = gui.add_folder("Nunchuk", expand_by_default=False)
+        with self.nunchuk_folder:
             plugged = gui.add_checkbox("Nunchuk plugged in", initial_value=remote.nunchuk,
                                        hint="plugged in or out while connected: the arm neither stops nor moves")
             self.stick_x = gui.add_slider("Stick x %", min=-100, max=100, step=1, initial_value=0)
@@ -172,6 +247,7 @@ class RemotePanel:
             center = gui.add_button("Center the stick", color="gray")
             for name, key in NUNCHUK_BUTTONS:
                 self.buttons[name] = (self._button(gui, name, key), key)
+        self.wii.append(self.nunchuk_folder)
         plugged.on_update(lambda e: self.plug(plugged.value))
         self.stick_x.on_update(lambda e: remote.set_stick(x=self.stick_x.value / 100))
         self.stick_y.on_update(lambda e: remote.set_stick(y=self.stick_y.value / 100))
@@ -179,6 +255,63 @@ class RemotePanel:
         self.plugged, self.center = plugged, center
         self._hotkeys(gui)
         self._relabel()
+
+    # --- the gamepad ------------------------------------------------------------
+
+    def _gamepad(self, gui, table):
+        """Its folder: sliders for the sticks and triggers, its buttons (by
+        position, as the firmware names them), shown while it is chosen."""
+        pulled = pulled_axes(table)
+        spelled = spellings(table)
+        self.pad_folder = gui.add_folder("Gamepad", visible=self.device == GAMEPAD)
+        self.pad_sliders, self.pad_buttons, self.pad_names = {}, {}, {}
+        with self.pad_folder:
+            gui.add_markdown(GAMEPAD_INTRO)
+            for axis in table["axes"]:
+                lo = 0 if axis in pulled else -100
+                slider = gui.add_slider(axis_label(axis, axis in pulled), min=lo, max=100, step=1, initial_value=0,
+                                        hint=self.hints[GAMEPAD].get(axis, "does nothing with this device"))
+                slider.on_update(lambda e, a=axis, h=slider: self.remote.set_axis(**{a: h.value / 100}))
+                self.pad_sliders[axis] = slider
+            center = gui.add_button("Center the sticks and triggers", color="gray")
+            center.on_click(lambda _: self.center_pad())
+            for name in table["buttons"]:                     # the firmware's bit order
+                word, aside = spelled.get(name, (name.upper() if len(name) <= 2 else name.capitalize(), ""))
+                self.pad_names[name] = SYMBOL.get(name, word) if name in ("up", "down", "left", "right") else word
+                b = gui.add_button(self._label(name, "cartesian", GAMEPAD), color=COLOR.get(name),
+                                   hint=f"held while pressed{'; ' + aside if aside else ''}")
+                b.on_hold(self._holder(name), callback_hz=HOLD_HZ)
+                b.on_click(self._letgo(name))
+                self.pad_buttons[name] = b
+        return self.pad_folder
+
+    def center_pad(self):
+        self.remote.center()
+        for slider in self.pad_sliders.values():
+            slider.value = 0
+
+    def _by_title(self, title):
+        return next(d for d, t in self.titles.items() if t == title)
+
+    def choose(self, device):
+        """Another device in the hand (a firmware device name)."""
+        if device == self.remote.device():
+            return
+        wii = {device, self.remote.device()} <= {WII_REMOTE, NUNCHUK}
+        self.remote.choose(device)
+        if not wii:                              # the other controller: nothing held, pushed or tilted
+            self.level()
+            for slider in (*self.pad_sliders.values(), self.stick_x, self.stick_y):
+                slider.value = 0
+        self.plugged.value = device == NUNCHUK
+        self.choice.value = self.titles[device]
+        for handle in self.wii:
+            handle.visible = device != GAMEPAD
+        self.pad_folder.visible = device == GAMEPAD
+        self.accel.disabled = device == GAMEPAD
+        self.show_mode(self.mode)
+
+    # --- the Wii Remote ------------------------------------------------------------
 
     def _button(self, gui, name, key):
         b = gui.add_button(self._label(name, "cartesian", WII_REMOTE, key), color=COLOR.get(name),
@@ -189,15 +322,20 @@ class RemotePanel:
         b.on_click(self._letgo(name))
         return b
 
-    def _label(self, name, mode, device, key):
+    def _label(self, name, mode, device, key=None):
         labels = self.actions[device][mode]
+        symbol = self.pad_names[name] if device == GAMEPAD else SYMBOL[name]
+        keys = f"   [{key}]" if key else ""
         if name not in labels:
-            return f"{SYMBOL[name]} — plug in the Nunchuk   [{key}]"
-        return f"{SYMBOL[name]} — {labels[name] or 'nothing in this mode'}   [{key}]"
+            return f"{symbol} — plug in the Nunchuk{keys}"
+        return f"{symbol} — {labels[name] or 'nothing in this mode'}{keys}"
 
     def _holder(self, name):
         async def hold(event):
-            self.remote.hold(name)
+            try:
+                self.remote.hold(name)
+            except ValueError:      # a hold of a button the device just put down has not (a page behind)
+                pass
         return hold
 
     def _letgo(self, name):
@@ -212,9 +350,12 @@ class RemotePanel:
 
     def plug(self, plugged):
         """The Nunchuk plugged in or out (out: its stick centred, the sliders too)."""
+        if self.remote.device() == GAMEPAD or plugged == self.remote.nunchuk:
+            return
         self.remote.plug_nunchuk(plugged)
         if not plugged:
             self.stick_x.value = self.stick_y.value = 0
+        self.choice.value = self.titles[self.remote.device()]
         self.show_mode(self.mode)
 
     def center_stick(self):
@@ -235,10 +376,19 @@ class RemotePanel:
             cmd = gui.add_command(f"Tilt {what} {KEY_TILT_DEG:g}°", description="while the key is held",
                                   hotkey=key)
             cmd.on_trigger(lambda e, k=key, t=(axis, sign): self.remote.key(k, t))
+        for key, axis, sign in STICK_KEYS:
+            what = {("ly", 1): "away", ("ly", -1): "back", ("lx", -1): "left", ("lx", 1): "right"}[(axis, sign)]
+            cmd = gui.add_command(f"Stick {what}", description="the Nunchuk's (the gamepad's left) stick, "
+                                  "pushed while the key is held", hotkey=key, modifier=STICK_MODIFIER)
+            cmd.on_trigger(lambda e, k=f"{STICK_MODIFIER}+{key}", t=("axis", axis, sign): self.remote.key(k, t))
         gui.add_command("Level the remote", hotkey="space").on_trigger(lambda e: self.level())
 
     def _relabel(self):
         device = self.device
+        if device == GAMEPAD:
+            for name, b in self.pad_buttons.items():
+                b.label = self._label(name, self.mode, device)
+            return
         for name, (b, key) in self.buttons.items():
             b.label = self._label(name, self.mode, device, key)
         nunchuk = device == NUNCHUK
@@ -247,8 +397,8 @@ class RemotePanel:
         for handle in (self.stick_x, self.stick_y, self.center):
             handle.disabled = not nunchuk
         hints = self.hints[device]
-        for key, handle in (("pitch", self.pitch), ("roll", self.roll), ("stick_x", self.stick_x),
-                            ("stick_y", self.stick_y)):
+        for key, handle in (("pitch", self.pitch), ("roll", self.roll), ("lx", self.stick_x),
+                            ("ly", self.stick_y)):
             handle.hint = hints.get(key, "does nothing with this device")
 
     def show_mode(self, mode):
