@@ -14,6 +14,7 @@
 #include "scripted_remote.h"
 #include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
+#include "wiiarm/bluepad32_gamepad_map.h"
 #include "wiiarm/control_mode.h"
 #include "wiiarm/device_mapping.h"
 #include "wiiarm/input_sample.h"
@@ -108,7 +109,13 @@ void bindRemote(nb::module_& m) {
     size_t n = 0;
     const LedRow* leds = ledRows(&n);
     nb::list led_rows;
-    for (size_t i = 0; i < n; ++i) led_rows.append(nb::make_tuple(leds[i].state, leds[i].mask, leds[i].leds));
+    nb::dict lightbar;   // a light-bar pad shows each LED pattern as a colour (the ESP32 layer's)
+    for (size_t i = 0; i < n; ++i) {
+      led_rows.append(nb::make_tuple(leds[i].state, leds[i].mask, leds[i].leds));
+      const bp32::Rgb c = bp32::lightbarColour(leds[i].mask);
+      lightbar[nb::int_(leds[i].mask)] = nb::make_tuple(c.r, c.g, c.b);
+    }
+    const bp32::Rgb other = bp32::lightbarColour(0);
     nb::dict needs;
     needs["wrist"] = static_cast<int>(kNeedsWrist);
     needs["tool_yaw"] = static_cast<int>(kNeedsToolYaw);
@@ -123,6 +130,8 @@ void bindRemote(nb::module_& m) {
     nb::dict d;
     d["devices"] = devices;
     d["leds"] = led_rows;
+    d["lightbar"] = lightbar;
+    d["lightbar_other"] = nb::make_tuple(other.r, other.g, other.b);
     d["needs"] = needs;
     d["axes"] = axes;
     d["axis_full_scale"] = static_cast<int>(kAxisFullScale);
@@ -132,7 +141,8 @@ void bindRemote(nb::module_& m) {
   }, "The operator's tables (firmware/lib/input). 'devices': per input device (README order)\n"
      "name, id (InputDevice), title, uses_tilt, rows [(control, cartesian, spherical, joint,\n"
      "needs)], buttons {name: bit} and the axes it fills; 'needs': the bits of a row's needs\n"
-     "(wrist, tool_yaw); 'leds': (state, mask, text) per row, mask bit0 = LED1; 'axes': {name:\n"
+     "(wrist, tool_yaw); 'leds': (state, mask, text) per row, mask bit0 = LED1; 'lightbar': {mask:\n"
+     "(r, g, b)} a light-bar pad shows for a row's mask, 'lightbar_other' for any other; 'axes': {name:\n"
      "index} of a sample's axes, full scale 'axis_full_scale'; 'orientation_hold': {arm: none |\n"
      "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis.");
   m.def("accel_for_tilt", [](float pitch_deg, float roll_deg, float g_counts) {

@@ -566,3 +566,22 @@ def test_shift_and_the_tilt_keys_push_the_stick_while_held():
     r.set_stick(y=0.5)
     r.key("shift+K", ("axis", "ly", -1))
     assert r.stick == (0.0, -0.5)                                  # on top of where the slider is
+
+
+def test_a_gamepad_shows_its_light_bar_in_the_firmwares_colour_for_the_leds():
+    c = extension().controls()
+    panels.LIGHTBAR, panels.LIGHTBAR_OTHER = c["lightbar"], c["lightbar_other"]
+    leds = {s: m for s, m, _ in c["leds"]}
+    rec = {"flags": 0, "mode": 0, "accel_valid": False, "ee": [0, 0, 0], "gripper": 0, "lambda": 0.05,
+           "t_ms": 0, "device": "gamepad", "connected": True}
+    shown = set()
+    for state in ("cartesian", "spherical", "emergency hold"):
+        r, g, b = c["lightbar"][leds[state]]
+        top = max(r, g, b)
+        colour = f"rgb({round(255 * r / top)},{round(255 * g / top)},{round(255 * b / top)})"
+        html = panels.status_html(rec, leds[state], True, False, "twin", True, "")
+        assert 'title="light bar"' in html and colour in html, state
+        shown.add(colour)
+    assert len(shown) == 3                                          # a colour per pattern
+    assert 'title="light bar"' not in panels.status_html({**rec, "device": "wii_remote"}, 1, True, False,
+                                                         "twin", True, "")

@@ -316,6 +316,18 @@ def test_the_nunchuk_from_the_page_plugs_in_without_a_jump_and_its_stick_drives_
     wait_until(lambda: view.latest["target"][0] > target0 + 0.02, "the target to go forward")
     page.click(*page.center_of_button("Center the stick"))
     wait_until(lambda: view.remote.stick == (0.0, 0.0) and view.latest["axes"][1] == 0, "the stick centred")
+    # Shift+K held: the stick pulled back (y -) while the key is held, the tilt untouched.
+    target1 = view.latest["target"][0]
+
+    def pulled():
+        page.key("keyDown", "K", "KeyK", 75, repeat=True, text="K", shift=True)
+        return view.latest["axes"][1] < 0 and view.remote.tilt() == (0.0, 0.0)
+    try:
+        wait_until(pulled, "Shift+K to pull the stick back")
+        wait_until(lambda: pulled() and view.latest["target"][0] < target1 - 0.01, "the target to come back")
+    finally:
+        page.key("keyUp", "K", "KeyK", 75, shift=True)
+    wait_until(lambda: view.remote.stick == (0.0, 0.0), "the key let go")
     wait_until(lambda: _still(view), "the arm to stop once the stick is let go", 10)
     q1 = np.array(view.latest["q"])
     page.click_until(_checkbox(page, "Nunchuk plugged in"), lambda: not view.remote.nunchuk, "unplug the Nunchuk")
@@ -349,3 +361,26 @@ def test_orientation_hold_from_the_page_lights_its_leds_and_draws_the_tool_axis(
     wait_until(lambda: not view.latest["flags"] & held, "the hold off again")
     wait_until(lambda: view.leds == leds["cartesian"], "the mode's LEDs again")
     wait_until(lambda: held_axis_pixels(page.pixels()) < 20, "the held axis gone from the page", 20)
+
+
+def test_the_gamepad_from_the_page_drives_with_its_stick_and_shows_its_light_bar(view, page):
+    _at_home(view)
+    page.click_until(lambda: page.input_for_label("Device"),
+                     lambda: page.evaluate("[...document.querySelectorAll('[role=option]')]"
+                                           ".some(o => o.innerText.trim() === 'Gamepad'"
+                                           " && o.getBoundingClientRect().width > 0)"), "open the devices")
+    page.click_until(lambda: page.center_of_text("Gamepad"), lambda: view.remote.device() == "gamepad",
+                     "choose the gamepad")
+    wait_until(lambda: view.latest.get("device") == "gamepad", "the firmware to get the gamepad's samples")
+    assert _still(view), "choosing the gamepad moved the arm"
+    wait_until(lambda: "South — re-center target on the end effector" in page_text(page),
+               "South labelled from the gamepad's table")
+    wait_until(lambda: 'title="light bar"' in view.status.content, "the light bar in the panel")
+    x0, y, w = page.slider_track("Left stick y %")
+    target0 = view.latest["target"][0]
+    page.click(x0 + 0.97 * w, y)
+    wait_until(lambda: view.latest["target"][0] > target0 + 0.02, "the left stick to drive the target forward")
+    page.click(*page.center_of_button("Center the sticks and triggers"))
+    wait_until(lambda: _still(view), "the arm to stop once the stick is let go", 10)
+    view.remote_panel.choose("wii_remote")                 # back as the other tests expect it
+    wait_until(lambda: view.latest.get("device") == "wii_remote", "the Wii Remote again")

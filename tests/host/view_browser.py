@@ -183,12 +183,12 @@ class Browser:
         self.mouse("mousePressed", x, y, clicks=clicks)
         self.mouse("mouseReleased", x, y, clicks=clicks)
 
-    def key(self, kind, key, code, key_code, repeat=False, text=None):
+    def key(self, kind, key, code, key_code, repeat=False, text=None, shift=False):
         """kind: keyDown or keyUp; key/code/key_code as a browser sends them
-        (text: what the key types, e.g. "\r" for Enter)."""
+        (text: what the key types, e.g. "\r" for Enter; shift: held with it)."""
         extra = {"text": text} if text is not None and kind == "keyDown" else {}
         self.call("Input.dispatchKeyEvent", type=kind, key=key, code=code, windowsVirtualKeyCode=key_code,
-                  nativeVirtualKeyCode=key_code, autoRepeat=repeat, **extra)
+                  nativeVirtualKeyCode=key_code, autoRepeat=repeat, modifiers=8 if shift else 0, **extra)
 
     def enter(self):
         self.key("keyDown", "Enter", "Enter", 13, text="\r")

@@ -53,6 +53,8 @@ class ViewApp:
         self.arm = load_arm(ARMS_DIR / f"{source.arm}.toml")
         self.controls = native.controls()
         panels.ORIENTATION_FLAG = self.controls["orientation_hold_flag"]
+        panels.LIGHTBAR = self.controls["lightbar"]
+        panels.LIGHTBAR_OTHER = self.controls["lightbar_other"]
         with contextlib.redirect_stdout(io.StringIO()):   # viser's banner: this command prints the address
             self.server = viser.ViserServer(host=host, port=port, label="WiiArm", verbose=False)
         self.url = f"http://{host}:{self.server.get_port()}"

@@ -6,7 +6,7 @@ are cheap to call and to test; app.py sends the HTML only when it changed.
 import html
 import math
 
-from wiiarm import units
+from wiiarm import protocol, units
 from wiiarm.telemetry import FLAG_NAMES, MODE_NAMES
 
 # How each TeleopFlag reads in the panel: (text, colour). A flag the
@@ -30,6 +30,12 @@ MODE_COLOR = {"cartesian": "#1f77b4", "spherical": "#2ca02c", "joint": "#9467bd"
 # The TeleopFlag bit of a held tool axis: the firmware's
 # (controls()["orientation_hold_flag"]); ViewApp sets it at start.
 ORIENTATION_FLAG = 0
+# What a light-bar pad shows for the LEDs: the firmware's colours
+# (controls()["lightbar"], {mask: (r, g, b)}, and "lightbar_other");
+# ViewApp sets them at start.
+LIGHTBAR = {}
+LIGHTBAR_OTHER = (0, 0, 0)
+GAMEPAD = protocol.DEVICE_NAMES[3]     # the firmware's InputDevice 3: a pad, maybe with a light bar
 
 
 def flag_set(flags):
@@ -67,6 +73,16 @@ def derived_leds(led_rows, rec) -> int:
     if "orientation_hold" in names and f"{mode}, orientation hold" in table:
         return table[f"{mode}, orientation hold"]
     return table.get(mode, 0)
+
+
+def lightbar_html(mask):
+    """The light bar of a pad as the firmware sets it for these LEDs, scaled
+    to full brightness so the colour reads on the page (the pad's own are dim)."""
+    r, g, b = LIGHTBAR.get(mask & 0x0F, LIGHTBAR_OTHER)
+    top = max(r, g, b) or 1
+    r, g, b = (round(255 * c / top) for c in (r, g, b))
+    return (f'<span title="light bar" style="display:inline-block;width:34px;height:12px;border-radius:6px;'
+            f'margin:0 5px 0 4px;vertical-align:middle;background:rgb({r},{g},{b})"></span>')
 
 
 def _badge(text, color):
@@ -117,9 +133,10 @@ def status_html(rec, leds, exact_leds, flash, link_text, link_ok, stats):
     else:
         bg = "#fdecea" if flash else "transparent"
         rumble = _badge("RUMBLE", "#e74c3c") if flash else ""
+        bar = lightbar_html(leds) if rec.get("device") == GAMEPAD and rec.get("connected", True) else ""
         parts.append(_row("mode", f'<span style="font-size:1.25em;font-weight:700;'
                                   f'color:{MODE_COLOR.get(mode, "#333")}">{mode}</span>&nbsp;&nbsp;'
-                                  f'{leds_html(leds, rec["accel_valid"], exact_leds)}{rumble}',
+                                  f'{leds_html(leds, rec["accel_valid"], exact_leds)}{bar}{rumble}',
                           f"background:{bg};border-radius:6px;padding-top:3px;transition:background 0.1s"))
         badges = []
         for n in flag_set(rec["flags"]):

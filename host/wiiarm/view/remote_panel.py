@@ -277,7 +277,7 @@ class RemotePanel:
             center.on_click(lambda _: self.center_pad())
             for name in table["buttons"]:                     # the firmware's bit order
                 word, aside = spelled.get(name, (name.upper() if len(name) <= 2 else name.capitalize(), ""))
-                self.pad_names[name] = SYMBOL.get(name, word) if name in ("up", "down", "left", "right") else word
+                self.pad_names[name] = SYMBOL.get(name, word)       # the d-pad drawn as the remote's
                 b = gui.add_button(self._label(name, "cartesian", GAMEPAD), color=COLOR.get(name),
                                    hint=f"held while pressed{'; ' + aside if aside else ''}")
                 b.on_hold(self._holder(name), callback_hz=HOLD_HZ)
