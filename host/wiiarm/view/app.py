@@ -53,6 +53,8 @@ class ViewApp:
         self.arm = load_arm(ARMS_DIR / f"{source.arm}.toml")
         self.controls = native.controls()
         panels.ORIENTATION_FLAG = self.controls["orientation_hold_flag"]
+        panels.LIGHTBAR = self.controls["lightbar"]
+        panels.LIGHTBAR_OTHER = self.controls["lightbar_other"]
         with contextlib.redirect_stdout(io.StringIO()):   # viser's banner: this command prints the address
             self.server = viser.ViserServer(host=host, port=port, label="WiiArm", verbose=False)
         self.url = f"http://{host}:{self.server.get_port()}"
@@ -113,7 +115,7 @@ class ViewApp:
         if src.kind == "twin":
             from wiiarm.view.remote_panel import RemotePanel
             panel = gui.add_panel()
-            with panel.add_tab("Virtual Wii Remote"):
+            with panel.add_tab("Virtual controller"):
                 self.remote_panel = RemotePanel(self.server, self.remote, self.controls, self.info)
             panel.dock_left()
             panel.set_width(300)
