@@ -240,3 +240,13 @@ def test_rpy_of_round_trips_including_gimbal_lock(alpha, theta):
     ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
     np.testing.assert_allclose(rz @ ry @ rx, np.array(r), atol=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(ARMS))
+def test_urdf_is_well_formed_xml(name, tmp_path):
+    """A strict XML parser reads it (yourdfpy's lxml forgives a "--" inside a
+    comment; ElementTree, browsers and the XML spec do not)."""
+    import xml.etree.ElementTree as ET
+    root = ET.parse(_urdf_text(name, tmp_path)).getroot()
+    assert root.tag == "robot" and root.get("name") == name
+
