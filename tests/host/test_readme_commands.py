@@ -349,13 +349,14 @@ def _python(*code):
 
 
 def program_argv(argv):
-    """A README argv as this checkout runs it (`wiiarm` is `python3 -m
-    wiiarm` with host/ on the path; `program` is the twin program)."""
+    """A README argv as this checkout runs it: `wiiarm`, `wiiarm-twin` are
+    the package's console scripts (their entry points, host/ on the path);
+    `program` is the twin program."""
     head, rest = argv[0], argv[1:]
-    if head == "wiiarm":
-        return _python("-m", "wiiarm", *rest)
-    if head == "wiiarm-twin":
-        return _python("-c", "import sys; from wiiarm.twin import program_main; sys.exit(program_main())", *rest)
+    scripts = _pyproject()["project"]["scripts"]   # what `pip install` puts on PATH
+    if head in scripts:
+        module, function = scripts[head].split(":")
+        return _python("-c", f"import sys; from {module} import {function}; sys.exit({function}())", *rest)
     if head == "program":
         return [str(twin_binary()), *rest]
     if head == "python3":
