@@ -27,7 +27,6 @@ Templates (an argument in capitals such as FILE or NAME, or S.wiis) are run
 with PLACEHOLDERS substituted, after the commands written out in full.
 """
 
-import ast
 import os
 import re
 import shlex
