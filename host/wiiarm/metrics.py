@@ -122,7 +122,8 @@ def metrics(ticks, reach_tol=0.005, horizon_s=5.0, mask=None) -> Metrics:
 def lag_max(t, target, ee, err, reach_tol=0.005, horizon_s=5.0) -> float:
     """The longest lag of a run: for each tick whose end effector is more
     than reach_tol from the target, the time until the end effector comes
-    within reach_tol of where the target was then (capped at horizon_s).
+    within reach_tol of where the target was then (capped at horizon_s, and
+    at the end of the run for a target never reached).
 
     Exact and fast: from each tick the search jumps ahead by as many ticks
     as the end effector needs, at its fastest step in this run, to close the
@@ -137,7 +138,9 @@ def lag_max(t, target, ee, err, reach_tol=0.005, horizon_s=5.0) -> float:
     steps = np.linalg.norm(np.diff(ee, axis=0), axis=1) if n > 1 else np.zeros(0)
     step_max = float(steps.max()) if len(steps) else 0.0
     end_t = t[pending] + horizon_s
-    lag = np.full(len(pending), horizon_s)
+    # Never reached: horizon_s, or, where the run ends sooner, the time it
+    # was watched (a lower bound: a 2 s log never shows a 5 s lag).
+    lag = np.minimum(horizon_s, t[-1] - t[pending])
     pos = pending + 1
     live = np.arange(len(pending))
     while len(live):

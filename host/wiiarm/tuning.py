@@ -168,7 +168,8 @@ class Stress:
 
     def summary(self) -> str:
         inside = sum(s.t1 - s.t0 for s in self.stretches)
-        return (f"{len(self.stretches)} stretch{'es' if len(self.stretches) != 1 else ''} stress the "
+        one = len(self.stretches) == 1
+        return (f"{len(self.stretches)} stretch{'' if one else 'es'} stress{'es' if one else ''} the "
                 f"solver, {inside:.1f} s of {self.duration:.1f} s")
 
     def as_dict(self):

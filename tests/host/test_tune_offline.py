@@ -201,3 +201,19 @@ def test_plot_of_a_calm_log_says_why_there_is_no_suggestion(logs, wiiarm, saved,
 def test_plot_into_a_missing_directory_fails_before_the_sweep(logs, wiiarm, tmp_path):
     r = wiiarm("tune-offline", logs["stress"], "--sweep", SWEEP, "--plot", tmp_path / "no" / "t.png")
     assert r.code == 2 and "does not exist" in r.err and r.out == ""
+
+
+def test_a_target_never_reached_lags_no_longer_than_the_run_watched_it():
+    """A 2 s run whose target is never reached: the lag is the 2 s it was
+    watched (a lower bound), not the 5 s horizon, which no 2 s log can show."""
+    import numpy as np
+    from wiiarm.metrics import lag_max
+    t = np.arange(0, 2.0, 0.01)
+    target = np.tile([0.3, 0.0, 0.2], (len(t), 1))
+    ee = np.tile([0.2, 0.0, 0.2], (len(t), 1))
+    ee[:, 0] += 0.02 * t                 # creeping toward it, never within 5 mm
+    err = np.linalg.norm(target - ee, axis=1)
+    assert lag_max(t, target, ee, err) == pytest.approx(t[-1] - t[0])
+    ee[150:] = target[150:]              # reached at 1.5 s: the first tick waited 1.5 s
+    err = np.linalg.norm(target - ee, axis=1)
+    assert lag_max(t, target, ee, err) == pytest.approx(1.5)

@@ -1,5 +1,6 @@
 """`wiiarm export LOG --csv OUT`: a recorded log (wiiarm record) as CSV, one
-row per tick, for PlotJuggler, pandas or a spreadsheet. Columns: tick, t_ms,
+row per state record (every tick unless the link thinned them out: `wiiarm
+view --log` and `replay` fill those in), for PlotJuggler, pandas or a spreadsheet. Columns: tick, t_ms,
 mode, connected, fresh, accel_valid, buttons, accel_x..z, target_x..z,
 ee_x..z, q0..qN-1, gripper, lambda, flags, limit_mask, then one column per
 --param holding that parameter's value in effect at the tick.
