@@ -4,12 +4,16 @@ a full disk and a kill in the middle of a save, settings written by the
 previous firmware, a record this firmware cannot use meeting a connection,
 control rates that do not divide 1000, and a remote that goes silent."""
 
+import fcntl
 import json
 import math
 import os
+import select
 import shutil
 import signal
 import subprocess
+import sys
+import termios
 import threading
 import time
 from pathlib import Path
@@ -37,12 +41,16 @@ def test_slow_reader_gets_every_reply_whole(twin_factory):
     10 ms (slower than the telemetry alone): exactly one reply per command,
     every line whole; telemetry records that find no room are lost (counted,
     and a snapshot follows), never cut, and commands are still served. Real
-    time: the pty's buffers are the point."""
+    time: the pty's buffers are the point. The reading ends on what arrived
+    (whole lines only: a reply still on its way is not counted, nor taken
+    for a cut one), never on a clock, so machine load only slows it."""
     t = twin_factory(["0.0 paired operator", "0.1 connect", "0.3 tilt 20 0 over 0.3", "600 end"])
     fd = os.open(t.port, os.O_RDWR | os.O_NOCTTY)
+    lines, partial = [], b""
     try:
         os.write(fd, b"telemetry on\n")
-        time.sleep(3.0)  # a host that does not read: 32 kB of telemetry offered
+        time.sleep(3.0)  # a host that does not read (the scenario, not a synchronisation)
+        _wait_until_unread(fd, WINDOW_FULL, stall=30)  # the twin's window is full: records are dropped
         commands = b"get ik.lambda\n" * 500
 
         def send():
@@ -51,27 +59,84 @@ def test_slow_reader_gets_every_reply_whole(twin_factory):
                 view = view[os.write(fd, view[:256]):]
         writer = threading.Thread(target=send, daemon=True)
         writer.start()
-        data = b""
-        deadline = time.monotonic() + 60
-        def records_seen():
-            return sum(1 for x in data.split(b"\n")[:-1] if x.startswith(b"T "))
-        while (data.count(b"ok ik.lambda") < 500 or records_seen() < 5) and time.monotonic() < deadline:
-            data += os.read(fd, 64)
+        replies = records_after = 0
+        decoded = []  # (kind, record) of every telemetry line: raises on a cut or spliced one
+        resync_due = False  # input records were lost and no snapshot has come since
+        last_input = None
+        last_reply = time.monotonic()
+        # 501 replies (telemetry on, then one per command), then 5 records
+        # (telemetry goes on, no extra reply follows) and the snapshot owed
+        # to lost input records. A reply that never comes ends the loop
+        # STALL seconds after the last one (a failure).
+        while replies < 501 or records_after < 5 or resync_due:
+            if time.monotonic() - last_reply > STALL:
+                break
+            if not select.select([fd], [], [], 1.0)[0]:
+                continue
+            *done, partial = (partial + os.read(fd, 64)).split(b"\n")
+            for x in done:
+                lines.append(x)
+                if x.startswith(b"T "):
+                    records_after += replies >= 501
+                    kind, r = telemetry.decode(x.decode())
+                    decoded.append((kind, r))
+                    if kind == "snapshot":
+                        resync_due = False
+                    elif kind == "input":
+                        resync_due |= last_input is not None and r["tick"] != last_input + 1
+                        last_input = r["tick"]
+                elif not x.startswith(b"E "):
+                    replies += 1
+                    last_reply = time.monotonic()
             time.sleep(0.01)  # the slow reader (not a synchronisation)
         writer.join(5)
+        assert not writer.is_alive(), "the twin stopped reading commands"
     finally:
         os.close(fd)
-    lines = data.split(b"\n")[:-1]
     replies = [x for x in lines if not x.startswith((b"E ", b"T "))]
     assert replies[0] == b"ok telemetry on 100 input 100"
-    assert replies[1:] == [b"ok ik.lambda 0.05"] * 500, set(replies[1:])
-    records = [x for x in lines if x.startswith(b"T ")]
-    for x in records:
-        telemetry.decode(x.decode())  # raises on a cut or spliced record
+    assert len(replies) == 501 and replies[1:] == [b"ok ik.lambda 0.05"] * 500, \
+        (len(replies), set(replies[1:]))
     for x in lines:
         if x.startswith(b"E "):
             json.loads(x[2:])
-    assert len(records) >= 5, "telemetry goes on once the replies are out"
+    assert records_after >= 5, "telemetry goes on once the replies are out"
+    assert not resync_due, "input records were lost and no snapshot followed"
+    _check_losses_counted(decoded)
+
+
+WINDOW_FULL = 4096 - 512  # PtyPort::kWindow less a tick's records: no room for the next tick's
+STALL = 30.0  # seconds without a new reply: the rest are lost (bounds a failure, times nothing)
+
+
+def _wait_until_unread(fd, level, stall):
+    """Until the pty holds `level` bytes the host has not read."""
+    deadline = time.monotonic() + stall
+    buf = bytearray(4)
+    while time.monotonic() < deadline:
+        fcntl.ioctl(fd, termios.FIONREAD, buf)
+        if int.from_bytes(buf, sys.byteorder) >= level:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"the twin did not fill the pty to {level} bytes in {stall} s")
+
+
+def _check_losses_counted(decoded):
+    """Records dropped for want of room are counted in the health records:
+    state_dropped never decreases, input_lost is the number of input ticks
+    missing so far, and some were dropped (the host read slower than the
+    stream)."""
+    health = [r for k, r in decoded if k == "health"]
+    assert health, "no health record"
+    for a, b in zip(health, health[1:]):
+        assert b["state_dropped"] >= a["state_dropped"], (a, b)
+    assert health[-1]["state_dropped"] + health[-1]["input_lost"] > 0, "nothing dropped: no slow reader"
+    ticks = {r["tick"] for k, r in decoded if k == "input"}
+    first = min(ticks)
+    for h in health:
+        missing = h["tick"] - first - sum(1 for x in ticks if x < h["tick"])
+        own = h["tick"] not in ticks  # the input record of the health's own tick may be lost too
+        assert missing <= h["input_lost"] <= missing + own, (h, missing)
 
 
 # --- item 17: scripts --------------------------------------------------------
