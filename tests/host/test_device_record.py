@@ -185,7 +185,15 @@ def test_record_cli_with_seconds_and_sigint(twin_factory, tmp_path):
     assert p.returncode == 0, p.stderr
     assert "recorded" in p.stderr and "lost 0" in p.stderr
     full = read_log(log)
-    assert 80 <= len(full.records.inputs["tick"]) <= 120 and len(full.ticks) >= 60
+    # What `--seconds 1` promises whatever the machine's load (a loaded twin
+    # skips late ticks, so no tick count is promised): it stopped by itself
+    # after 1 s of the host's clock, and recorded every tick of that time
+    # (no input record lost, the count it reports is the log's).
+    end = full.events[-1]
+    assert end["event"] == "record_end" and 1.0 <= end["seconds"] < 10, end
+    inputs = list(full.records.inputs["tick"])
+    assert inputs and inputs == list(range(inputs[0], inputs[0] + len(inputs))), "input records lost"
+    assert end["ticks"] == len(inputs) and end["dropped"] == 0 and len(full.ticks) >= 1, end
 
     log2 = tmp_path / "sigint.ndjson"
     proc = subprocess.Popen([sys.executable, "-m", "wiiarm", "record", str(log2)], env=env,
