@@ -177,7 +177,11 @@ def test_truncated_log_and_export(recorded, tmp_path, capsys):
 
 
 def test_record_cli_with_seconds_and_sigint(twin_factory, tmp_path):
-    t = twin_factory(SESSION)
+    """The CLI on a twin in real time (the one real-time smoke test of it).
+    The script types no console line: its reply would race the recorder's
+    own commands, and when it lands depends on the machine's load (seen as
+    'stopping failed: telemetry: unexpected reply ok ik.lambda 0.08')."""
+    t = twin_factory([line for line in SESSION if " console " not in line])
     log = tmp_path / "cli.ndjson"
     env = dict(os.environ, WIIARM_PORT=t.port)
     p = subprocess.run([sys.executable, "-m", "wiiarm", "record", str(log), "--seconds", "1"],
