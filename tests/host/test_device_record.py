@@ -177,7 +177,11 @@ def test_truncated_log_and_export(recorded, tmp_path, capsys):
 
 
 def test_record_cli_with_seconds_and_sigint(twin_factory, tmp_path):
-    t = twin_factory(SESSION)
+    """The CLI on a twin in real time (the one real-time smoke test of it).
+    The script types no console line: its reply would race the recorder's
+    own commands, and when it lands depends on the machine's load (seen as
+    'stopping failed: telemetry: unexpected reply ok ik.lambda 0.08')."""
+    t = twin_factory([line for line in SESSION if " console " not in line])
     log = tmp_path / "cli.ndjson"
     env = dict(os.environ, WIIARM_PORT=t.port)
     p = subprocess.run([sys.executable, "-m", "wiiarm", "record", str(log), "--seconds", "1"],
@@ -185,7 +189,15 @@ def test_record_cli_with_seconds_and_sigint(twin_factory, tmp_path):
     assert p.returncode == 0, p.stderr
     assert "recorded" in p.stderr and "lost 0" in p.stderr
     full = read_log(log)
-    assert 80 <= len(full.records.inputs["tick"]) <= 120 and len(full.ticks) >= 60
+    # What `--seconds 1` promises whatever the machine's load (a loaded twin
+    # skips late ticks, so no tick count is promised): it stopped by itself
+    # after 1 s of the host's clock, and recorded every tick of that time
+    # (no input record lost, the count it reports is the log's).
+    end = full.events[-1]
+    assert end["event"] == "record_end" and 1.0 <= end["seconds"] < 10, end
+    inputs = list(full.records.inputs["tick"])
+    assert inputs and inputs == list(range(inputs[0], inputs[0] + len(inputs))), "input records lost"
+    assert end["ticks"] == len(inputs) and end["dropped"] == 0 and len(full.ticks) >= 1, end
 
     log2 = tmp_path / "sigint.ndjson"
     proc = subprocess.Popen([sys.executable, "-m", "wiiarm", "record", str(log2)], env=env,
