@@ -436,3 +436,37 @@ def test_a_snapshot_of_another_arm_is_refused(tmp_path, capsys):
 def telemetry_kind(line):
     from wiiarm import telemetry
     return telemetry.decode(line)[0]
+
+
+def _device_session(start_s):
+    """Orientation hold, the Nunchuk plugged in and out while driving, then a
+    gamepad with both sticks and a trigger: the input mapper's state, the
+    held tool axis and the device changes all cross the snapshot."""
+    return "\n".join(f"{t:.3f} {e}" for t, e in sorted([
+        (0.0, "paired operator"), (0.0, "console id"), (0.0, "console params"), (0.3, "connect"),
+        (start_s, "console telemetry on"),
+        (0.6, "tilt 15 -10 over 0.4"), (1.0, "tap 2"),                # orientation hold on
+        (1.2, "press UP"), (1.8, "release UP"), (1.9, "press 1"), (2.0, "tilt -20 10 over 0.3"),
+        (2.5, "release 1"), (2.6, "extension nunchuk"), (2.8, "stick 0.6 -0.4"), (3.0, "press C"),
+        (3.4, "release C"), (3.5, "stick 0 0"), (3.6, "extension none"), (4.0, "tap 2"),
+        (4.3, "disconnect"), (4.6, "connect operator gamepad"), (4.9, "stick left 0.5 0.7"),
+        (5.1, "stick right -0.3 0.6"), (5.3, "axis R2 0.8"), (5.6, "tap EAST"), (6.0, "stick left 0 0"),
+        (6.1, "stick right 0 0"), (6.2, "axis R2 0"), (6.8, "end")], key=lambda x: x[0])) + "\n"
+
+
+@pytest.mark.parametrize("arm", ["lynx6", "workpartner", "kesla2024"])
+@pytest.mark.parametrize("start_s", [0.2, 1.5, 3.1, 5.2])
+def test_recordings_with_orientation_hold_the_nunchuk_and_a_gamepad_replay_exactly(arm, start_s, tmp_path):
+    log = record(tmp_path, arm, _device_session(start_s), f"dev{start_s}")
+    result = assert_exact(log)
+    from wiiarm import protocol
+    devices = {protocol.DEVICE_NAMES[int(d)] for d in log.records.inputs["device"]}
+    axes = np.asarray(log.records.inputs["axes"])
+    assert "gamepad" in devices and axes.any(), "the gamepad's sticks are in the recording"
+    if start_s < 2.6:
+        assert "wii_nunchuk" in devices, "the Nunchuk is plugged in during the recording"
+    held = np.asarray(result.ticks.columns["flags"]).astype(np.int64) & protocol.flag_bit("orient_hold")
+    if arm == "kesla2024":
+        assert not held.any(), "the crane has no wrist: nothing to hold"
+    elif start_s < 4.0:
+        assert held.any(), "the recording holds the tool axis"
