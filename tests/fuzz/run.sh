@@ -37,7 +37,16 @@ if ! "$CXX" -fsanitize=fuzzer,address,undefined "$OUT/probe.cpp" -o "$OUT/probe"
   exit 2
 fi
 
-LIBS=(console arms teleop servo_out)
+# The console and what it declares it uses (its library.json, what the layer
+# check and PlatformIO read), so a new library below it needs no edit here.
+mapfile -t LIBS < <(python3 -c '
+import json
+deps = json.load(open("firmware/lib/console/library.json")).get("dependencies", [])
+print("console")
+for d in deps:
+    name = d["name"].removeprefix("wiiarm_")
+    if name != "solver":
+        print(name)')
 INCLUDES=(-I/usr/include/eigen3 -Itests/native/test_console -Ifirmware/lib/solver/src -Ifirmware/lib/app/src)
 SOURCES=()
 for lib in "${LIBS[@]}"; do
