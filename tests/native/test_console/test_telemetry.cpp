@@ -404,3 +404,49 @@ TEST(TelemetryDictionary, EveryPieceFitsAndTheWholeIsJson) {
 
 }  // namespace
 }  // namespace wiiarm
+
+namespace wiiarm {
+namespace {
+
+TEST(TelemetryLink, ALinkSlowerThanPlannedDelaysCommandsButNeverStarvesThem) {
+  // The link carries 97 bytes a tick where the console plans for more: the
+  // telemetry queue is never empty, yet nothing is lost (the state records
+  // are thinned first), so neither "link lost inputs" nor "queue drained"
+  // ever lets a command in. Found by the console fuzzer: `telemetry off`
+  // typed then was never read. Commands are held at most
+  // Console::kMaxCommandHoldTicks ticks.
+  test::FakePort port;
+  test::FakeStore store;
+  test::FakeDelegate del;
+  Console console(port, store, del, test::registryConfig(), test::lynx());
+  console.begin(0);
+  InputRecord in;
+  StateRecord st;
+  st.joints = test::lynx().joints;
+  HealthRecord health;
+  const char* lines = "telemetry on\nget ik.lambda\ntelemetry off\n";
+  size_t i = 0, n = std::strlen(lines);
+  uint32_t now = 1;
+  int tick = 0;
+  for (; tick < 400 && i < n; ++tick) {
+    port.budget = 97;
+    i += console.feed(lines + i, n - i, ++now);
+    console.poll(++now);
+    in.tick = static_cast<uint16_t>(tick);
+    st.tick = static_cast<uint32_t>(tick);
+    console.telemetry(in, st, health);
+  }
+  EXPECT_EQ(i, n) << "every command was read";
+  for (int k = 0; k < 2000 && console.busy(); ++k) {
+    port.budget = 97;
+    console.flush();
+  }
+  const std::vector<std::string> replies = port.replies();
+  ASSERT_EQ(replies.size(), 3u);
+  EXPECT_EQ(replies[1], "ok ik.lambda 0.05");
+  EXPECT_EQ(replies[2].rfind("ok telemetry off", 0), 0u) << replies[2];
+  EXPECT_FALSE(port.overrun);
+}
+
+}  // namespace
+}  // namespace wiiarm

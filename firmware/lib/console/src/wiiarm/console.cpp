@@ -634,6 +634,8 @@ void Console::telemetry(const InputRecord& in, const StateRecord& state, const H
       return;
     }
   }
+  // Before this tick's records: was the link keeping up with the last ones?
+  tlm_busy_ticks_ = tlm_.queue().empty() ? 0 : tlm_busy_ticks_ + 1;
   tlm_.tick(in, state, health);
   next_tick_ = state.tick + 1;  // a snapshot taken now is the state before the next tick
   serviceSnapshot();

@@ -110,10 +110,14 @@ class Console {
   // No input is read now: output waits, or a `save` waits for the store.
   // Queued telemetry holds input back too -- records before new replies --
   // unless the link has already lost input records (it cannot carry the
-  // stream: then commands are served between the losses, not starved).
+  // stream), or the queue has not once been empty for kMaxCommandHoldTicks
+  // control ticks (a link slower than the console plans for: without this a
+  // `telemetry off` was never read). Commands are delayed, never starved.
   bool waiting() const {
-    return outputPending() || save_waiting_ || (!tlm_.queue().empty() && !tlm_.resyncWanted());
+    return outputPending() || save_waiting_ ||
+           (!tlm_.queue().empty() && !tlm_.resyncWanted() && tlm_busy_ticks_ < kMaxCommandHoldTicks);
   }
+  static constexpr uint32_t kMaxCommandHoldTicks = 10;
   // The console's own output (a reply, a stream, events) waits for the port.
   bool outputPending() const;
 
@@ -226,6 +230,7 @@ class Console {
   int stream_next_ = -1;  // next piece of the streamed reply, -1 = idle
   uint8_t stream_kind_ = 0;  // 0: params, 1: dictionary
   bool snapshot_wanted_ = false;
+  uint32_t tlm_busy_ticks_ = 0;  // control ticks since the telemetry queue was last empty
   bool snapshot_requested_ = false;  // by the `snapshot` command: waits for state records since the last one
   uint32_t changes_ = 0;
   uint32_t next_tick_ = 0;
