@@ -122,6 +122,7 @@ class Device:
         self._lock = threading.RLock()
         self._buf = bytearray()
         self._stale = 0            # commands whose reply never came (timeouts)
+        self._stale_until = 0.0    # ... waited for until then (monotonic)
         self._cleared = False      # the console's line was cleared (first command)
         self._id = None
         self._params = None        # last `params` reply
@@ -288,8 +289,11 @@ class Device:
         next command gets its own (a reply that came 0.3 s late on a loaded
         machine was once taken for the next command's). The device answers
         every line once, in order: only a line lost on the wire leaves this
-        waiting for the whole timeout."""
-        end = time.monotonic() + max(0.3, self.timeout)
+        waiting for the whole timeout. That time counts from the timeout,
+        not from the next command: a command typed seconds after a timeout
+        (a device gone silent) is not held another timeout before it is
+        even sent; what has arrived meanwhile is still taken."""
+        end = self._stale_until
         while self._stale and time.monotonic() < end:
             line = self._take_line()
             if line is None:
@@ -297,6 +301,14 @@ class Device:
                 continue
             if not self._route(line) and _is_reply(line):
                 self._stale -= 1
+        if self._stale:  # the wait is over: what the port holds already, once
+            self._fill(0)
+            while self._stale:
+                line = self._take_line()
+                if line is None:
+                    break
+                if not self._route(line) and _is_reply(line):
+                    self._stale -= 1
         self._stale = 0
 
     # --- commands ---------------------------------------------------------
@@ -327,12 +339,14 @@ class Device:
                     self._read_reply(timeout, line, want=lambda r: r.startswith(CLEAR_REPLIES))
                 except DeviceTimeout:
                     self._stale += 2  # the clear's reply and the command's may still come
+                    self._stale_until = time.monotonic() + max(0.3, self.timeout)
                     raise
                 self._cleared = True
             try:
                 return self._read_reply(timeout, line)
             except DeviceTimeout:
                 self._stale += 1
+                self._stale_until = time.monotonic() + max(0.3, self.timeout)
                 raise
 
     def request(self, line: str, timeout: float = None):

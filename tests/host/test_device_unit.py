@@ -282,3 +282,39 @@ def test_a_reply_that_comes_after_the_timeout_is_never_taken_for_the_next_one(mo
     with pytest.raises(device_mod.DeviceTimeout):
         dev.command("first")
     assert dev.command("second") == "ok 2"
+
+
+def _fake_device(monkeypatch, delays, timeout=0.5):
+    import types
+    from wiiarm import device as device_mod
+    clock = types.SimpleNamespace(now=0.0)
+    monkeypatch.setattr(device_mod.time, "monotonic", lambda: clock.now)
+    port = _SlowConsole(clock, delays)
+    monkeypatch.setattr(device_mod.serial, "serial_for_url", lambda *a, **k: port)
+    return device_mod, clock, port, device_mod.Device("fake://", timeout=timeout)
+
+
+def test_a_command_long_after_a_timeout_is_not_held_another_timeout(monkeypatch):
+    """A device gone silent: the owed reply is waited for one timeout from
+    the timeout, not again from every later command (a tune shell paid two
+    timeouts per typed command on a dead port)."""
+    device_mod, clock, port, dev = _fake_device(monkeypatch, [1e9] * 10)
+    with pytest.raises(device_mod.DeviceTimeout):
+        dev.command("first")
+    clock.now += 3.0                       # the user reads the error, types again
+    t0 = clock.now
+    with pytest.raises(device_mod.DeviceTimeout) as info:
+        dev.command("second")
+    assert clock.now - t0 < 0.5 + 0.1, "held a whole timeout before the command went out"
+    assert "no reply from fake://" in str(info.value)
+
+
+def test_a_late_reply_read_after_the_wait_is_still_dropped(monkeypatch):
+    """The late reply arrived while nobody read (the next command comes 3 s
+    later, the wait for it is over): still taken as the owed one, never as
+    the next command's."""
+    device_mod, clock, port, dev = _fake_device(monkeypatch, [0.9, 0.0])
+    with pytest.raises(device_mod.DeviceTimeout):
+        dev.command("first")
+    clock.now += 3.0
+    assert dev.command("second") == "ok 2"
