@@ -585,3 +585,53 @@ def test_a_gamepad_shows_its_light_bar_in_the_firmwares_colour_for_the_leds():
     assert len(shown) == 3                                          # a colour per pattern
     assert 'title="light bar"' not in panels.status_html({**rec, "device": "wii_remote"}, 1, True, False,
                                                          "twin", True, "")
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf"), "0.5", True])
+def test_a_slider_value_that_is_no_finite_number_changes_nothing(bad):
+    """NaN through min/max clamping came out as 1.0: a NaN from the page's
+    API pushed the gamepad's stick all the way (and tilted the remote 90°).
+    Refused now, every value of the call, nothing changed."""
+    r = VirtualRemote(lambda p, q: (int(p), int(q), 104), CONTROLS, clock=lambda: 0.0)
+    r.choose("gamepad")
+    r.set_axis(lx=0.25)
+    before = r.sample(0)["axes"]
+    with pytest.raises(ValueError):
+        r.set_axis(ly=0.5, lx=bad)
+    with pytest.raises(ValueError):
+        r.set_axis(lx=0.5, nosuchaxis=1.0)
+    assert r.analog["lx"] == 0.25 and r.analog["ly"] == 0.0
+    assert r.sample(100)["axes"] == before
+    r.choose("wii_remote")
+    r.set_tilt(pitch=10)
+    with pytest.raises(ValueError):
+        r.set_tilt(pitch=bad)
+    with pytest.raises(ValueError):
+        r.set_tilt(roll=5, pitch=bad)
+    assert r.tilt() == (10.0, 0.0)
+    r.set_axis(lx=1e308)                                           # huge but a number: the slider's end
+    assert r.analog["lx"] == 1.0
+
+
+def test_the_panels_sliders_refuse_nan_without_an_exception_in_visers_thread():
+    """A client that sends NaN for a slider: the remote keeps its value,
+    the slider shows it again, the callback raises nothing."""
+    import viser
+    from wiiarm.view.remote_panel import RemotePanel
+    native = extension()
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        remote = VirtualRemote(native.accel_for_tilt, CONTROLS)
+        panel = RemotePanel(server, remote, CONTROLS, native.arm_info("lynx6"))
+        panel.pitch.value = 20                                     # the callbacks run here
+        assert remote.tilt() == (20.0, 0.0)
+        for bad in (float("nan"), float("inf")):                   # float sliders pass them on
+            panel.pitch.value = bad
+            panel.roll.value = bad
+            assert remote.tilt() == (20.0, 0.0)
+            assert (panel.pitch.value, panel.roll.value) == (20.0, 0.0)
+        panel.choose("gamepad")
+        panel.pad_sliders["lx"].value = 40                         # int sliders: viser casts (NaN never passes)
+        assert remote.analog["lx"] == pytest.approx(0.4)
+    finally:
+        server.stop()

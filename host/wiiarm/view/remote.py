@@ -35,6 +35,8 @@ the axes and their full scale -- is the firmware's (wiiarm._native.controls(),
 from firmware/lib/hal input_sample.h): nothing of it is written here.
 """
 
+import math
+import numbers
 import threading
 import time
 
@@ -77,6 +79,18 @@ def device_table(controls, name):
         if d["name"] == name:
             return d
     raise ValueError(f"the firmware has no input device {name!r}")
+
+
+def _finite(name, value):
+    """value as a float, None kept; ValueError for anything not a finite number."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}: {value!r} is not a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: {value!r} is not a finite number")
+    return v
 
 
 class VirtualRemote:
@@ -173,24 +187,33 @@ class VirtualRemote:
             held[target] = max(held.get(target, 0.0), until)
 
     def set_tilt(self, pitch=None, roll=None):
+        """Degrees (None: unchanged), clamped to +-90; a value that is not a
+        finite number raises ValueError and changes nothing."""
+        pitch, roll = _finite("pitch", pitch), _finite("roll", roll)
         with self._lock:
             if pitch is not None:
-                self.pitch = max(-90.0, min(90.0, float(pitch)))
+                self.pitch = max(-90.0, min(90.0, pitch))
             if roll is not None:
-                self.roll = max(-90.0, min(90.0, float(roll)))
+                self.roll = max(-90.0, min(90.0, roll))
 
     def set_stick(self, x=None, y=None):
         """The Nunchuk's (the gamepad's left) stick, -1..1 per axis (it stays there, as a held stick)."""
         self.set_axis(lx=x, ly=y)
 
     def set_axis(self, **values):
-        """Sticks and triggers by the firmware's axis names, -1..1 (None: unchanged)."""
+        """Sticks and triggers by the firmware's axis names, -1..1 (None:
+        unchanged), clamped. An unknown axis or a value that is not a finite
+        number raises ValueError and changes nothing (a NaN clamped by
+        min/max came out as a stick pushed all the way)."""
+        checked = {}
+        for name, v in values.items():
+            if name not in self.analog:
+                raise ValueError(f"the firmware has no axis {name!r}")
+            checked[name] = _finite(name, v)
         with self._lock:
-            for name, v in values.items():
-                if name not in self.analog:
-                    raise ValueError(f"the firmware has no axis {name!r}")
+            for name, v in checked.items():
                 if v is not None:
-                    self.analog[name] = max(-1.0, min(1.0, float(v)))
+                    self.analog[name] = max(-1.0, min(1.0, v))
 
     def center(self):
         """Every stick and trigger let go."""

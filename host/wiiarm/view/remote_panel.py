@@ -210,13 +210,8 @@ class RemotePanel:
         self.roll = gui.add_slider("Roll °", min=-TILT_RANGE_DEG, max=TILT_RANGE_DEG, step=1.0,
                                    initial_value=0.0, hint=hints.get("roll"))
 
-        @self.pitch.on_update
-        def _(event):
-            remote.set_tilt(pitch=self.pitch.value)
-
-        @self.roll.on_update
-        def _(event):
-            remote.set_tilt(roll=self.roll.value)
+        self._slider(self.pitch, lambda v: remote.set_tilt(pitch=v), lambda: remote.pitch)
+        self._slider(self.roll, lambda v: remote.set_tilt(roll=v), lambda: remote.roll)
 
         level = gui.add_button("Level the remote [Space]", color="gray")
         level.on_click(lambda _: self.level())
@@ -249,8 +244,8 @@ class RemotePanel:
                 self.buttons[name] = (self._button(gui, name, key), key)
         self.wii.append(self.nunchuk_folder)
         plugged.on_update(lambda e: self.plug(plugged.value))
-        self.stick_x.on_update(lambda e: remote.set_stick(x=self.stick_x.value / 100))
-        self.stick_y.on_update(lambda e: remote.set_stick(y=self.stick_y.value / 100))
+        self._slider(self.stick_x, lambda v: remote.set_stick(x=v / 100), lambda: remote.analog["lx"] * 100)
+        self._slider(self.stick_y, lambda v: remote.set_stick(y=v / 100), lambda: remote.analog["ly"] * 100)
         center.on_click(lambda _: self.center_stick())
         self.plugged, self.center = plugged, center
         self._hotkeys(gui)
@@ -271,7 +266,8 @@ class RemotePanel:
                 lo = 0 if axis in pulled else -100
                 slider = gui.add_slider(axis_label(axis, axis in pulled), min=lo, max=100, step=1, initial_value=0,
                                         hint=self.hints[GAMEPAD].get(axis, "does nothing with this device"))
-                slider.on_update(lambda e, a=axis, h=slider: self.remote.set_axis(**{a: h.value / 100}))
+                self._slider(slider, lambda v, a=axis: self.remote.set_axis(**{a: v / 100}),
+                             lambda a=axis: self.remote.analog[a] * 100)
                 self.pad_sliders[axis] = slider
             center = gui.add_button("Center the sticks and triggers", color="gray")
             center.on_click(lambda _: self.center_pad())
@@ -284,6 +280,18 @@ class RemotePanel:
                 b.on_click(self._letgo(name))
                 self.pad_buttons[name] = b
         return self.pad_folder
+
+    @staticmethod
+    def _slider(handle, apply, current):
+        """The slider's value to the remote; one that is no finite number
+        (a page or a client may send NaN) changes nothing, the slider shows
+        the remote's value again and no exception reaches viser's thread."""
+        def update(_event):
+            try:
+                apply(handle.value)
+            except (ValueError, TypeError):
+                handle.value = current()
+        handle.on_update(update)
 
     def center_pad(self):
         self.remote.center()
