@@ -343,3 +343,57 @@ TEST(ExactReplay, AFloodOfSnapshotRequestsLeavesTheStateRecordsTheirShare) {
 
 }  // namespace
 }  // namespace wiiarm
+
+namespace wiiarm {
+namespace {
+
+TEST(ExactReplay, AFloodOfTelemetryOnWhileStreamingIsAFloodOfSnapshotRequests) {
+  // `telemetry on` while already streaming asks for a snapshot too (where a
+  // recorder joining the stream starts); it took the same way round the
+  // limit on requested snapshots as a flood of `snapshot` once did: a
+  // snapshot at every chance and the state records starved. Only the first
+  // `telemetry on` (from off) snapshots at once.
+  FakeClock clock;
+  SessionRemote remote;
+  FakePort port;
+  FakeStore store;
+  test::Board board;
+  board.clock = &clock;
+  Application app(AppPorts{clock, remote, port, store, &board, nullptr, 16}, AppInfo{"test", "lynx6", 0});
+  app.begin(false);
+  port.type("telemetry on");
+  int polls = 0;
+  while (clock.us < 3000000u) {
+    if (++polls % 10 == 0) port.type("telemetry on");
+    app.poll();
+    clock.us += 100;
+  }
+  int states_since = 0, snapshots = 0, states = 0, inputs = 0, ok = 0;
+  bool first = true;
+  size_t s = 0;
+  for (size_t i = 0; i < port.out.size(); ++i) {
+    if (port.out[i] != '\n') continue;
+    const std::string l = port.out.substr(s, i - s);
+    s = i + 1;
+    if (l.rfind("ok telemetry on ", 0) == 0) ++ok;
+    if (l.rfind("T ", 0) != 0) continue;
+    uint8_t f[2048];
+    const size_t n = parseTelemetryLine(l.data(), l.size(), f, sizeof f);
+    ASSERT_GT(n, 0u);
+    if (f[0] == kRecordSnapshot) {
+      if (!first) EXPECT_GE(states_since, int(kStatesBetweenRequestedSnapshots)) << "snapshot " << snapshots;
+      first = false;
+      states_since = 0;
+      ++snapshots;
+    }
+    if (f[0] == kRecordState) ++states_since, ++states;
+    if (f[0] == kRecordInput) ++inputs;
+  }
+  EXPECT_GT(ok, 2000) << "every request is answered";
+  EXPECT_GT(snapshots, 20) << "each is still served, a few state records apart";
+  EXPECT_GT(states, 200) << "state records keep flowing (300 ticks)";
+  EXPECT_GE(inputs, 299) << "an input record every tick";
+}
+
+}  // namespace
+}  // namespace wiiarm

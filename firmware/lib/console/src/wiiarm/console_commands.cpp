@@ -291,6 +291,7 @@ void ConsoleCommands::telemetry(Console& c, int, char** argv) {
     c.replyErr("link_budget", msg);  // refused: a stream that cannot be replayed exactly
     return;
   }
+  const bool was_on = c.tlm_.enabled();
   c.tlm_.setEnabled(on);
   TextOut t = c.beginLine();
   t.raw(on ? "ok telemetry on " : "ok telemetry off ");
@@ -303,8 +304,14 @@ void ConsoleCommands::telemetry(Console& c, int, char** argv) {
   t.num(hz);
   c.commitLine(t);
   if (on) {
-    c.snapshot_wanted_ = true;  // the first record: where a replay starts
-    c.snapshot_requested_ = false;
+    // From off: the first record, where a replay starts, at once. Already
+    // streaming: a request like `snapshot` (a flood of either leaves the
+    // state records their share).
+    if (was_on)
+      c.snapshot_requested_ = c.snapshot_requested_ || !c.snapshot_wanted_;
+    else
+      c.snapshot_requested_ = false;
+    c.snapshot_wanted_ = true;
     c.serviceSnapshot();
   }
 }
