@@ -450,3 +450,112 @@ TEST(TelemetryLink, ALinkSlowerThanPlannedDelaysCommandsButNeverStarvesThem) {
 
 }  // namespace
 }  // namespace wiiarm
+
+namespace wiiarm {
+namespace {
+
+// The reply a command line may get (the first words), in the host's view.
+bool replyFits(const std::string& cmd, const std::string& r) {
+  auto starts = [&](const char* p) { return r.rfind(p, 0) == 0; };
+  if (cmd == "telemetry on") return starts("ok telemetry on ") || starts("err link_budget ");
+  if (cmd == "telemetry off") return starts("ok telemetry off ");
+  if (cmd == "snapshot") return starts("ok snapshot ") || starts("err refused ");
+  if (cmd == "save") return starts("ok saved ") || starts("err store_failed ");
+  if (cmd == "params") return starts("{\"arm\":") && test::Json::valid(r);
+  if (cmd == "dictionary") return starts("{\"format\":\"wiiarm-dictionary\"") && test::Json::valid(r);
+  if (cmd == "status") return starts("{\"mode\":") && test::Json::valid(r);
+  if (cmd == "get ik.lambda") return starts("ok ik.lambda ");
+  if (cmd.rfind("set ik.lambda ", 0) == 0) return r == "ok " + cmd.substr(4);
+  if (cmd == "bogus") return starts("err unknown_command ");
+  return false;
+}
+
+TEST(TelemetryLink, AFloodOfCommandsOnASlowStallingLinkKeepsOneWholeReplyPerCommandInOrder) {
+  // Hostile: a link that carries 0..259 bytes a tick (stalls of many ticks
+  // included, so commands are let through after kMaxCommandHoldTicks with
+  // the queue full), commands typed faster than they are answered: telemetry
+  // toggled, snapshots asked for, saves on a slow store, the two streamed
+  // replies. Every line that goes out is whole and of one kind, every command
+  // gets exactly one reply, in order, and lost input records are followed by
+  // a snapshot.
+  test::FakePort port;
+  test::FakeStore store;
+  store.delay_polls = 7;
+  test::FakeDelegate del;
+  Console console(port, store, del, test::registryConfig(), test::lynx());
+  console.begin(0);
+  static const char* const kCmds[] = {"telemetry on", "telemetry off", "snapshot", "snapshot", "save",
+                                      "params", "dictionary", "status", "get ik.lambda", "set ik.lambda 0.1",
+                                      "set ik.lambda 0.2", "bogus", "telemetry on", "snapshot"};
+  const int kN = sizeof kCmds / sizeof kCmds[0];
+  uint32_t rnd = 12345;
+  auto next = [&rnd]() { return rnd = rnd * 1103515245u + 12345u, (rnd >> 8) & 0xffffu; };
+  std::string typed;
+  size_t fed = 0;
+  std::vector<std::string> sent;
+  InputRecord in;
+  StateRecord st;
+  st.joints = test::lynx().joints;
+  HealthRecord health;
+  uint32_t now = 1;
+  int stall = 0;
+  for (int tick = 0; tick < 6000; ++tick) {
+    if (stall > 0) {
+      --stall;
+      port.budget = 0;
+    } else {
+      port.budget = next() % 260;
+      if (next() % 150 == 0) stall = static_cast<int>(next() % 200);
+    }
+    if (next() % 8 == 0 && tick < 5500) {
+      const char* c = kCmds[next() % kN];
+      if ((c[0] != 'p' && c[0] != 'd') || next() % 8 == 0) {  // params, dictionary: ~12 kB each, a few only
+        sent.push_back(c);
+        typed += c;
+        typed += '\n';
+      }
+    }
+    fed += console.feed(typed.data() + fed, typed.size() - fed, ++now);
+    console.poll(++now);
+    in.tick = static_cast<uint16_t>(tick);
+    in.t_ms = now;
+    st.tick = static_cast<uint32_t>(tick);
+    console.telemetry(in, st, health);
+  }
+  // The link recovers: the rest is read and answered, the queue drains.
+  for (int tick = 6000; tick < 60000 && (fed < typed.size() || console.busy()); ++tick) {
+    port.budget = 2000;
+    fed += console.feed(typed.data() + fed, typed.size() - fed, ++now);
+    console.poll(++now);
+    in.tick = static_cast<uint16_t>(tick);
+    st.tick = static_cast<uint32_t>(tick);
+    console.telemetry(in, st, health);
+  }
+  ASSERT_EQ(fed, typed.size()) << "every command was read";
+  EXPECT_FALSE(port.overrun);
+  std::vector<std::string> replies;
+  int telemetry_lines = 0, snapshots = 0;
+  for (const std::string& l : port.lines()) {
+    if (l.rfind("T ", 0) == 0) {
+      uint8_t f[2048];
+      ASSERT_GT(parseTelemetryLine(l.data(), l.size(), f, sizeof f), 0u) << "a torn record: " << l.substr(0, 80);
+      ++telemetry_lines;
+      if (f[0] == kRecordSnapshot) ++snapshots;
+    } else if (l.rfind("E ", 0) == 0) {
+      ASSERT_TRUE(test::Json::valid(l.substr(2))) << "a torn event: " << l.substr(0, 120);
+    } else {
+      replies.push_back(l);
+    }
+  }
+  ASSERT_EQ(replies.size(), sent.size()) << "exactly one reply per command";
+  for (size_t i = 0; i < sent.size(); ++i)
+    ASSERT_TRUE(replyFits(sent[i], replies[i])) << "reply " << i << " to '" << sent[i] << "': " << replies[i].substr(0, 120);
+  const TelemetryWriter& w = console.telemetryWriter();
+  EXPECT_GT(telemetry_lines, 1000);
+  EXPECT_GT(w.inputLost(), 0u) << "the stalls should have lost input records (the test's premise)";
+  EXPECT_FALSE(w.resyncWanted()) << "lost input records not followed by a snapshot";
+  EXPECT_EQ(static_cast<uint32_t>(snapshots), w.snapshots());
+}
+
+}  // namespace
+}  // namespace wiiarm
