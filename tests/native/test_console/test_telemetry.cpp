@@ -559,3 +559,55 @@ TEST(TelemetryLink, AFloodOfCommandsOnASlowStallingLinkKeepsOneWholeReplyPerComm
 
 }  // namespace
 }  // namespace wiiarm
+
+namespace wiiarm {
+namespace {
+
+TEST(TelemetryLink, LostInputsGetTheirSnapshotWhileAHostKeepsAskingOnASlowLink) {
+  // A link of a quarter of the console's baud (57600) and a host that sends
+  // its next command as soon as the previous reply came (a `wiiarm tune`
+  // script while recording): input records are lost, and each time the
+  // queue could have drained for the snapshot that must follow, a reply
+  // went first. 60 s of such a recording held no snapshot at all and could
+  // not be replayed.
+  test::FakePort port;
+  test::FakeStore store;
+  test::FakeDelegate del;
+  Console console(port, store, del, test::registryConfig(), test::lynx());
+  console.begin(0);
+  InputRecord in;
+  StateRecord st;
+  st.joints = test::lynx().joints;
+  HealthRecord health;
+  std::string typed = "telemetry on\n";
+  size_t fed = 0, answered = 0;
+  uint32_t now = 1;
+  const char* const kCmds[] = {"get ik.lambda", "status", "set ik.lambda 0.1", "snapshot", "params"};
+  uint32_t first_lost_tick = 0, lost_seen = 0;
+  for (int tick = 0; tick < 3000; ++tick) {
+    port.budget = 58;
+    const size_t replies = port.replies().size();
+    if (replies > answered && fed == typed.size()) {  // the reply came: the next command
+      answered = replies;
+      typed += kCmds[tick % 5];
+      typed += '\n';
+    }
+    fed += console.feed(typed.data() + fed, typed.size() - fed, ++now);
+    console.poll(++now);
+    in.tick = static_cast<uint16_t>(tick);
+    st.tick = static_cast<uint32_t>(tick);
+    console.telemetry(in, st, health);
+    if (!lost_seen && console.telemetryWriter().inputLost()) {
+      lost_seen = 1;
+      first_lost_tick = static_cast<uint32_t>(tick);
+    }
+  }
+  const TelemetryWriter& w = console.telemetryWriter();
+  ASSERT_GT(w.inputLost(), 0u) << "the link is too slow for everything: records are lost";
+  EXPECT_GT(answered, 30u) << "commands are still served";
+  EXPECT_GE(w.snapshots(), 3u) << "lost inputs since tick " << first_lost_tick
+                               << " but no snapshot followed (" << w.snapshots() << " in all)";
+}
+
+}  // namespace
+}  // namespace wiiarm

@@ -277,6 +277,14 @@ void TelemetryWriter::tick(const InputRecord& in, const StateRecord& state, cons
     tokens_ += left;
     if (tokens_ > kTokenCap) tokens_ = kTokenCap;
   }
+  if (resync_) {
+    // Input records were lost: none a replay could use comes before the
+    // snapshot it starts again from, so nothing is queued until that has
+    // room (a host asking one command after another on a slow link kept
+    // the queue from ever draining that far: 60 s without a snapshot).
+    ++input_lost_;
+    return;
+  }
   if (ni && push(frame, ni, 0)) {
     ++inputs_;
   } else {
