@@ -43,6 +43,7 @@ from wiiarm.cli import UserError
 BAUD = protocol.CONSOLE_BAUD           # the firmware's kConsoleBaud (its dictionary)
 DEFAULT_TIMEOUT = 2.0
 PARAMS_TIMEOUT = 10.0   # ~12 kB reply; ~0.5 s at 230400 baud
+STREAMED = ("params", "dictionary")   # the commands whose reply is that long
 MAX_LINE = protocol.LINE_MAX           # longest line the console accepts
 READ_SLICE = 0.02       # s, longest single blocking read
 PORT_ENV = "WIIARM_PORT"
@@ -324,7 +325,8 @@ class Device:
         data = line.encode("ascii", errors="strict") if line.isascii() else None
         if data is None:
             raise UserError(f"command {line!r} is not ASCII")
-        timeout = self.timeout if timeout is None else timeout
+        if timeout is None:  # the streamed replies (~12 kB) get as long as params() gives them
+            timeout = max(self.timeout, PARAMS_TIMEOUT) if line.split()[0] in STREAMED else self.timeout
         with self._lock:
             if self._stale:
                 self._resync()

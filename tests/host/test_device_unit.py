@@ -318,3 +318,15 @@ def test_a_late_reply_read_after_the_wait_is_still_dropped(monkeypatch):
         dev.command("first")
     clock.now += 3.0
     assert dev.command("second") == "ok 2"
+
+
+def test_a_streamed_reply_typed_as_a_raw_command_gets_the_long_timeout(monkeypatch):
+    """`dictionary` typed in `wiiarm tune` (Device.command, no timeout given)
+    timed out after the short timeout while its 12 kB still streamed in (2.1
+    s at 57600 baud), and every command after it waited for the late reply."""
+    device_mod, clock, port, dev = _fake_device(monkeypatch, [2.5, 2.5, 0.0], timeout=0.5)
+    assert dev.command("dictionary") == "ok 1"
+    assert dev.command("params") == "ok 2"
+    with pytest.raises(device_mod.DeviceTimeout):
+        port.delays = [2.5]
+        dev.command("status")                           # the others keep the short one
