@@ -635,3 +635,25 @@ def test_the_panels_sliders_refuse_nan_without_an_exception_in_visers_thread():
         assert remote.analog["lx"] == pytest.approx(0.4)
     finally:
         server.stop()
+
+
+def test_a_key_held_through_a_device_switch_presses_nothing_on_the_new_device():
+    """Up held on the keyboard (repeating) while the page switches to the
+    gamepad: the repeats pressed the gamepad's d-pad up (the name is on
+    both), so the arm moved on the switch. Ignored until the key is let go;
+    pressed again it works."""
+    t = [0.0]
+    r = VirtualRemote(lambda p, q: (0, 0, 104), CONTROLS, clock=lambda: t[0])
+    r.key("Up", "up")
+    for _ in range(3):
+        t[0] += KEY_REPEAT_S / 2
+        r.key("Up", "up")
+    assert "up" in r.held()
+    r.choose("gamepad")
+    for _ in range(10):                                            # still held: repeats
+        t[0] += KEY_REPEAT_S / 2
+        r.key("Up", "up")
+        assert r.held() == [] and r.sample(int(t[0] * 1000))["buttons"] == 0
+    t[0] += KEY_FIRST_S + 0.5                                       # let go ...
+    r.key("Up", "up")                                              # ... and pressed again
+    assert r.held() == ["up"] and r.sample(int(t[0] * 1000))["buttons"] != 0

@@ -113,6 +113,7 @@ class VirtualRemote:
         self._since = {}            # button -> when this press began
         self._owed = {}             # button -> reports that must still carry this press
         self._key_seen = {}         # key -> time of its last event
+        self._key_muted = set()     # keys held through a device switch: ignored until let go
         self._key_tilt = {}         # ("pitch"|"roll", sign) -> held until
         self._key_axis = {}         # (axis name, sign) -> held until
         self.pitch = 0.0            # slider tilt, degrees (nose up +)
@@ -176,6 +177,10 @@ class VirtualRemote:
             last = self._key_seen.get(key)
             self._key_seen[key] = now
             repeat = last is not None and now - last < KEY_FIRST_S + 0.1
+            if key in self._key_muted:
+                if repeat:          # still held since the switch: it pressed the other device
+                    return
+                self._key_muted.discard(key)
             until = now + (KEY_REPEAT_S if repeat else KEY_FIRST_S)
             if isinstance(target, tuple) and target[0] == "axis":
                 held = self._key_axis
@@ -248,6 +253,11 @@ class VirtualRemote:
             self.pitch = self.roll = 0.0            # the remote picked up again is held level
             for held in (self._until, self._since, self._owed, self._key_tilt, self._key_axis):
                 held.clear()
+            # A key held down through the switch keeps repeating: it would
+            # press the new device's button of that name (the d-pad is on
+            # both) or push its stick. Ignored until it is let go.
+            now = self._clock()
+            self._key_muted = {k for k, t in self._key_seen.items() if now - t < KEY_FIRST_S + 0.1}
 
     def level(self):
         with self._lock:
