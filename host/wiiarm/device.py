@@ -43,6 +43,7 @@ from wiiarm.cli import UserError
 BAUD = protocol.CONSOLE_BAUD           # the firmware's kConsoleBaud (its dictionary)
 DEFAULT_TIMEOUT = 2.0
 PARAMS_TIMEOUT = 10.0   # ~12 kB reply; ~0.5 s at 230400 baud
+STREAMED = ("params", "dictionary")   # the commands whose reply is that long
 MAX_LINE = protocol.LINE_MAX           # longest line the console accepts
 READ_SLICE = 0.02       # s, longest single blocking read
 PORT_ENV = "WIIARM_PORT"
@@ -122,6 +123,7 @@ class Device:
         self._lock = threading.RLock()
         self._buf = bytearray()
         self._stale = 0            # commands whose reply never came (timeouts)
+        self._stale_until = 0.0    # ... waited for until then (monotonic)
         self._cleared = False      # the console's line was cleared (first command)
         self._id = None
         self._params = None        # last `params` reply
@@ -288,8 +290,11 @@ class Device:
         next command gets its own (a reply that came 0.3 s late on a loaded
         machine was once taken for the next command's). The device answers
         every line once, in order: only a line lost on the wire leaves this
-        waiting for the whole timeout."""
-        end = time.monotonic() + max(0.3, self.timeout)
+        waiting for the whole timeout. That time counts from the timeout,
+        not from the next command: a command typed seconds after a timeout
+        (a device gone silent) is not held another timeout before it is
+        even sent; what has arrived meanwhile is still taken."""
+        end = self._stale_until
         while self._stale and time.monotonic() < end:
             line = self._take_line()
             if line is None:
@@ -297,6 +302,14 @@ class Device:
                 continue
             if not self._route(line) and _is_reply(line):
                 self._stale -= 1
+        if self._stale:  # the wait is over: what the port holds already, once
+            self._fill(0)
+            while self._stale:
+                line = self._take_line()
+                if line is None:
+                    break
+                if not self._route(line) and _is_reply(line):
+                    self._stale -= 1
         self._stale = 0
 
     # --- commands ---------------------------------------------------------
@@ -312,7 +325,8 @@ class Device:
         data = line.encode("ascii", errors="strict") if line.isascii() else None
         if data is None:
             raise UserError(f"command {line!r} is not ASCII")
-        timeout = self.timeout if timeout is None else timeout
+        if timeout is None:  # the streamed replies (~12 kB) get as long as params() gives them
+            timeout = max(self.timeout, PARAMS_TIMEOUT) if line.split()[0] in STREAMED else self.timeout
         with self._lock:
             if self._stale:
                 self._resync()
@@ -327,12 +341,14 @@ class Device:
                     self._read_reply(timeout, line, want=lambda r: r.startswith(CLEAR_REPLIES))
                 except DeviceTimeout:
                     self._stale += 2  # the clear's reply and the command's may still come
+                    self._stale_until = time.monotonic() + max(0.3, self.timeout)
                     raise
                 self._cleared = True
             try:
                 return self._read_reply(timeout, line)
             except DeviceTimeout:
                 self._stale += 1
+                self._stale_until = time.monotonic() + max(0.3, self.timeout)
                 raise
 
     def request(self, line: str, timeout: float = None):

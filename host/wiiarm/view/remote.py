@@ -35,6 +35,8 @@ the axes and their full scale -- is the firmware's (wiiarm._native.controls(),
 from firmware/lib/hal input_sample.h): nothing of it is written here.
 """
 
+import math
+import numbers
 import threading
 import time
 
@@ -79,6 +81,18 @@ def device_table(controls, name):
     raise ValueError(f"the firmware has no input device {name!r}")
 
 
+def _finite(name, value):
+    """value as a float, None kept; ValueError for anything not a finite number."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}: {value!r} is not a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: {value!r} is not a finite number")
+    return v
+
+
 class VirtualRemote:
     """The controller's state; thread-safe (the page's callbacks and the
     twin's control thread). controls: wiiarm._native.controls()."""
@@ -99,6 +113,7 @@ class VirtualRemote:
         self._since = {}            # button -> when this press began
         self._owed = {}             # button -> reports that must still carry this press
         self._key_seen = {}         # key -> time of its last event
+        self._key_muted = set()     # keys held through a device switch: ignored until let go
         self._key_tilt = {}         # ("pitch"|"roll", sign) -> held until
         self._key_axis = {}         # (axis name, sign) -> held until
         self.pitch = 0.0            # slider tilt, degrees (nose up +)
@@ -162,6 +177,10 @@ class VirtualRemote:
             last = self._key_seen.get(key)
             self._key_seen[key] = now
             repeat = last is not None and now - last < KEY_FIRST_S + 0.1
+            if key in self._key_muted:
+                if repeat:          # still held since the switch: it pressed the other device
+                    return
+                self._key_muted.discard(key)
             until = now + (KEY_REPEAT_S if repeat else KEY_FIRST_S)
             if isinstance(target, tuple) and target[0] == "axis":
                 held = self._key_axis
@@ -173,24 +192,33 @@ class VirtualRemote:
             held[target] = max(held.get(target, 0.0), until)
 
     def set_tilt(self, pitch=None, roll=None):
+        """Degrees (None: unchanged), clamped to +-90; a value that is not a
+        finite number raises ValueError and changes nothing."""
+        pitch, roll = _finite("pitch", pitch), _finite("roll", roll)
         with self._lock:
             if pitch is not None:
-                self.pitch = max(-90.0, min(90.0, float(pitch)))
+                self.pitch = max(-90.0, min(90.0, pitch))
             if roll is not None:
-                self.roll = max(-90.0, min(90.0, float(roll)))
+                self.roll = max(-90.0, min(90.0, roll))
 
     def set_stick(self, x=None, y=None):
         """The Nunchuk's (the gamepad's left) stick, -1..1 per axis (it stays there, as a held stick)."""
         self.set_axis(lx=x, ly=y)
 
     def set_axis(self, **values):
-        """Sticks and triggers by the firmware's axis names, -1..1 (None: unchanged)."""
+        """Sticks and triggers by the firmware's axis names, -1..1 (None:
+        unchanged), clamped. An unknown axis or a value that is not a finite
+        number raises ValueError and changes nothing (a NaN clamped by
+        min/max came out as a stick pushed all the way)."""
+        checked = {}
+        for name, v in values.items():
+            if name not in self.analog:
+                raise ValueError(f"the firmware has no axis {name!r}")
+            checked[name] = _finite(name, v)
         with self._lock:
-            for name, v in values.items():
-                if name not in self.analog:
-                    raise ValueError(f"the firmware has no axis {name!r}")
+            for name, v in checked.items():
                 if v is not None:
-                    self.analog[name] = max(-1.0, min(1.0, float(v)))
+                    self.analog[name] = max(-1.0, min(1.0, v))
 
     def center(self):
         """Every stick and trigger let go."""
@@ -225,6 +253,11 @@ class VirtualRemote:
             self.pitch = self.roll = 0.0            # the remote picked up again is held level
             for held in (self._until, self._since, self._owed, self._key_tilt, self._key_axis):
                 held.clear()
+            # A key held down through the switch keeps repeating: it would
+            # press the new device's button of that name (the d-pad is on
+            # both) or push its stick. Ignored until it is let go.
+            now = self._clock()
+            self._key_muted = {k for k, t in self._key_seen.items() if now - t < KEY_FIRST_S + 0.1}
 
     def level(self):
         with self._lock:
