@@ -135,6 +135,43 @@ class BusyGuard {
   std::atomic<bool>& busy_;
 };
 
+// The per-tick output columns of run_ticks and replay: numpy arrays the
+// C++ loop writes into (TickOutputs) and hands to Python as one dict.
+// with_time: a t_ms column too (replay's ticks carry the recording's).
+struct TickColumns {
+  TickColumns(size_t n, bool with_time)
+      : t(newArray<uint32_t>({with_time ? n : 0})), q(newArray<float>({n, size_t(kMaxJoints)})),
+        target(newArray<float>({n, 3})), ee(newArray<float>({n, 3})), gripper(newArray<float>({n})),
+        lambda(newArray<float>({n})), mode(newArray<uint8_t>({n})), flags(newArray<uint16_t>({n})),
+        limits(newArray<uint8_t>({n})), with_time(with_time) {}
+
+  TickOutputs outputs() {
+    return TickOutputs{with_time ? t.data() : nullptr, q.data(), target.data(), ee.data(), gripper.data(),
+                       lambda.data(), mode.data(), flags.data(), limits.data()};
+  }
+
+  nb::dict dict() const {
+    nb::dict d;
+    if (with_time) d["t_ms"] = t;
+    d["q"] = q;
+    d["target"] = target;
+    d["ee"] = ee;
+    d["gripper"] = gripper;
+    d["lambda"] = lambda;
+    d["mode"] = mode;
+    d["flags"] = flags;
+    d["limit_mask"] = limits;
+    return d;
+  }
+
+  NumpyArray<uint32_t> t;
+  NumpyArray<float> q, target, ee, gripper, lambda;
+  NumpyArray<uint8_t> mode;
+  NumpyArray<uint16_t> flags;
+  NumpyArray<uint8_t> limits;
+  bool with_time;
+};
+
 class PyApp {
  public:
   PyApp(const std::string& arm, std::optional<nb::bytes> settings, bool pair, int64_t console_baud,
@@ -231,34 +268,15 @@ class PyApp {
         throw nb::value_error("run_ticks: console lines must be sorted by tick index");
       lines.push_back({tick, consoleLine(line)});
     }
-    auto out_t = newArray<uint32_t>({n});
-    auto out_q = newArray<float>({n, size_t(kMaxJoints)});
-    auto out_target = newArray<float>({n, 3});
-    auto out_ee = newArray<float>({n, 3});
-    auto out_gripper = newArray<float>({n});
-    auto out_lambda = newArray<float>({n});
-    auto out_mode = newArray<uint8_t>({n});
-    auto out_flags = newArray<uint16_t>({n});
-    auto out_limits = newArray<uint8_t>({n});
-    TickOutputs out{out_t.data(), out_q.data(), out_target.data(), out_ee.data(), out_gripper.data(),
-                    out_lambda.data(), out_mode.data(), out_flags.data(), out_limits.data()};
+    TickColumns cols(n, true);
+    TickOutputs out = cols.outputs();
     {
       BusyGuard guard(busy_);
       nb::gil_scoped_release release;
       session_->runTicks(in.data(), n, lines, out);
     }
-    nb::dict ticks;
-    ticks["t_ms"] = out_t;
-    ticks["q"] = out_q;
-    ticks["target"] = out_target;
-    ticks["ee"] = out_ee;
-    ticks["gripper"] = out_gripper;
-    ticks["lambda"] = out_lambda;
-    ticks["mode"] = out_mode;
-    ticks["flags"] = out_flags;
-    ticks["limit_mask"] = out_limits;
     nb::dict d = take();
-    d["ticks"] = ticks;
+    d["ticks"] = cols.dict();
     return d;
   }
 
@@ -384,32 +402,15 @@ nb::dict replayRecording(const std::string& arm, nb::bytes snapshot, nb::dict in
     const auto* p = static_cast<const uint8_t*>(frame.data());
     in.checkpoints.push_back({tick, std::vector<uint8_t>(p, p + frame.size())});
   }
-  auto out_q = newArray<float>({n, size_t(kMaxJoints)});
-  auto out_target = newArray<float>({n, 3});
-  auto out_ee = newArray<float>({n, 3});
-  auto out_gripper = newArray<float>({n});
-  auto out_lambda = newArray<float>({n});
-  auto out_mode = newArray<uint8_t>({n});
-  auto out_flags = newArray<uint16_t>({n});
-  auto out_limits = newArray<uint8_t>({n});
-  TickOutputs out{nullptr, out_q.data(), out_target.data(), out_ee.data(), out_gripper.data(),
-                  out_lambda.data(), out_mode.data(), out_flags.data(), out_limits.data()};
+  TickColumns cols(n, false);
+  TickOutputs out = cols.outputs();
   ReplayResult r;
   {
     nb::gil_scoped_release release;
     r = session->replay(in, out);
   }
-  nb::dict ticks;
-  ticks["q"] = out_q;
-  ticks["target"] = out_target;
-  ticks["ee"] = out_ee;
-  ticks["gripper"] = out_gripper;
-  ticks["lambda"] = out_lambda;
-  ticks["mode"] = out_mode;
-  ticks["flags"] = out_flags;
-  ticks["limit_mask"] = out_limits;
   nb::dict d;
-  d["ticks"] = ticks;
+  d["ticks"] = cols.dict();
   d["ran"] = r.ran;
   d["error"] = r.error;
   d["error_is_override"] = r.error_is_override;

@@ -294,11 +294,14 @@ TEST(ExactReplay, ASnapshotOfAnotherArmOrLayoutIsRefused) {
 namespace wiiarm {
 namespace {
 
-TEST(ExactReplay, AFloodOfSnapshotRequestsLeavesTheStateRecordsTheirShare) {
-  // A host asking for a snapshot every millisecond (a hostile tester found
-  // 0 state records in 590 ticks: each 1.9 kB snapshot took the budget the
-  // state records' floor was meant to keep). Requested snapshots now wait
-  // for a few state records since the last one; input records never stop.
+// A host typing `line` every millisecond for 3 s with telemetry on: how the
+// stream held up. Fails the test where a snapshot came fewer than
+// kStatesBetweenRequestedSnapshots state records after the previous one.
+struct FloodOutcome {
+  int replies = 0, snapshots = 0, states = 0, inputs = 0;
+};
+
+FloodOutcome flood(const char* line, const char* reply_prefix) {
   FakeClock clock;
   SessionRemote remote;
   FakePort port;
@@ -310,42 +313,47 @@ TEST(ExactReplay, AFloodOfSnapshotRequestsLeavesTheStateRecordsTheirShare) {
   port.type("telemetry on");
   int polls = 0;
   while (clock.us < 3000000u) {
-    if (++polls % 10 == 0) port.type("snapshot");
+    if (++polls % 10 == 0) port.type(line);
     app.poll();
     clock.us += 100;
   }
-  int states_since = 0, snapshots = 0, states = 0, inputs = 0, ok = 0;
+  FloodOutcome r;
+  int states_since = 0;
   bool first = true;
   size_t s = 0;
   for (size_t i = 0; i < port.out.size(); ++i) {
     if (port.out[i] != '\n') continue;
     const std::string l = port.out.substr(s, i - s);
     s = i + 1;
-    if (l.rfind("ok snapshot ", 0) == 0) ++ok;
+    if (l.rfind(reply_prefix, 0) == 0) ++r.replies;
     if (l.rfind("T ", 0) != 0) continue;
     uint8_t f[2048];
     const size_t n = parseTelemetryLine(l.data(), l.size(), f, sizeof f);
-    ASSERT_GT(n, 0u);
+    EXPECT_GT(n, 0u) << l;
+    if (n == 0) continue;
     if (f[0] == kRecordSnapshot) {
-      if (!first) EXPECT_GE(states_since, int(kStatesBetweenRequestedSnapshots)) << "snapshot " << snapshots;
+      if (!first) EXPECT_GE(states_since, int(kStatesBetweenRequestedSnapshots)) << "snapshot " << r.snapshots;
       first = false;
       states_since = 0;
-      ++snapshots;
+      ++r.snapshots;
     }
-    if (f[0] == kRecordState) ++states_since, ++states;
-    if (f[0] == kRecordInput) ++inputs;
+    if (f[0] == kRecordState) ++states_since, ++r.states;
+    if (f[0] == kRecordInput) ++r.inputs;
   }
-  EXPECT_GT(ok, 2000) << "every request is answered";
-  EXPECT_GT(snapshots, 20) << "requests are still served, a few state records apart";
-  EXPECT_GT(states, 200) << "state records keep flowing (300 ticks)";
-  EXPECT_GE(inputs, 299) << "an input record every tick";
+  return r;
 }
 
-}  // namespace
-}  // namespace wiiarm
-
-namespace wiiarm {
-namespace {
+TEST(ExactReplay, AFloodOfSnapshotRequestsLeavesTheStateRecordsTheirShare) {
+  // A host asking for a snapshot every millisecond (a hostile tester found
+  // 0 state records in 590 ticks: each 1.9 kB snapshot took the budget the
+  // state records' floor was meant to keep). Requested snapshots now wait
+  // for a few state records since the last one; input records never stop.
+  const FloodOutcome r = flood("snapshot", "ok snapshot ");
+  EXPECT_GT(r.replies, 2000) << "every request is answered";
+  EXPECT_GT(r.snapshots, 20) << "requests are still served, a few state records apart";
+  EXPECT_GT(r.states, 200) << "state records keep flowing (300 ticks)";
+  EXPECT_GE(r.inputs, 299) << "an input record every tick";
+}
 
 TEST(ExactReplay, AFloodOfTelemetryOnWhileStreamingIsAFloodOfSnapshotRequests) {
   // `telemetry on` while already streaming asks for a snapshot too (where a
@@ -353,46 +361,11 @@ TEST(ExactReplay, AFloodOfTelemetryOnWhileStreamingIsAFloodOfSnapshotRequests) {
   // limit on requested snapshots as a flood of `snapshot` once did: a
   // snapshot at every chance and the state records starved. Only the first
   // `telemetry on` (from off) snapshots at once.
-  FakeClock clock;
-  SessionRemote remote;
-  FakePort port;
-  FakeStore store;
-  test::Board board;
-  board.clock = &clock;
-  Application app(AppPorts{clock, remote, port, store, &board, nullptr, 16}, AppInfo{"test", "lynx6", 0});
-  app.begin(false);
-  port.type("telemetry on");
-  int polls = 0;
-  while (clock.us < 3000000u) {
-    if (++polls % 10 == 0) port.type("telemetry on");
-    app.poll();
-    clock.us += 100;
-  }
-  int states_since = 0, snapshots = 0, states = 0, inputs = 0, ok = 0;
-  bool first = true;
-  size_t s = 0;
-  for (size_t i = 0; i < port.out.size(); ++i) {
-    if (port.out[i] != '\n') continue;
-    const std::string l = port.out.substr(s, i - s);
-    s = i + 1;
-    if (l.rfind("ok telemetry on ", 0) == 0) ++ok;
-    if (l.rfind("T ", 0) != 0) continue;
-    uint8_t f[2048];
-    const size_t n = parseTelemetryLine(l.data(), l.size(), f, sizeof f);
-    ASSERT_GT(n, 0u);
-    if (f[0] == kRecordSnapshot) {
-      if (!first) EXPECT_GE(states_since, int(kStatesBetweenRequestedSnapshots)) << "snapshot " << snapshots;
-      first = false;
-      states_since = 0;
-      ++snapshots;
-    }
-    if (f[0] == kRecordState) ++states_since, ++states;
-    if (f[0] == kRecordInput) ++inputs;
-  }
-  EXPECT_GT(ok, 2000) << "every request is answered";
-  EXPECT_GT(snapshots, 20) << "each is still served, a few state records apart";
-  EXPECT_GT(states, 200) << "state records keep flowing (300 ticks)";
-  EXPECT_GE(inputs, 299) << "an input record every tick";
+  const FloodOutcome r = flood("telemetry on", "ok telemetry on ");
+  EXPECT_GT(r.replies, 2000) << "every request is answered";
+  EXPECT_GT(r.snapshots, 20) << "each is still served, a few state records apart";
+  EXPECT_GT(r.states, 200) << "state records keep flowing (300 ticks)";
+  EXPECT_GE(r.inputs, 299) << "an input record every tick";
 }
 
 }  // namespace
