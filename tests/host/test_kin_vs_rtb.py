@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from arm_samples import random_q
 
 from wiiarm.armfile import all_arms
 from wiiarm.cli import main
@@ -26,19 +27,6 @@ def rtb_robot(arm):
         else:
             links.append(rtb.RevoluteMDH(d=j.dh.d, a=a, alpha=alpha, offset=math.radians(j.dh.theta)))
     return rtb.DHRobot(links, tool=SE3(*arm.tool), name=arm.name)
-
-
-def random_q(arm, rng):
-    q = []
-    for j in arm.joints:
-        if j.limited:
-            lo, hi = j.min, j.max
-            if j.type == "revolute":
-                lo, hi = math.radians(lo), math.radians(hi)
-        else:
-            lo, hi = (0.0, 1.5) if j.type == "prismatic" else (-math.pi, math.pi)
-        q.append(rng.uniform(lo, hi))
-    return q
 
 
 def solver_fk(capsys, arm, q):

@@ -9,25 +9,13 @@ import subprocess
 
 import numpy as np
 import pytest
+from arm_samples import random_q
 
 from wiiarm.armfile import all_arms
 from wiiarm.native import NativeBuildError, ensure_built, extension
 
 ARMS = all_arms()
 native = extension()
-
-
-def random_q(arm, rng):
-    q = []
-    for j in arm.joints:
-        if j.limited:
-            lo, hi = j.min, j.max
-            if j.type == "revolute":
-                lo, hi = math.radians(lo), math.radians(hi)
-        else:
-            lo, hi = (0.0, 1.5) if j.type == "prismatic" else (-math.pi, math.pi)
-        q.append(rng.uniform(lo, hi))
-    return np.array(q)
 
 
 @pytest.fixture(scope="module")

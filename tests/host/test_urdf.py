@@ -10,6 +10,7 @@ from contextlib import redirect_stdout
 
 import numpy as np
 import pytest
+from arm_samples import random_q
 
 from wiiarm.armfile import all_arms
 from wiiarm.cli import main
@@ -32,14 +33,6 @@ def _native_fk(name, q):
     return json.loads(buf.getvalue())
 
 
-def _random_q(arm, rng):
-    q = []
-    for j in arm.joints:
-        lo, hi = (j.si(j.min), j.si(j.max)) if j.limited else (-math.pi, math.pi)
-        q.append(rng.uniform(lo, hi))
-    return q
-
-
 @pytest.mark.parametrize("name", sorted(ARMS))
 def test_urdf_fk_matches_the_native_solver(name, tmp_path):
     arm = ARMS[name]
@@ -48,7 +41,7 @@ def test_urdf_fk_matches_the_native_solver(name, tmp_path):
     assert actuated == [j.name for j in arm.joints]
     rng = random.Random(f"urdf-{name}")
     for _ in range(12):
-        q = _random_q(arm, rng)
+        q = random_q(arm, rng)
         robot.update_cfg(dict(zip(actuated, q)))
         tool = robot.get_transform("tool", "base_link")
         native = _native_fk(name, q)
@@ -224,7 +217,7 @@ def test_urdf_of_every_dh_term_matches_modified_dh(tmp_path):
     robot = yourdfpy.URDF.load(str(out), load_meshes=False)
     rng = random.Random("synth")
     for _ in range(20):
-        q = _random_q(arm, rng)
+        q = random_q(arm, rng)
         robot.update_cfg(dict(zip(robot.actuated_joint_names, q)))
         np.testing.assert_allclose(robot.get_transform("tool", "base_link"), _mdh_fk(arm, q), atol=1e-9)
 
