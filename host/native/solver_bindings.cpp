@@ -242,6 +242,9 @@ nb::dict armInfo(const ArmDescriptor& a) {
   d["title"] = a.title;
   d["joints"] = joints;
   d["tool"] = floats(a.tool, 3);
+  d["tool_rpy"] = floats(a.tool_rpy, 3);
+  d["base_xyz"] = floats(a.base_xyz, 3);
+  d["base_rpy"] = floats(a.base_rpy, 3);
   d["gripper"] = gripper;
   d["defaults"] = defaults;
   char hash[9];

@@ -125,6 +125,42 @@ class Teleop:
 
 
 @dataclass(frozen=True)
+class Pose:
+    """A fixed rigid transform: translation xyz (m), then URDF's fixed-axis
+    roll, pitch, yaw (deg): R = RotZ(yaw) RotY(pitch) RotX(roll)."""
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def rotated(self) -> bool:
+        return any(self.rpy)
+
+    @property
+    def identity(self) -> bool:
+        return not self.rotated and not any(self.xyz)
+
+    def matrix(self) -> np.ndarray:
+        """The 4x4 homogeneous transform, SI units, float64."""
+        t = np.eye(4)
+        t[:3, :3] = rpy_matrix(*(math.radians(a) for a in self.rpy))
+        t[:3, 3] = self.xyz
+        return t
+
+
+IDENTITY = Pose((0.0, 0.0, 0.0))
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """URDF's rotation of roll, pitch, yaw (rad): RotZ(yaw) RotY(pitch) RotX(roll)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+@dataclass(frozen=True)
 class Arm:
     path: Path
     name: str
@@ -132,35 +168,45 @@ class Arm:
     source: str
     notes: str
     joints: tuple[Joint, ...]
-    tool: tuple[float, float, float]  # m, in the last joint frame
+    tool_frame: Pose     # the tool frame in the last joint frame
+    base: Pose           # frame 0 of the DH rows in the arm's base frame
     gripper: Gripper | None
     teleop: Teleop
     sha256: str  # of the file bytes
+
+    @property
+    def tool(self) -> tuple[float, float, float]:
+        """The tool point (m) in the last joint frame."""
+        return self.tool_frame.xyz
 
     def joint_index(self, name: str) -> int:
         return [j.name for j in self.joints].index(name)
 
     @property
     def dh_text(self) -> str:
-        return canonical_dh_text(self.joints, self.tool)
+        return canonical_dh_text(self.joints, self.tool_frame, self.base)
 
     @property
     def dh_hash(self) -> int:
         return zlib.crc32(self.dh_text.encode("ascii"))
 
 
-def canonical_dh_text(joints, tool) -> str:
+def canonical_dh_text(joints, tool: Pose, base: Pose = IDENTITY) -> str:
     """The kinematics as text with fixed precision, so that the CRC-32 does not
-    depend on how the numbers were written in the file (0.05 vs 5e-2)."""
+    depend on how the numbers were written in the file (0.05 vs 5e-2). The
+    base line and the tool's rotation are written only when present, so an
+    arm without them keeps the hash it had before they existed."""
 
     def fixed(x: float) -> str:
         return f"{round(x, 6) + 0.0:.6f}"  # + 0.0 turns -0.0 into 0.0
 
     lines = ["wiiarm-dh-v1"]
+    if not base.identity:
+        lines.append(" ".join(["base", *map(fixed, base.xyz + base.rpy)]))
     for j in joints:
         row = (j.dh.alpha, j.dh.a, j.dh.d, j.dh.theta)
         lines.append(" ".join(["P" if j.prismatic else "R", *map(fixed, row)]))
-    lines.append(" ".join(["tool", *map(fixed, tool)]))
+    lines.append(" ".join(["tool", *map(fixed, tool.xyz + (tool.rpy if tool.rotated else ()))]))
     return "\n".join(lines) + "\n"
 
 
@@ -195,18 +241,39 @@ def load_arm(path: Path, bounds=None) -> Arm:
         top.fail("title", "must be a single line")
     source = top.text("source")
     notes = top.text("notes", required=False)
-    tool = top.vector3("tool", LENGTH_BOUND_M, "m")
+    tool = _read_pose(top, "tool", required=True)
+    base = _read_pose(top, "base", required=False)
     joints = _read_joints(top.array_of_tables("joints"), scope)
     gripper_table = top.table("gripper", required=False)
     gripper = None if gripper_table is None else _read_gripper(gripper_table)
     teleop = _read_teleop(top.table("teleop"), joints)
     top.finish()
     _check_channels(joints, gripper, scope)
-    _check_reach(joints, tool, scope)
+    _check_reach(joints, tool.xyz, scope)
 
     return Arm(path=path, name=name, title=title, source=source, notes=notes,
-               joints=joints, tool=tool, gripper=gripper, teleop=teleop,
+               joints=joints, tool_frame=tool, base=base, gripper=gripper, teleop=teleop,
                sha256=hashlib.sha256(data).hexdigest())
+
+
+def _read_pose(top: _Table, key: str, *, required: bool) -> Pose:
+    """`key = { xyz = [..], rpy = [..] }` (rpy optional, deg), or, for the
+    tool, the older `tool = [x, y, z]`."""
+    value = top.peek(key)
+    if value is None and not required:
+        top.mark(key)
+        return IDENTITY
+    if isinstance(value, list) and key == "tool":
+        return Pose(top.vector3(key, LENGTH_BOUND_M, "m"))
+    if value is not None and not isinstance(value, dict):
+        older = "[x, y, z] in m or " if key == "tool" else ""
+        top.fail(key, f"expected {older}{{ xyz = [x, y, z] (m), rpy = [roll, pitch, yaw] (deg) }}, "
+                      f"got {value!r}")
+    t = top.table(key)
+    xyz = t.vector3("xyz", LENGTH_BOUND_M, "m")
+    rpy = t.vector3("rpy", ANGLE_BOUND_DEG, "deg", required=False) or (0.0, 0.0, 0.0)
+    t.finish()
+    return Pose(xyz, tuple(a + 0.0 for a in rpy))
 
 
 @dataclass(frozen=True)
@@ -519,8 +586,16 @@ class _Table:
         value = self._take(key, required)
         return None if value is None else self._checked_number(key, value, lo, hi, unit, above)
 
-    def vector3(self, key, bound, unit) -> tuple[float, float, float]:
-        value = self._take(key, True)
+    def peek(self, key):
+        return self._data.get(key)
+
+    def mark(self, key) -> None:
+        self._known.add(key)
+
+    def vector3(self, key, bound, unit, *, required=True) -> tuple[float, float, float] | None:
+        value = self._take(key, required)
+        if value is None:
+            return None
         if not isinstance(value, list) or len(value) != 3:
             self.fail(key, f"expected [x, y, z] in {unit}, got {value!r}")
         return tuple(self._checked_number(f"{key}[{i}]", x, -bound, bound, unit, False)

@@ -22,6 +22,7 @@ COMMANDS = {
     "demo": ("demo", "run the firmware twin on a scripted session and plot it"),
     "export": ("export", "convert a recorded log to CSV"),
     "gen": ("gen", "generate the C++ arm headers from the arm files"),
+    "import-urdf": ("import_urdf", "an arm file from a URDF's serial chain"),
     "fk": ("kin", "forward kinematics (tool frame, joint frames, Jacobian) of the compiled solver"),
     "ik": ("kin", "WDLS steps of the compiled solver toward a target point (and tool axis)"),
     "params": ("params", "list the device's parameters"),

@@ -91,6 +91,9 @@ def render_arm(arm: Arm) -> str:
     lines += [
         "    },",
         f"    {{{cpp_floats(arm.tool)}}},  // tool, m",
+        f"    {{{cpp_floats(math.radians(a) for a in arm.tool_frame.rpy)}}},  // tool_rpy, rad",
+        f"    {{{cpp_floats(arm.base.xyz)}}},  // base_xyz, m",
+        f"    {{{cpp_floats(math.radians(a) for a in arm.base.rpy)}}},  // base_rpy, rad",
         _gripper_line(arm),
         "    // defaults: lambda, max_target_distance, linear_speed, angular_speed,",
         "    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode",

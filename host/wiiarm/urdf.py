@@ -15,7 +15,11 @@ a row becomes the joint's <origin> and the variable part its <axis xyz="0 0 1">:
 
 with theta_fixed the row's theta offset and, for a prismatic joint, d the
 row's offset (the variable adds to it). Link i carries frame i; the tool is a
-fixed joint to a `tool` link at the arm file's tool point. Geometry is a
+fixed joint to a `tool` link at the arm file's tool frame (point and
+rotation), and an arm file's base transform is a fixed joint from
+`base_link` to a `frame0` link that carries the rows. Numbers are written
+with every digit of the float64, so `wiiarm import-urdf` reads back the
+same kinematics (within 1e-9, tests/host/test_urdf_import.py). Geometry is a
 cylinder per link segment (origin of frame i to origin of frame i+1, or to
 the tool point), just enough to see the arm; it has no inertia (a kinematic
 model, not a dynamic one)."""
@@ -64,8 +68,8 @@ def rpy_of(r):
 
 
 def _num(x: float) -> str:
-    x = 0.0 if abs(x) < EPS else x
-    return f"{x:.9g}"
+    x = 0.0 if abs(x) < EPS else float(x)
+    return repr(x)
 
 
 def _vec(v) -> str:
@@ -102,7 +106,7 @@ def _segment(name: str, vector, radius: float) -> str:
 
 def _reach(arm: Arm) -> float:
     total = sum(abs(j.dh.a) + abs(j.dh.d) for j in arm.joints)
-    total += sum(abs(t) for t in arm.tool)
+    total += sum(abs(t) for t in arm.tool) + sum(abs(t) for t in arm.base.xyz)
     for j in arm.joints:
         if j.prismatic and j.limited:
             total += max(abs(j.min), abs(j.max))
@@ -127,13 +131,21 @@ def to_urdf(arm: Arm) -> str:
            f"<robot name={quoteattr(arm.name)}>\n",
            f'  <material name="wiiarm_link"><color rgba="{_vec(LINK_COLOR)} 1"/></material>\n']
 
-    links = ["base_link"] + [f"link{i}_{j.name}" for i, j in enumerate(arm.joints)]
+    based = not arm.base.identity
+    first = "frame0" if based else "base_link"
+    links = [first] + [f"link{i}_{j.name}" for i, j in enumerate(arm.joints)]
+    if based:
+        out.append('  <link name="base_link">\n'
+                   f'    <visual name="base"><origin xyz="0 0 0"/><geometry>'
+                   f'<cylinder radius="{_num(radius * 3)}" length="{_num(radius)}"/></geometry></visual>\n'
+                   + _segment("base_to_frame0", arm.base.xyz, radius) + "  </link>\n")
     # Each link's segment goes to the next joint's origin (or the tool point).
     for i, link in enumerate(links):
         out.append(f"  <link name={quoteattr(link)}>\n")
         if i == 0:
-            out.append(f'    <visual name="base"><origin xyz="0 0 0"/><geometry>'
-                       f'<cylinder radius="{_num(radius * 3)}" length="{_num(radius)}"/></geometry></visual>\n')
+            if not based:
+                out.append(f'    <visual name="base"><origin xyz="0 0 0"/><geometry>'
+                           f'<cylinder radius="{_num(radius * 3)}" length="{_num(radius)}"/></geometry></visual>\n')
             # The first joint's fixed offset from the base frame (the Lynx 6's
             # d = 0.05 m, the Kesla's column) belongs to the base.
             out.append(_segment("base_segment", joint_origin(arm.joints[0])[0], radius))
@@ -143,6 +155,12 @@ def to_urdf(arm: Arm) -> str:
             out.append(_segment(f"{link}_segment", arm.tool, radius))
         out.append("  </link>\n")
 
+    if based:
+        out.append('  <joint name="base_fixed" type="fixed">\n'
+                   '    <parent link="base_link"/>\n'
+                   '    <child link="frame0"/>\n'
+                   f'    <origin xyz="{_vec(arm.base.xyz)}" rpy="{_vec(math.radians(a) for a in arm.base.rpy)}"/>\n'
+                   "  </joint>\n")
     for i, j in enumerate(arm.joints):
         xyz, rpy = joint_origin(j)
         parent, child = links[i], links[i + 1]
@@ -167,7 +185,7 @@ def to_urdf(arm: Arm) -> str:
                '  <joint name="tool_fixed" type="fixed">\n'
                f"    <parent link={quoteattr(links[-1])}/>\n"
                '    <child link="tool"/>\n'
-               f'    <origin xyz="{_vec(arm.tool)}" rpy="0 0 0"/>\n'
+               f'    <origin xyz="{_vec(arm.tool)}" rpy="{_vec(math.radians(a) for a in arm.tool_frame.rpy)}"/>\n'
                "  </joint>\n")
     out.append("</robot>\n")
     return "".join(out)

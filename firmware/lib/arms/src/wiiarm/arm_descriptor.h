@@ -54,6 +54,9 @@ struct ArmDescriptor {
   uint8_t joints;
   JointSpec joint[kMaxJoints];
   float tool[3];              // m, in the last joint frame
+  float tool_rpy[3];          // rad: tool frame rotation (URDF roll, pitch, yaw) in the last joint frame
+  float base_xyz[3];          // m: frame 0 of the DH rows in the base frame (the URDF's base link)
+  float base_rpy[3];          // rad: its rotation (URDF roll, pitch, yaw)
   GripperSpec gripper;
   TeleopDefaults defaults;
   uint32_t dh_hash;           // CRC-32 of the canonical DH table (kinematics + tool)

@@ -15,7 +15,8 @@ template <int N>
 Chain<N> chainOf(const ArmDescriptor& arm) {
   std::array<DhRow, N> rows{};
   for (int i = 0; i < N; ++i) rows[i] = arm.joint[i].dh;
-  return makeChain<N>(rows, Vec3(arm.tool[0], arm.tool[1], arm.tool[2]));
+  return makeChain<N>(rows, Vec3(arm.tool[0], arm.tool[1], arm.tool[2]), arm.tool_rpy, arm.base_xyz,
+                      arm.base_rpy);
 }
 
 // The mechanical ranges of the arm file are the default (and widest) limits.

@@ -54,6 +54,35 @@ struct FrameT {
   Mat3T<S> R;
 };
 
+// A fixed rigid transform: rotation R (row-major, columns are the frame's
+// axes) and origin t. `moved` is false for the identity (the base) or for a
+// rotation-free tool: decided when the chain is made, so an arm without them
+// pays one predictable branch per call and none of the multiplies.
+struct FixedFrame {
+  float R[3][3];
+  float t[3];
+  bool moved;
+};
+
+// URDF's fixed-axis roll, pitch, yaw (rad): R = RotZ(yaw) RotY(pitch) RotX(roll).
+inline void rpyMatrix(const float rpy[3], float R[3][3]) {
+  const float cr = std::cos(rpy[0]), sr = std::sin(rpy[0]);
+  const float cp = std::cos(rpy[1]), sp = std::sin(rpy[1]);
+  const float cy = std::cos(rpy[2]), sy = std::sin(rpy[2]);
+  R[0][0] = cy * cp, R[0][1] = cy * sp * sr - sy * cr, R[0][2] = cy * sp * cr + sy * sr;
+  R[1][0] = sy * cp, R[1][1] = sy * sp * sr + cy * cr, R[1][2] = sy * sp * cr - cy * sr;
+  R[2][0] = -sp, R[2][1] = cp * sr, R[2][2] = cp * cr;
+}
+
+inline FixedFrame makeFixedFrame(const float xyz[3], const float rpy[3], bool with_translation) {
+  FixedFrame f{};
+  rpyMatrix(rpy, f.R);
+  for (int k = 0; k < 3; ++k) f.t[k] = xyz[k];
+  f.moved = rpy[0] != 0.f || rpy[1] != 0.f || rpy[2] != 0.f ||
+            (with_translation && (xyz[0] != 0.f || xyz[1] != 0.f || xyz[2] != 0.f));
+  return f;
+}
+
 template <int N>
 struct Chain {
   std::array<DhRow, N> rows;
@@ -62,11 +91,21 @@ struct Chain {
   // rather than twice per joint per control step.
   std::array<float, N> cos_alpha;
   std::array<float, N> sin_alpha;
+  // Frame 0 of the DH rows in the arm's base frame (the URDF's base link):
+  // a general serial chain needs a full 6-DoF transform before the first
+  // row (Khalil-Kleinfinger). Identity on the thesis arms.
+  FixedFrame base;
+  // Rotation of the tool frame relative to the last joint frame (t unused:
+  // the tool point is `tool`). The tool axis of the pose task is this
+  // frame's z. Identity on the thesis arms.
+  FixedFrame tool_rotation;
 };
 
 template <int N>
-Chain<N> makeChain(const std::array<DhRow, N>& rows, const Vec3& tool) {
-  Chain<N> c{rows, tool, {}, {}};
+Chain<N> makeChain(const std::array<DhRow, N>& rows, const Vec3& tool, const float tool_rpy[3] = nullptr,
+                   const float base_xyz[3] = nullptr, const float base_rpy[3] = nullptr) {
+  static constexpr float kZero[3] = {0.f, 0.f, 0.f};
+  Chain<N> c{rows, tool, {}, {}, {}, {}};
   for (int i = 0; i < N; ++i) {
     c.cos_alpha[i] = std::cos(rows[i].alpha);
     c.sin_alpha[i] = std::sin(rows[i].alpha);
@@ -75,7 +114,30 @@ Chain<N> makeChain(const std::array<DhRow, N>& rows, const Vec3& tool) {
     if (std::fabs(c.cos_alpha[i]) < 1e-7f) c.cos_alpha[i] = 0.f;
     if (std::fabs(c.sin_alpha[i]) < 1e-7f) c.sin_alpha[i] = 0.f;
   }
+  c.base = makeFixedFrame(base_xyz ? base_xyz : kZero, base_rpy ? base_rpy : kZero, true);
+  c.tool_rotation = makeFixedFrame(kZero, tool_rpy ? tool_rpy : kZero, false);
   return c;
+}
+
+// v <- R v (+ t for a point): from frame 0 of the rows to the base frame.
+template <typename S>
+WIIARM_HOT_INLINE void toBase(const FixedFrame& f, S* v, bool point) {
+  const S v0 = v[0], v1 = v[1], v2 = v[2];
+#pragma GCC unroll 3
+  for (int k = 0; k < 3; ++k)
+    v[k] = S(f.R[k][0]) * v0 + S(f.R[k][1]) * v1 + S(f.R[k][2]) * v2 + (point ? S(f.t[k]) : S(0));
+}
+
+// The tool frame's axes from the last joint frame's: [x y z] <- [x y z] R_tool.
+template <typename S>
+WIIARM_HOT_INLINE void rotateTool(const FixedFrame& f, S* x, S* y, S* z) {
+#pragma GCC unroll 3
+  for (int k = 0; k < 3; ++k) {
+    const S a = x[k], b = y[k], c = z[k];
+    x[k] = a * S(f.R[0][0]) + b * S(f.R[1][0]) + c * S(f.R[2][0]);
+    y[k] = a * S(f.R[0][1]) + b * S(f.R[1][1]) + c * S(f.R[2][1]);
+    z[k] = a * S(f.R[0][2]) + b * S(f.R[1][2]) + c * S(f.R[2][2]);
+  }
 }
 
 // The chain recursion. Eq. A.5 as column operations on the running rotation
@@ -91,8 +153,11 @@ Chain<N> makeChain(const std::array<DhRow, N>& rows, const Vec3& tool) {
 // After joint i, visit(i, k, x[k], y[k], z[k], p[k]) for k = 0, 1, 2 sees
 // component k of joint frame i: z is joint i's axis, p lies on it (frame i of
 // Craig's numbering, 0-based like the joints). At the end last(x, y, z, p)
-// sees the last joint frame, which the tool shares except for its origin.
-// Both are inlined into the unrolled loop: what they do not store costs
+// sees the last joint frame. All of it is in frame 0 of the rows: the base
+// transform (Chain::base) and the tool rotation are applied by the callers
+// to what they keep, after the pass, so that the pass itself -- whose first
+// joint folds to a few operations from the identity start -- is the same
+// code for every arm. Both are inlined into the unrolled loop: what they do not store costs
 // nothing, and the running frame stays in registers.
 template <int N, typename S, typename Visit, typename Last>
 WIIARM_HOT_INLINE void walkChain(const Chain<N>& chain, const VecN<N, S>& q, Visit&& visit, Last&& last) {
@@ -128,9 +193,24 @@ template <int N, typename S = float>
 struct ChainPose {
   S axis[N][3];    // z of joint frame i (joint i's axis), base frame
   S origin[N][3];  // origin of joint frame i
-  S x[3], y[3], z[3];  // tool frame axes (those of the last joint frame)
+  S x[3], y[3], z[3];  // tool frame axes (the last joint frame's, turned by the tool rotation)
   S tool[3];       // tool point
 };
+
+// Everything of a ChainPose from frame 0 of the rows into the base frame.
+// A rigid transform keeps lengths and angles, so the Jacobian built from the
+// moved axes, origins and tool point is the moved Jacobian.
+template <int N, typename S>
+WIIARM_HOT_INLINE void poseToBase(const FixedFrame& base, ChainPose<N, S>& cp) {
+  for (int i = 0; i < N; ++i) {
+    toBase<S>(base, cp.axis[i], false);
+    toBase<S>(base, cp.origin[i], true);
+  }
+  toBase<S>(base, cp.x, false);
+  toBase<S>(base, cp.y, false);
+  toBase<S>(base, cp.z, false);
+  toBase<S>(base, cp.tool, true);
+}
 
 template <int N, typename S>
 WIIARM_HOT_INLINE void chainPose(const Chain<N>& chain, const VecN<N, S>& q, ChainPose<N, S>& out) {
@@ -148,6 +228,8 @@ WIIARM_HOT_INLINE void chainPose(const Chain<N>& chain, const VecN<N, S>& q, Cha
           out.tool[k] = p[k] + tx * x[k] + ty * y[k] + tz * z[k];
         }
       });
+  if (chain.tool_rotation.moved) rotateTool<S>(chain.tool_rotation, out.x, out.y, out.z);
+  if (chain.base.moved) poseToBase<N, S>(chain.base, out);
 }
 
 // Column i of the position Jacobian: z_i x (p_tool - o_i) for a revolute
@@ -189,6 +271,17 @@ void forwardKinematics(const Chain<N>& chain, const VecN<N, S>& q, Vec3T<S>& p_o
         for (int k = 0; k < 3; ++k) p_out[k] = p[k] + tx * x[k] + ty * y[k] + tz * z[k];
       });
   if (jac != nullptr) positionJacobian<N, S>(chain, axis, origin, p_out.data(), *jac);
+  if (chain.base.moved) {
+    // Cheaper than moving every axis and origin: the Jacobian's columns are
+    // directions, so they turn with the base; the point also moves.
+    toBase<S>(chain.base, p_out.data(), true);
+    if (jac != nullptr)
+      for (int i = 0; i < N; ++i) {
+        S col[3] = {(*jac)(0, i), (*jac)(1, i), (*jac)(2, i)};
+        toBase<S>(chain.base, col, false);
+        for (int k = 0; k < 3; ++k) (*jac)(k, i) = col[k];
+      }
+  }
 }
 
 // Everything about a pose: the tool frame; if frames != nullptr, every joint
@@ -215,12 +308,27 @@ void forwardFrames(const Chain<N>& chain, const VecN<N, S>& q, FrameT<S>& tool,
       [&](const S* x, const S* y, const S* z, const S* p) {
         for (int k = 0; k < 3; ++k) {
           cp.tool[k] = p[k] + tx * x[k] + ty * y[k] + tz * z[k];
-          tool.p[k] = cp.tool[k];
-          tool.R(k, 0) = x[k];
-          tool.R(k, 1) = y[k];
-          tool.R(k, 2) = z[k];
+          cp.x[k] = x[k], cp.y[k] = y[k], cp.z[k] = z[k];
         }
       });
+  if (chain.tool_rotation.moved) rotateTool<S>(chain.tool_rotation, cp.x, cp.y, cp.z);
+  if (chain.base.moved) {
+    poseToBase<N, S>(chain.base, cp);
+    for (int i = 0; frames != nullptr && i < N; ++i) {
+      toBase<S>(chain.base, frames[i].p.data(), true);
+      for (int c = 0; c < 3; ++c) {
+        S col[3] = {frames[i].R(0, c), frames[i].R(1, c), frames[i].R(2, c)};
+        toBase<S>(chain.base, col, false);
+        for (int k = 0; k < 3; ++k) frames[i].R(k, c) = col[k];
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    tool.p[k] = cp.tool[k];
+    tool.R(k, 0) = cp.x[k];
+    tool.R(k, 1) = cp.y[k];
+    tool.R(k, 2) = cp.z[k];
+  }
   if (jac6 != nullptr) {
     auto top = jac6->template topRows<3>();
     positionJacobian<N, S>(chain, cp.axis, cp.origin, cp.tool, top);

@@ -3,12 +3,14 @@
 
 #include "wiiarm/generated/arm_kesla2024.h"
 #include "wiiarm/generated/arm_lynx6.h"
+#include "wiiarm/generated/arm_so100.h"
+#include "wiiarm/generated/arm_so101.h"
 #include "wiiarm/generated/arm_workpartner.h"
 
 namespace wiiarm {
 
 // Sorted by arm name; look an arm up by name, not by position.
-inline constexpr const ArmDescriptor* kAllArms[] = {&kArmKesla2024, &kArmLynx6, &kArmWorkpartner};
-inline constexpr int kArmCount = 3;
+inline constexpr const ArmDescriptor* kAllArms[] = {&kArmKesla2024, &kArmLynx6, &kArmSo100, &kArmSo101, &kArmWorkpartner};
+inline constexpr int kArmCount = 5;
 
 }  // namespace wiiarm

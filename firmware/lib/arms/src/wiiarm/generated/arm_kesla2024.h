@@ -35,6 +35,9 @@ inline constexpr ArmDescriptor kArmKesla2024 = {
         {},  // [5] unused, zero-filled
     },
     {0.0f, 0.0f, 2.7f},  // tool, m
+    {0.0f, 0.0f, 0.0f},  // tool_rpy, rad
+    {0.0f, 0.0f, 0.0f},  // base_xyz, m
+    {0.0f, 0.0f, 0.0f},  // base_rpy, rad
     {},  // gripper: none
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
     //           prismatic_speed, sphere_center, wrist_rotate, joint_mode

@@ -39,6 +39,9 @@ inline constexpr ArmDescriptor kArmLynx6 = {
         {},  // [5] unused, zero-filled
     },
     {0.0f, 0.0f, 0.146f},  // tool, m
+    {0.0f, 0.0f, 0.0f},  // tool_rpy, rad
+    {0.0f, 0.0f, 0.0f},  // base_xyz, m
+    {0.0f, 0.0f, 0.0f},  // base_rpy, rad
     {true, 5, 60, 120, 972, 1445, 1.0f},  // gripper: present, channel, raw_open, raw_closed, us_open, us_closed, speed
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
     //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
