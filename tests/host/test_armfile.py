@@ -191,6 +191,18 @@ BAD_CASES = [
     ("name-not-file-stem", edit('name = "testarm"', 'name = "otherarm"'), None, "name", "file name"),
     ("tool-wrong-length", edit("tool = [0.0, 0.0, 0.1]", "tool = [0.0, 0.1]"),
      None, "tool", "[x, y, z]"),
+    ("tool-frame-rpy-wrong-length", edit("tool = [0.0, 0.0, 0.1]", "tool = { xyz = [0.0, 0.0, 0.1], rpy = [1.0] }"),
+     None, "tool.rpy", "[x, y, z]"),
+    ("tool-frame-unknown-key", edit("tool = [0.0, 0.0, 0.1]", "tool = { xyz = [0.0, 0.0, 0.1], rot = [0, 0, 0] }"),
+     None, "tool.rot", "unknown key"),
+    ("tool-not-a-vector-or-table", edit("tool = [0.0, 0.0, 0.1]", 'tool = "up"'),
+     None, "tool", "{ xyz = [x, y, z] (m), rpy"),
+    ("base-rpy-not-finite", edit("tool = [0.0, 0.0, 0.1]", "tool = [0.0, 0.0, 0.1]\nbase = { xyz = [0, 0, 0], rpy = [0, nan, 0] }"),
+     None, "base.rpy[1]", "finite"),
+    ("base-xyz-missing", edit("tool = [0.0, 0.0, 0.1]", "tool = [0.0, 0.0, 0.1]\nbase = { rpy = [0, 0, 90] }"),
+     None, "base.xyz", "missing"),
+    ("base-as-a-plain-vector", edit("tool = [0.0, 0.0, 0.1]", "tool = [0.0, 0.0, 0.1]\nbase = [0, 0, 1]"),
+     None, "base", "{ xyz = [x, y, z] (m)"),
     ("lambda-not-positive", edit("lambda = 0.05", "lambda = 0.0"),
      None, "teleop.lambda", "outside (0, 10]"),
     ("prismatic-speed-missing", edit("prismatic_speed = 0.05\n", ""),
@@ -381,9 +393,31 @@ def test_all_arms_rejects_a_directory_without_arm_files(tmp_path):
         all_arms(tmp_path)
 
 
-def test_the_three_arm_files_load():
+def test_base_and_tool_frame_read_and_only_they_change_the_hash(tmp_path):
+    def arm_with(tool_and_base):
+        p = tmp_path / "testarm.toml"
+        p.write_text(VALID_ARM.replace("tool = [0.0, 0.0, 0.1]", tool_and_base))
+        return load_arm(p)
+    plain = arm_with("tool = [0.0, 0.0, 0.1]")
+    assert plain.base.identity and not plain.tool_frame.rotated and plain.tool == (0.0, 0.0, 0.1)
+    same = arm_with("tool = { xyz = [0.0, 0.0, 0.1] }\nbase = { xyz = [0, 0, 0], rpy = [0, 0, 0] }")
+    assert same.dh_hash == plain.dh_hash and same.dh_text == plain.dh_text
+    framed = arm_with("tool = { xyz = [0.0, 0.0, 0.1], rpy = [0, 90, 0] }\nbase = { xyz = [0.1, 0, 0], rpy = [0, 0, 45] }")
+    assert framed.tool_frame.rpy == (0.0, 90.0, 0.0) and framed.base.xyz == (0.1, 0.0, 0.0)
+    assert framed.dh_text.splitlines()[1] == "base 0.100000 0.000000 0.000000 0.000000 0.000000 45.000000"
+    assert framed.dh_text.splitlines()[-1] == "tool 0.000000 0.000000 0.100000 0.000000 90.000000 0.000000"
+    np.testing.assert_allclose(framed.base.matrix()[:3, 0], [math.sqrt(0.5), math.sqrt(0.5), 0], atol=1e-15)
+    np.testing.assert_allclose(framed.tool_frame.matrix()[:3, 2], [1, 0, 0], atol=1e-15)   # pitch 90: z -> x
+
+
+def test_the_shipped_arm_files_load():
     arms = {arm.name: arm for arm in all_arms()}
-    assert sorted(arms) == ["kesla2024", "lynx6", "workpartner"]
+    assert sorted(arms) == ["kesla2024", "lynx6", "so100", "so101", "workpartner"]
+    for name in ("kesla2024", "lynx6", "workpartner"):   # DH-table arms: no base, no tool rotation
+        assert arms[name].base.identity and not arms[name].tool_frame.rotated
+    so101 = arms["so101"]
+    assert not so101.base.identity and so101.tool_frame.rotated
+    assert [j.name for j in so101.joints] == ["shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll"]
     lynx, kesla, workpartner = arms["lynx6"], arms["kesla2024"], arms["workpartner"]
 
     assert [j.servo.channel for j in lynx.joints] == [0, 1, 2, 3, 4] and lynx.gripper.channel == 5

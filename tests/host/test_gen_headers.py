@@ -75,7 +75,7 @@ def test_output_is_byte_identical_on_rerun_and_elsewhere(arms_dir, tmp_path, cap
 
     assert gen(moved_arms, second) == 0
     assert snapshot(second) == written
-    assert sorted(written) == ["all_arms.h", "arm_kesla2024.h", "arm_lynx6.h", "arm_workpartner.h"]
+    assert sorted(written) == ["all_arms.h", "arm_kesla2024.h", "arm_lynx6.h", "arm_so100.h", "arm_so101.h", "arm_workpartner.h"]
 
 
 def change_arm_file(arms_dir, out):
@@ -121,7 +121,7 @@ def test_check_on_an_empty_directory_lists_every_header_missing(arms_dir, tmp_pa
     out = tmp_path / "out"
     assert gen(arms_dir, out, "--check") == 1
     missing = [line for line in capsys.readouterr().err.splitlines() if line.startswith("missing: ")]
-    assert len([m for m in missing if m.endswith(".h")]) == 4
+    assert len([m for m in missing if m.endswith(".h")]) == 6
     assert [m for m in missing if not m.endswith(".h")] == [f"missing: {tmp_path / 'out_protocol.json'}"]
     assert not out.exists()
 
@@ -153,7 +153,7 @@ def test_headers_compile_cleanly_and_are_constexpr(arms_dir, include_dir, tmp_pa
     assert gen(arms_dir, include_dir / "wiiarm" / "generated") == 0
     output = compile_and_run("""
 #include "wiiarm/generated/all_arms.h"
-static_assert(wiiarm::kArmCount == 3, "three arms");
+static_assert(wiiarm::kArmCount == 5, "five arms");
 static_assert(wiiarm::kArmLynx6.joints == 5, "Lynx 6 joints");
 static_assert(wiiarm::kArmLynx6.joint[3].servo.raw_b == 240, "Lynx 6 wrist calibration");
 static_assert(wiiarm::kArmKesla2024.joint[3].dh.type == wiiarm::JointType::Prismatic, "extension");
@@ -196,7 +196,12 @@ int main() {
       put(p + "raw_a", j.servo.raw_a); put(p + "raw_b", j.servo.raw_b);
       put(p + "us_a", j.servo.us_a); put(p + "us_b", j.servo.us_b);
     }
-    for (int k = 0; k < 3; ++k) put("tool" + std::to_string(k), d.tool[k]);
+    for (int k = 0; k < 3; ++k) {
+      put("tool" + std::to_string(k), d.tool[k]);
+      put("tool_rpy" + std::to_string(k), d.tool_rpy[k]);
+      put("base_xyz" + std::to_string(k), d.base_xyz[k]);
+      put("base_rpy" + std::to_string(k), d.base_rpy[k]);
+    }
     const GripperSpec& g = d.gripper;
     put("gripper.present", g.present); put("gripper.channel", g.channel);
     put("gripper.raw_open", g.raw_open); put("gripper.raw_closed", g.raw_closed);
@@ -241,6 +246,9 @@ def expected_fields(arm) -> dict[str, object]:
                   p + "q_b": si(j.servo.b.value), p + "raw_a": j.servo.a.raw,
                   p + "raw_b": j.servo.b.raw, p + "us_a": j.servo.a.us, p + "us_b": j.servo.b.us})
     f.update({f"tool{k}": v for k, v in enumerate(arm.tool)})
+    f.update({f"tool_rpy{k}": math.radians(v) for k, v in enumerate(arm.tool_frame.rpy)})
+    f.update({f"base_xyz{k}": v for k, v in enumerate(arm.base.xyz)})
+    f.update({f"base_rpy{k}": math.radians(v) for k, v in enumerate(arm.base.rpy)})
     g = arm.gripper
     f.update({"gripper.present": int(g is not None), "gripper.channel": g.channel if g else 0,
               "gripper.raw_open": g.open.raw if g else 0, "gripper.raw_closed": g.closed.raw if g else 0,
@@ -416,10 +424,10 @@ sizes = {{n: len(v) // 2 for n, v in after.items()}}
 print(json.dumps({{'code': code, 'same': before == after, 'sizes': sizes}}))
 """
     run = subprocess.run([UNSHARE, "-rm", "sh", "-c",
-                          f"mount -t tmpfs -o size=16k tmpfs {mnt} && {sys.executable} -c \"$0\"", program],
+                          f"mount -t tmpfs -o size=24k tmpfs {mnt} && {sys.executable} -c \"$0\"", program],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     result = json.loads(run.stdout.strip().splitlines()[-1])
     assert result["code"] == 2 and result["same"], result
-    assert sorted(result["sizes"]) == ["all_arms.h", "arm_kesla2024.h", "arm_lynx6.h", "arm_workpartner.h"]
+    assert sorted(result["sizes"]) == ["all_arms.h", "arm_kesla2024.h", "arm_lynx6.h", "arm_so100.h", "arm_so101.h", "arm_workpartner.h"]
     assert "No space left on device; nothing was changed" in run.stderr, run.stderr

@@ -7,26 +7,16 @@ import math
 
 import numpy as np
 import pytest
-from arm_samples import random_q
+from arm_samples import random_q, rtb_robot
 
 from wiiarm.armfile import all_arms
 from wiiarm.cli import main
 
 rtb = pytest.importorskip("roboticstoolbox")
-from spatialmath import SE3  # noqa: E402  (installed with roboticstoolbox)
 
 ARMS = all_arms()
 
 
-def rtb_robot(arm):
-    links = []
-    for j in arm.joints:
-        alpha, a = math.radians(j.dh.alpha), j.dh.a
-        if j.type == "prismatic":
-            links.append(rtb.PrismaticMDH(theta=math.radians(j.dh.theta), a=a, alpha=alpha, offset=j.dh.d))
-        else:
-            links.append(rtb.RevoluteMDH(d=j.dh.d, a=a, alpha=alpha, offset=math.radians(j.dh.theta)))
-    return rtb.DHRobot(links, tool=SE3(*arm.tool), name=arm.name)
 
 
 def solver_fk(capsys, arm, q):

@@ -9,7 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from arm_samples import random_q
+from arm_samples import random_q, rtb_robot
 
 from wiiarm.armfile import all_arms
 from wiiarm.native import NativeBuildError, ensure_built, extension
@@ -103,18 +103,8 @@ def test_frames_and_pose_step_equal_the_platformio_kin_program(arm, pio_kin):
 
 
 rtb = pytest.importorskip("roboticstoolbox")
-from spatialmath import SE3  # noqa: E402  (installed with roboticstoolbox)
 
 
-def rtb_robot(arm):
-    links = []
-    for j in arm.joints:
-        alpha, a = math.radians(j.dh.alpha), j.dh.a
-        if j.type == "prismatic":
-            links.append(rtb.PrismaticMDH(theta=math.radians(j.dh.theta), a=a, alpha=alpha, offset=j.dh.d))
-        else:
-            links.append(rtb.RevoluteMDH(d=j.dh.d, a=a, alpha=alpha, offset=math.radians(j.dh.theta)))
-    return rtb.DHRobot(links, tool=SE3(*arm.tool), name=arm.name)
 
 
 @pytest.mark.parametrize("arm", ARMS, ids=[a.name for a in ARMS])

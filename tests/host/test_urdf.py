@@ -178,12 +178,12 @@ def _mdh_fk(arm, q):
         m[:3, 3] = (x, y, z)
         return m
 
-    t = np.eye(4)
+    t = arm.base.matrix()
     for j, v in zip(arm.joints, q):
         theta = math.radians(j.dh.theta) + (0.0 if j.prismatic else v)
         d = j.dh.d + (v if j.prismatic else 0.0)
         t = t @ rx(math.radians(j.dh.alpha)) @ tr(j.dh.a, 0, 0) @ rz(theta) @ tr(0, 0, d)
-    return t @ tr(*arm.tool)
+    return t @ arm.tool_frame.matrix()
 
 
 def test_urdf_into_a_pipe_or_device_writes_it_in_place(tmp_path, capsys):
