@@ -166,3 +166,37 @@ def test_solver_steps_match_kdl_wdls(mode):
     for arm in ARMS:
         out = subprocess.run([str(binary), mode, arm], capture_output=True, text=True, check=True).stdout
         assert strict_json(out)["max_abs_dq_difference"] < 1e-5, (arm, mode)
+
+
+@pytest.mark.parametrize("arm", ["lynx6", "so101", "so100"])
+def test_100_of_100_reachable_poses_are_reached_within_1_mm_and_1_degree(arm):
+    """The measure of the solver's native test (PoseStep.ReachesReachablePoses):
+    goals are the point and tool axis of joint values up to 0.6 rad from home
+    (inside the limits), reached from home with the default parameters and
+    no speed limits. The wrist-rotate joint stays at home in the goal: the IK
+    never turns it, and on the SO arms the tool point is off its axis."""
+    solver = pytest.importorskip("wiiarm._native").Solver(arm)
+    spec = ARMS[arm]
+    params = solver.default_params(0.01)
+    params.max_step = np.zeros(len(spec.joints))
+    rng = np.random.default_rng(100)
+    reached, worst = 0, (0.0, 0.0)
+    for _ in range(100):
+        goal = np.array(home(arm))
+        for i, j in enumerate(spec.joints):
+            if j.name != spec.teleop.wrist_rotate:
+                goal[i] = np.clip(goal[i] + rng.uniform(-0.6, 0.6),
+                                  math.radians(j.min) + 0.05, math.radians(j.max) - 0.05)
+        frame = np.asarray(solver.frames(goal))[-1]
+        target, axis = frame[:3, 3], frame[:3, 2]
+        solver.reset()
+        q = np.array(home(arm))
+        for _ in range(2000):
+            q, _ = solver.step_pose(q, target, axis, params)
+        got = np.asarray(solver.frames(q))[-1]
+        err = float(np.linalg.norm(got[:3, 3] - target))
+        ang = math.degrees(math.atan2(np.linalg.norm(np.cross(got[:3, 2], axis)), float(got[:3, 2] @ axis)))
+        worst = (max(worst[0], err), max(worst[1], ang))
+        reached += err < 1e-3 and ang < 1.0
+    print(f"{arm}: {reached} of 100 within 1 mm and 1 deg; worst {worst[0] * 1e3:.3g} mm, {worst[1]:.3g} deg")
+    assert reached == 100, f"{reached} of 100 reached; worst {worst[0] * 1e3:.3g} mm, {worst[1]:.3g} deg"

@@ -41,8 +41,9 @@ def at(r, t0, t1):
     return [x for x in r.ticks if t0 * 1000 <= x["t_ms"] < t1 * 1000]
 
 
-def test_lynx6_holds_the_gripper_while_moving_and_aims_it(tmp_path):
-    r = run(tmp_path, "lynx6", [
+@pytest.mark.parametrize("arm", ["lynx6", "so101"])
+def test_the_gripper_is_held_while_moving_and_aimed(tmp_path, arm):
+    r = run(tmp_path, arm, [
         "0.5 tap 2",                # orientation hold on
         "1.0 press DOWN",           # back 10 cm at 0.05 m/s
         "3.0 release DOWN",
@@ -55,15 +56,15 @@ def test_lynx6_holds_the_gripper_while_moving_and_aims_it(tmp_path):
         "7.5 tap 2",                # off
         "8.0 end",
     ])
-    check_servo_stream(r, load_arm(ARMS_DIR / "lynx6.toml"))
+    check_servo_stream(r, load_arm(ARMS_DIR / f"{arm}.toml"))
     held = at(r, 0.7, 5.4)
     assert all(t["flags"] & FLAG_ORIENT_HOLD for t in held)
-    axes = tool_axes("lynx6", held)
+    axes = tool_axes(arm, held)
     worst = max(degrees(axes[0], a) for a in axes)
     travel = np.linalg.norm(np.array(held[-1]["ee"]) - np.array(held[0]["ee"]))
     assert travel > 0.1, "the tip went 10 cm back and a little down"
     assert worst < 2.0, f"the tool axis drifted {worst:.2f} deg while held"
-    aimed = tool_axes("lynx6", at(r, 6.2, 7.4))
+    aimed = tool_axes(arm, at(r, 6.2, 7.4))
     assert degrees(axes[-1], aimed[-1]) > 5, "aiming turned the tool"
     assert max(degrees(aimed[0], a) for a in aimed) < 2.0, "and it stays aimed"
     assert not any(t["flags"] & FLAG_ORIENT_HOLD for t in at(r, 7.6, 8.0))
