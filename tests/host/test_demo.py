@@ -129,3 +129,31 @@ def test_demo_checks_its_output_before_running(tmp_path, wiiarm, demo_run):
     r = wiiarm("demo", "--out", tmp_path / "missing" / "demo.png")
     assert r.code == 2 and "does not exist" in r.err
     assert demo_run == []
+
+
+def test_demo_on_the_so101_drives_it_from_telemetry(tmp_path, wiiarm, demo_run):
+    """`wiiarm demo --arm so101`: its own session, no servo output (bus servos
+    are the next issue), every joint the IK moves travels, the tool follows
+    the target in reach, orientation hold is on while it should be, and the
+    arm ends at home."""
+    arm = load_arm(ARMS_DIR / "so101.toml")
+    r = wiiarm("demo", "--arm", "so101", "--out", tmp_path / "so101.png")
+    assert r.code == 0, r.err
+    assert "0 bytes to the Mini SSC II" in r.out and "shoulder_lift (telemetry)" in r.out
+    run = demo_run[0]
+    t = np.array([x["t_ms"] for x in run.ticks]) / 1000.0
+    q = np.array([x["q"] for x in run.ticks])[:, :len(arm.joints)]
+    err = np.linalg.norm(np.array([x["target"] for x in run.ticks]) - np.array([x["ee"] for x in run.ticks]), axis=1)
+    for name in ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex"):
+        assert math.degrees(np.ptp(q[:, arm.joint_index(name)])) > MIN_TRAVEL_DEG, name
+    assert err[(t > 1.0) & (t < 14.0)].max() < FOLLOW_MM / 1000
+    held = [(x["flags"] >> 12) & 1 for x, s in zip(run.ticks, t) if 9.0 < s < 11.0]
+    assert held and all(held)
+    assert np.abs(q[-1] - [j.si(j.home) for j in arm.joints]).max() < math.radians(1.0)
+
+
+def test_demo_names_the_arms_with_a_session(tmp_path, wiiarm):
+    r = wiiarm("demo", "--arm", "nosuch", "--out", tmp_path / "x.png")
+    assert r.code == 2 and "no such arm" in r.err
+    r = wiiarm("demo", "--arm", "kesla2024", "--out", tmp_path / "x.png")
+    assert r.code == 2 and "no bundled session (there are for: lynx6, so101)" in r.err

@@ -17,7 +17,7 @@ from wiiarm.cli import UserError
 from wiiarm.native import NativeBuildError, ensure_built
 from wiiarm.paths import REPO
 
-ARMS = ("lynx6", "kesla2024", "workpartner")
+ARMS = ("lynx6", "kesla2024", "workpartner", "so101")
 CALLGRIND_STEPS = 2000
 POSE_BUDGET = 2.0  # instructions of a pose step / a position step, at most
 

@@ -1,9 +1,12 @@
 """`wiiarm demo`: the main job without hardware. Runs the firmware's own
-application loop in this process (the native twin, wiiarm._native) on the
-Lynx 6 with a bundled scripted Wii Remote session, decodes the Mini SSC II
-byte stream it sent, and writes a plot of the target against the end-effector
-path and of the joints against their limits."""
+application loop in this process (the native twin, wiiarm._native) on an arm
+(the Lynx 6 unless --arm says otherwise) with its bundled scripted Wii Remote
+session (data/demo_<arm>.wiis), decodes the Mini SSC II byte stream it sent
+(where the session drives one; the SO-101's bus servos have no output yet, so
+its joints are read from telemetry), and writes a plot of the target against
+the end-effector path and of the joints against their limits."""
 
+import math
 from pathlib import Path
 
 from wiiarm import progress, ssc_decoder, twin
@@ -14,6 +17,10 @@ from wiiarm.paths import ARMS_DIR, DATA_DIR
 SCRIPT = DATA_DIR / "demo_lynx6.wiis"
 
 
+def bundled_script(arm_name: str) -> Path:
+    return DATA_DIR / f"demo_{arm_name}.wiis"
+
+
 def summarize(run, arm):
     ticks = run.ticks
     commands, errors = ssc_decoder.decode(run.ssc)
@@ -22,6 +29,12 @@ def summarize(run, arm):
     raws = {}
     for c in commands:
         raws.setdefault(c.servo, []).append(c.position)
+    if not commands:   # no servo output in this session: the joints as the firmware held them
+        q = [t["q"] for t in ticks]
+        for i, j in enumerate(arm.joints):
+            lo, hi = (min(r[i] for r in q), max(r[i] for r in q))
+            to = (lambda v: v) if j.prismatic else math.degrees
+            lines.append(f"  {j.name:13s} (telemetry): {to(lo):7.1f}..{to(hi):7.1f} (limits {j.min}..{j.max})")
     for j in arm.joints:
         seen = raws.get(j.servo.channel, [])
         if seen:
@@ -34,19 +47,27 @@ def summarize(run, arm):
 
 
 def _run(args):
-    arm = load_arm(ARMS_DIR / "lynx6.toml")
-    script = Path(args.script) if args.script else SCRIPT
+    path = ARMS_DIR / f"{args.arm}.toml"
+    if not path.is_file():
+        known = ", ".join(sorted(p.stem for p in ARMS_DIR.glob("*.toml")))
+        raise UserError(f"--arm {args.arm}: no such arm (known: {known})")
+    arm = load_arm(path)
+    script = Path(args.script) if args.script else bundled_script(arm.name)
+    if not script.is_file():
+        sessions = ", ".join(sorted(p.stem[5:] for p in DATA_DIR.glob("demo_*.wiis")))
+        raise UserError(f"--arm {arm.name}: no bundled session (there are for: {sessions}); "
+                        "give one with --script")
     out = Path(args.out)
     from wiiarm import plots  # matplotlib: only when the command runs
     plots.check_output(out)   # a missing directory is an error before the run, not after
     with progress.task(f"WiiArm demo: the firmware's loop on {script.name}, then the plot") as bar:
         bar.update(note="running the session")
-        run = twin.run_script("lynx6", script)
+        run = twin.run_script(arm.name, script)
         if not run.ticks:
             raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
         bar.update(note="plotting")
         try:
-            plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}",
+            plots.plot_session(run.ticks, arm, out, f"WiiArm demo: {arm.title}, scripted session {script.name}",
                                events=run.events + plots.remote_log_events(run.remote_log))
         except OSError as err:  # the disk filled up meanwhile
             raise UserError(f"cannot write the plot {out}: {err.strerror or err}") from err
@@ -59,5 +80,6 @@ def register(sub):
     p = sub.add_parser("demo", help="run the firmware twin on a scripted session and plot it",
                        description=__doc__)
     p.add_argument("--out", default="wiiarm-demo.png", help="plot file (default wiiarm-demo.png)")
+    p.add_argument("--arm", default="lynx6", help="arm (default lynx6; a bundled session exists for lynx6 and so101)")
     p.add_argument("--script", help="another scripted session (default: the bundled one)")
     p.set_defaults(func=_run)

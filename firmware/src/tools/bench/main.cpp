@@ -73,6 +73,12 @@ Inputs makeInputs(const ArmDescriptor& arm, int n) {
 
 KDL::Chain kdlChain(const ArmDescriptor& arm) {
   KDL::Chain chain;
+  // The base transform, where the arm has one (KDL's RPY is URDF's roll, pitch, yaw).
+  const float* b = arm.base_xyz;
+  const float* br = arm.base_rpy;
+  if (b[0] != 0.f || b[1] != 0.f || b[2] != 0.f || br[0] != 0.f || br[1] != 0.f || br[2] != 0.f)
+    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
+                                  KDL::Frame(KDL::Rotation::RPY(br[0], br[1], br[2]), KDL::Vector(b[0], b[1], b[2]))));
   for (int i = 0; i < arm.joints; ++i) {
     const DhRow& r = arm.joint[i].dh;
     // Modified DH: RotX(alpha) TransX(a), then the joint, then RotZ(theta) TransZ(d).
@@ -87,7 +93,8 @@ KDL::Chain kdlChain(const ArmDescriptor& arm) {
     }
   }
   chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
-                                KDL::Frame(KDL::Vector(arm.tool[0], arm.tool[1], arm.tool[2]))));
+                                KDL::Frame(KDL::Rotation::RPY(arm.tool_rpy[0], arm.tool_rpy[1], arm.tool_rpy[2]),
+                                           KDL::Vector(arm.tool[0], arm.tool[1], arm.tool[2]))));
   // KDL's wdls reads U.topLeftCorner(6,6): below 6 joints it needs padding
   // (orocos_kinematics_dynamics #403). The dummy joint gets weight 0.
   for (int i = arm.joints; i < 6; ++i)
