@@ -74,7 +74,7 @@ PLACEHOLDERS = {
 # other word is prose: a parameter, a file, a value).
 PROGRAMS = ("wiiarm", "wiiarm-twin", "program", "pip", "pio", "git", "bash", "python3", "PYTHONPATH=host")
 
-FILE_SUFFIXES = (".png", ".csv", ".json", ".ndjson", ".urdf")
+FILE_SUFFIXES = (".png", ".csv", ".json", ".ndjson", ".urdf", ".toml")
 
 
 @dataclass
@@ -461,6 +461,9 @@ def check_file(path):
     elif path.suffix == ".urdf":
         root = ET.fromstring(data)
         assert root.tag == "robot" and root.find("link[@name='tool']") is not None, f"{path.name}: no tool link"
+    elif path.suffix == ".toml":   # an arm file (import-urdf): the loader accepts it
+        from wiiarm.armfile import load_arm
+        load_arm(path)
     elif path.suffix == ".csv":
         assert data.split(b"\n", 1)[0].startswith(b"tick,"), f"{path.name}: no header"
 

@@ -2,6 +2,8 @@
 // the analytic Jacobian against finite differences of FK.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "solver_test_support.h"
 
 using namespace wiiarm;
@@ -190,12 +192,21 @@ void checkFrames(const ArmDescriptor& a) {
         EXPECT_LT((lin - z.cross(pt - o)).norm(), 1e-5f);
       }
     }
-    // The tool frame is the last joint frame moved to the tool point.
+    // The tool frame is the last joint frame moved to the tool point and
+    // turned by the tool rotation (URDF rpy: Rz(yaw) Ry(pitch) Rx(roll));
+    // without one, exactly the last joint frame's axes.
     const Frame& last = f[N - 1];
+    const bool rotated = a.tool_rpy[0] != 0.f || a.tool_rpy[1] != 0.f || a.tool_rpy[2] != 0.f;
+    const Eigen::Matrix3f Rt = (Eigen::AngleAxisf(a.tool_rpy[2], Eigen::Vector3f::UnitZ()) *
+                                Eigen::AngleAxisf(a.tool_rpy[1], Eigen::Vector3f::UnitY()) *
+                                Eigen::AngleAxisf(a.tool_rpy[0], Eigen::Vector3f::UnitX())).toRotationMatrix();
     for (int r = 0; r < 3; ++r) {
       float moved = last.p[r];
       for (int c = 0; c < 3; ++c) {
-        EXPECT_EQ(tool.R[r][c], last.R[r][c]);
+        float want = 0.f;
+        for (int k = 0; k < 3; ++k) want += last.R[r][k] * Rt(k, c);
+        if (rotated) EXPECT_NEAR(tool.R[r][c], want, 1e-6f) << a.name;
+        else EXPECT_EQ(tool.R[r][c], last.R[r][c]);
         moved += last.R[r][c] * a.tool[c];
       }
       EXPECT_NEAR(tool.p[r], moved, 1e-6f);

@@ -270,18 +270,17 @@ void forwardKinematics(const Chain<N>& chain, const VecN<N, S>& q, Vec3T<S>& p_o
 #pragma GCC unroll 3
         for (int k = 0; k < 3; ++k) p_out[k] = p[k] + tx * x[k] + ty * y[k] + tz * z[k];
       });
-  if (jac != nullptr) positionJacobian<N, S>(chain, axis, origin, p_out.data(), *jac);
   if (chain.base.moved) {
-    // Cheaper than moving every axis and origin: the Jacobian's columns are
-    // directions, so they turn with the base; the point also moves.
+    // Axes, origins and the tool point into the base frame first, then the
+    // Jacobian from them: the same operations in the same order as
+    // chainPose(), so the position and pose paths give the same bits.
+    for (int i = 0; jac != nullptr && i < N; ++i) {
+      toBase<S>(chain.base, axis[i], false);
+      toBase<S>(chain.base, origin[i], true);
+    }
     toBase<S>(chain.base, p_out.data(), true);
-    if (jac != nullptr)
-      for (int i = 0; i < N; ++i) {
-        S col[3] = {(*jac)(0, i), (*jac)(1, i), (*jac)(2, i)};
-        toBase<S>(chain.base, col, false);
-        for (int k = 0; k < 3; ++k) (*jac)(k, i) = col[k];
-      }
   }
+  if (jac != nullptr) positionJacobian<N, S>(chain, axis, origin, p_out.data(), *jac);
 }
 
 // Everything about a pose: the tool frame; if frames != nullptr, every joint
