@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "wii_report_filter.h"
+#include "wiiarm/bluepad32_admission.h"
 #include "wiiarm/bluepad32_gamepad_map.h"
 
 #include <arduino_platform.h>  // arduino_get_internal_hid_device() (4.2.0+), extern "C" inside
@@ -40,6 +41,11 @@ static_assert(wiiarm::bp32::kModelPS5 == Controller::CONTROLLER_TYPE_PS5Controll
 static_assert(wiiarm::bp32::kMiscSystem == MISC_BUTTON_SYSTEM, "uni_gamepad.h MISC_BUTTON_SYSTEM");
 static_assert(wiiarm::bp32::kMiscSelect == MISC_BUTTON_SELECT, "uni_gamepad.h MISC_BUTTON_SELECT");
 static_assert(wiiarm::bp32::kMiscStart == MISC_BUTTON_START, "uni_gamepad.h MISC_BUTTON_START");
+static_assert(wiiarm::bp32::kClassNone == UNI_CONTROLLER_CLASS_NONE, "uni_controller.h");
+static_assert(wiiarm::bp32::kClassGamepad == UNI_CONTROLLER_CLASS_GAMEPAD, "uni_controller.h");
+static_assert(wiiarm::bp32::kClassMouse == UNI_CONTROLLER_CLASS_MOUSE, "uni_controller.h");
+static_assert(wiiarm::bp32::kClassKeyboard == UNI_CONTROLLER_CLASS_KEYBOARD, "uni_controller.h");
+static_assert(wiiarm::bp32::kClassBalanceBoard == UNI_CONTROLLER_CLASS_BALANCE_BOARD, "uni_controller.h");
 static_assert(wiiarm::bp32::kSubtypeNone == CONTROLLER_SUBTYPE_NONE, "uni_controller.h");
 static_assert(wiiarm::bp32::kSubtypeWiimoteHorizontal == CONTROLLER_SUBTYPE_WIIMOTE_HORIZONTAL, "uni_controller.h");
 static_assert(wiiarm::bp32::kSubtypeWiimoteVertical == CONTROLLER_SUBTYPE_WIIMOTE_VERTICAL, "uni_controller.h");
@@ -61,16 +67,17 @@ namespace {
 // while it connects (A: accel, report 0x31; +: vertical; none: sideways,
 // 0x30 without accelerometer; a Nunchuk: 0x32, or 0x35 with A held). There
 // is no Arduino API to change it, but the C parser exports
-// uni_hid_parser_wii_set_mode() and uni_hid_parser_wii_request_report_type()
-// (uni_hid_parser_wii.h). The uni_hid_device_t may only be touched from the
+// uni_hid_parser_wii_set_mode() (uni_hid_parser_wii.h), and the report mode
+// is one output report (the filter sends it). The uni_hid_device_t may only be touched from the
 // BTstack thread (arduino_platform.h), hence
 // btstack_run_loop_execute_on_main_thread(), the mechanism Bluepad32's own
 // *_safe functions use (bt/uni_bt.c).
 //
 // The probe reads the subtype Bluepad32 chose, forces accelerometer reports
-// where wanted (WIIARM_BP32_FORCE_ACCEL), and requests the report mode that
-// is then in use (bp32::reportToRequest: the same again, or 0x31 instead of
-// the undecodable 0x35). It runs at each connection and again whenever a
+// where wanted (WIIARM_BP32_FORCE_ACCEL), installs the report filter and
+// has it request the report mode that is then in use, with continuous
+// reporting (bp32::dataModeReport; Bluepad32's own request is on-change
+// only, so a remote lying still would look silent). It runs at each connection and again whenever a
 // connected remote goes silent (bp32::reprobeDue): Bluepad32 ignores
 // unrequested status reports and never re-sends the mode, after which a
 // remote stops reporting.
@@ -120,9 +127,9 @@ void probeOnBtThread(void* /*context*/) {
 #endif
         const bool nunchuk =
             sub == CONTROLLER_SUBTYPE_WIIMOTE_NUNCHUK || sub == CONTROLLER_SUBTYPE_WIIMOTE_NUNCHUK_ACCEL;
-        // The filter decodes 0x35 (and 0x32), so a Nunchuk no longer costs the tilt.
-        const uint8_t want = wiiarm::esp32::installWiiReportFilter(d, nunchuk, accel);
-        uni_hid_parser_wii_request_report_type(d, static_cast<wii_report_type_t>(want));
+        // The filter decodes 0x35 (and 0x32), so a Nunchuk no longer costs
+        // the tilt; it asks for the mode itself, continuous.
+        wiiarm::esp32::installWiiReportFilter(d, nunchuk, accel);
       }
       g_report.store(wiiarm::esp32::wiiReportFilterMode());
     }
@@ -166,14 +173,13 @@ void Bluepad32RemoteLink::onConnected(ControllerPtr ctl) {
     ctl->disconnect();  // one device at a time
     return;
   }
-  const int model = ctl->getModel();
-  const bool gamepad = bp32::isStandardGamepad(model) && ctl->isGamepad();
-  if (model != Controller::CONTROLLER_TYPE_WiiController && !gamepad) {
-    ctl->disconnect();  // neither a Wii Remote nor a pad with the standard layout
+  // The model only: the class is read after the first report (bp32::DeviceAdmission).
+  if (!admission_.connect(ctl->getModel())) {
+    ctl->disconnect();  // neither a Wii device nor a pad with the standard layout
     return;
   }
   ctl_ = ctl;
-  gamepad_ = gamepad;
+  gamepad_ = admission_.gamepad();
   caps_ = ctl->getProperties().flags;
   connect_pending_ = true;
   connected_ms_ = clock_.millis();
@@ -198,6 +204,7 @@ void Bluepad32RemoteLink::onDisconnected(ControllerPtr ctl) {
 void Bluepad32RemoteLink::drop(uint32_t /*now_ms*/) {
   ctl_ = nullptr;
   gamepad_ = false;
+  admission_.disconnect();
   caps_ = 0;
   connect_pending_ = false;
   memory_ = bp32::LinkMemory{};
@@ -210,9 +217,15 @@ InputSample Bluepad32RemoteLink::poll(uint32_t now_ms) {
   BP32.update();  // fetches the latest data; fires onConnected / onDisconnected
 
   if (ctl_ != nullptr && !ctl_->isConnected()) drop(now_ms);
+  // The class, once this connection's first report is in: a Balance Board,
+  // or anything not reporting as a gamepad, goes.
+  if (ctl_ != nullptr && !admission_.keep(ctl_->hasData(), static_cast<int>(ctl_->getClass()))) {
+    ctl_->disconnect();
+    drop(now_ms);
+  }
   if (ctl_ != nullptr && !gamepad_ && g_probe_done.load()) {
     const int sub = g_probe_subtype.load();
-    if ((sub >= 0 && !isWiiRemoteSubtype(sub)) || ctl_->isBalanceBoard()) {
+    if (sub >= 0 && !isWiiRemoteSubtype(sub)) {
       ctl_->disconnect();  // a Wii U Pro, Classic Controller, Balance Board...: not a remote
       drop(now_ms);
     }

@@ -14,6 +14,9 @@
 //   a Wii U Pro / Classic / Balance Board / uDraw) and the standard gamepads
 //   (bp32::isStandardGamepad: DualShock 4, DualSense, Switch Pro, Xbox
 //   Wireless); anything else, or a second device, is disconnected. The
+//   model is decided at the connection, the class (gamepad, not Balance
+//   Board or mouse) after the first report: Bluepad32 fills it in only with
+//   report data (bp32::DeviceAdmission). The
 //   pairing lockout (allowNewConnections) is Bluepad32's scanning switch, so
 //   it applies to every device alike.
 // - LEDs and rumble go out only on change: Bluepad32 queues them (16 deep,
@@ -39,6 +42,7 @@
 
 #include <Bluepad32.h>
 
+#include "wiiarm/bluepad32_admission.h"
 #include "wiiarm/bluepad32_wii_map.h"
 #include "wiiarm/hal.h"
 
@@ -73,6 +77,7 @@ class Bluepad32RemoteLink : public RemoteLink {
 
   Clock& clock_;
   ControllerPtr ctl_ = nullptr;
+  bp32::DeviceAdmission admission_;  // model at the connection, class at the first report
   bool gamepad_ = false;  // ctl_ is a standard gamepad, not a Wii Remote
   uint16_t caps_ = 0;     // ControllerProperties::flags of ctl_ (rumble, player LEDs, light bar)
   bool connect_pending_ = false;  // ctl_ just connected: probe and LEDs not settled yet

@@ -79,7 +79,9 @@ uint8_t installWiiReportFilter(uni_hid_device_t* d, bool nunchuk, bool accel) {
     g_last = uni_gamepad_t{};
   }
   const uint8_t mode = g_port.reportMode();
-  g_mode.store(mode);
+  // Right after Bluepad32's own request (flags 0x00, on-change only): the
+  // same mode, continuous (bp32::dataModeReport).
+  send(d, bp32::dataModeReport(mode));
   return mode;
 }
 

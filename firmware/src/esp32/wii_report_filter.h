@@ -10,9 +10,10 @@
 // filter decodes are written into Bluepad32's gamepad fields in the layout
 // of its own 0x32 decoding, with kDecodedMarker in the otherwise unused
 // `brake` field so the Arduino side knows the layout of exactly that data.
-// Status reports and the handshake's replies carry no data: the last data
-// is put back, so Bluepad32 does not hand the Arduino side an all-released
-// report for them.
+// Status reports, acks and memory replies carry no data: the last data is
+// put back, so Bluepad32 does not hand the Arduino side an all-released
+// report for them; acks and replies never reach Bluepad32's parser (an
+// error ack would restart its set-up).
 //
 // BTstack thread only (uni_hid_device_t may not be touched elsewhere): the
 // probe (bluepad32_remote_link.cpp) installs it and calls onSilence().
@@ -30,9 +31,11 @@ namespace esp32 {
 constexpr int32_t kDecodedMarker = 0x5A35;
 
 // Installs the filter on a Wii Remote's device once per connection (a
-// second call on the same connection changes nothing). nunchuk: Bluepad32
-// found one at connection; accel: accelerometer reports are wanted.
-// Returns the report mode to request now.
+// second call on the same connection changes nothing) and asks for the
+// report mode of what is plugged in, continuous (every data-mode request
+// goes out through bp32::dataModeReport, never Bluepad32's on-change one).
+// nunchuk: Bluepad32 found one at connection; accel: accelerometer reports
+// are wanted. Returns the report mode asked for.
 uint8_t installWiiReportFilter(uni_hid_device_t* d, bool nunchuk, bool accel);
 bool wiiReportFilterInstalled(const uni_hid_device_t* d);
 // The remote is silent: retries a handshake step that got no reply, or asks

@@ -196,10 +196,6 @@ TEST(Bp32Map, LayoutFollowsTheReportModeInUse) {
     EXPECT_EQ(reportInUse(sub, true), kReportCoreAccel) << sub;
     EXPECT_EQ(layoutOf(reportInUse(sub, true), sub), WiiLayout::kSidewaysOrAccel) << sub;
   }
-  // What gets requested again: the mode in use, but never the undecodable 0x35.
-  EXPECT_EQ(reportToRequest(kReportCoreExt8), kReportCoreExt8);
-  EXPECT_EQ(reportToRequest(kReportCore), kReportCore);
-  EXPECT_EQ(reportToRequest(kReportCoreAccelExt16), kReportCoreAccel);
 }
 
 TEST(Bp32Map, SilentRemoteGetsItsReportModeRequestedAgain) {

@@ -94,7 +94,7 @@ TEST(WiiReports, NunchukReportsDecodeIntoTheLayoutOf0x32) {
 
 TEST(WiiReports, OutputReportsFollowWiibrew) {
   const WiiOutReport m = dataModeReport(0x35);
-  EXPECT_EQ(Bytes(m.bytes, m.bytes + m.len), (Bytes{0xA2, 0x12, 0x00, 0x35}));
+  EXPECT_EQ(Bytes(m.bytes, m.bytes + m.len), (Bytes{0xA2, 0x12, 0x04, 0x35}));
   const WiiOutReport w = writeRegisterReport(0xA400F0, 0x55);
   ASSERT_EQ(w.len, 23);
   EXPECT_EQ(Bytes(w.bytes, w.bytes + 8), (Bytes{0xA2, 0x16, 0x04, 0xA4, 0x00, 0xF0, 0x01, 0x55}));
@@ -131,12 +131,12 @@ TEST(WiiExtensionPort, NunchukPluggedInRunsTheHandshakeThenAsksForAccelAndExtens
   EXPECT_EQ(p.out(), (Bytes{0xA2, 0x17, 0x04, 0xA4, 0x00, 0xFA, 0x00, 0x06}));
   EXPECT_EQ(p.feed(readReply(0x00, 0x00)), WiiVerdict::kConsumed);
   EXPECT_EQ(p.port.extension(), WiiExtensionPort::Ext::kNunchuk);
-  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x00, 0x35}));
+  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x04, 0x35}));
   EXPECT_EQ(p.feed(report35(0, 0, 0x80, 0x80, 0x99, nunchuk(10, 0, false, false))), WiiVerdict::kDecoded);
   EXPECT_EQ(p.fields.axis_rx, 40);
   // Pulled out: back to the remote's own reports at once.
   EXPECT_EQ(p.feed(status(false)), WiiVerdict::kStatus);
-  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x00, 0x31}));
+  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x04, 0x31}));
   EXPECT_EQ(p.port.extension(), WiiExtensionPort::Ext::kNone);
   EXPECT_EQ(p.feed(report32(0, 0, nunchuk(0, 0, false, false))), WiiVerdict::kForward);
 }
@@ -148,7 +148,7 @@ TEST(WiiExtensionPort, WithoutAccelerometerTheNunchukModeIs0x32) {
   p.feed(ack(kOutWriteMemory, 0));
   p.feed(ack(kOutWriteMemory, 0));
   p.feed(readReply(0x00, 0x00));
-  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x00, 0x32}));
+  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x04, 0x32}));
   EXPECT_EQ(p.feed(report32(0, 0, nunchuk(0, 0, false, false))), WiiVerdict::kDecoded);
 }
 
@@ -160,7 +160,7 @@ TEST(WiiExtensionPort, ANunchukAtConnectionIsDecodedFromTheStart) {
   EXPECT_EQ(p.feed(report35(0, 0, 0x80, 0x80, 0x80, nunchuk(0, 0, false, false))), WiiVerdict::kDecoded);
   // A status report that changes nothing still stops the data: ask again.
   EXPECT_EQ(p.feed(status(true)), WiiVerdict::kStatus);
-  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x00, 0x35}));
+  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x04, 0x35}));
 }
 
 TEST(WiiExtensionPort, AnotherExtensionOrAFailedStepLeavesTheRemoteReporting) {
@@ -171,7 +171,7 @@ TEST(WiiExtensionPort, AnotherExtensionOrAFailedStepLeavesTheRemoteReporting) {
   p.feed(ack(kOutWriteMemory, 0));
   EXPECT_EQ(p.feed(readReply(0x01, 0x01)), WiiVerdict::kConsumed);  // a Classic Controller
   EXPECT_EQ(p.port.extension(), WiiExtensionPort::Ext::kOther);
-  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x00, 0x31}));
+  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x04, 0x31}));
   EXPECT_EQ(p.feed(report32(0, 0, nunchuk(0, 0, false, false))), WiiVerdict::kForward);
 
   Port q;
@@ -179,7 +179,7 @@ TEST(WiiExtensionPort, AnotherExtensionOrAFailedStepLeavesTheRemoteReporting) {
   q.feed(status(true));
   EXPECT_EQ(q.feed(ack(kOutWriteMemory, 0x07)), WiiVerdict::kConsumed);  // write refused
   EXPECT_EQ(q.port.extension(), WiiExtensionPort::Ext::kOther);
-  EXPECT_EQ(q.out(), (Bytes{0xA2, 0x12, 0x00, 0x31}));
+  EXPECT_EQ(q.out(), (Bytes{0xA2, 0x12, 0x04, 0x31}));
 
   Port r;
   r.port.begin(false, true);
@@ -190,15 +190,52 @@ TEST(WiiExtensionPort, AnotherExtensionOrAFailedStepLeavesTheRemoteReporting) {
   EXPECT_EQ(r.port.extension(), WiiExtensionPort::Ext::kOther);
 }
 
-TEST(WiiExtensionPort, RepliesThatAreNotOursGoToBluepad32) {
+// Bluepad32's process_req_return() restarts its whole set-up on an error
+// ack to a memory write (and asks for its own on-change mode again), and
+// every report it is given reaches the Arduino side as data: once the
+// filter is installed no ack and no memory reply goes to it, ours or not.
+TEST(WiiExtensionPort, AcksAndRepliesNeverReachBluepad32) {
   Port p;
   p.port.begin(false, true);
-  EXPECT_EQ(p.feed(ack(kOutWriteMemory, 0)), WiiVerdict::kForward);  // no handshake running
-  EXPECT_EQ(p.feed(readReply(0, 0)), WiiVerdict::kForward);
+  EXPECT_EQ(p.feed(ack(kOutWriteMemory, 0)), WiiVerdict::kConsumed);     // no handshake running
+  EXPECT_EQ(p.feed(ack(kOutWriteMemory, 0x07)), WiiVerdict::kConsumed);  // an error ack: the dangerous one
+  EXPECT_EQ(p.sent.len, 0) << "a stray ack changes nothing";
+  EXPECT_EQ(p.port.extension(), WiiExtensionPort::Ext::kNone);
+  EXPECT_EQ(p.feed(readReply(0, 0)), WiiVerdict::kConsumed);
+  EXPECT_EQ(p.port.extension(), WiiExtensionPort::Ext::kNone);
+  EXPECT_EQ(p.feed({0x22, 0x00, 0x00, 0x16}), WiiVerdict::kConsumed);  // too short to read its error
+  EXPECT_EQ(p.feed({0x22}), WiiVerdict::kConsumed);
   p.feed(status(true));
-  EXPECT_EQ(p.feed(ack(0x11, 0)), WiiVerdict::kForward);  // an LED report's ack
+  EXPECT_EQ(p.feed(ack(0x11, 0)), WiiVerdict::kConsumed);  // an LED report's ack: not our step
+  EXPECT_EQ(p.sent.len, 0);
   EXPECT_EQ(p.port.extension(), WiiExtensionPort::Ext::kHandshake);
   EXPECT_EQ(p.feed({}), WiiVerdict::kForward);
+
+  // A late error ack of a step already retried and completed.
+  Port q;
+  q.port.begin(false, true);
+  q.feed(status(true));
+  q.feed(ack(kOutWriteMemory, 0));
+  q.feed(ack(kOutWriteMemory, 0));
+  q.feed(readReply(0x00, 0x00));
+  ASSERT_EQ(q.port.extension(), WiiExtensionPort::Ext::kNunchuk);
+  EXPECT_EQ(q.feed(ack(kOutWriteMemory, 0x07)), WiiVerdict::kConsumed);
+  EXPECT_EQ(q.port.extension(), WiiExtensionPort::Ext::kNunchuk);
+  EXPECT_EQ(q.sent.len, 0);
+}
+
+// Every data-mode request asks for continuous reporting (bit 0x04): with
+// on-change reporting a remote lying still sends nothing and the arm takes
+// it for lost.
+TEST(WiiReports, EveryDataModeRequestIsContinuous) {
+  for (uint8_t mode : {kReportCore, kReportCoreAccel, kReportCoreExt8, kReportCoreAccelExt16}) {
+    const WiiOutReport m = dataModeReport(mode);
+    ASSERT_EQ(m.len, 4);
+    EXPECT_EQ(m.bytes[1], kOutDataMode);
+    EXPECT_EQ(m.bytes[2] & kDataModeContinuous, kDataModeContinuous) << int(mode);
+    EXPECT_EQ(m.bytes[2] & 0x01, 0) << "no rumble bit";
+    EXPECT_EQ(m.bytes[3], mode);
+  }
 }
 
 TEST(WiiExtensionPort, ALostReplyIsRetriedThenGivenUp) {
@@ -217,10 +254,10 @@ TEST(WiiExtensionPort, ALostReplyIsRetriedThenGivenUp) {
   t += WiiExtensionPort::kRetryMs;
   p.port.onSilence(t, &p.sent);
   EXPECT_EQ(p.port.extension(), WiiExtensionPort::Ext::kOther);
-  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x00, 0x31}));
+  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x04, 0x31}));
   // Silent without a handshake: the mode of what is plugged in, again.
   p.port.onSilence(t + 5000, &p.sent);
-  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x00, 0x31}));
+  EXPECT_EQ(p.out(), (Bytes{0xA2, 0x12, 0x04, 0x31}));
 }
 
 TEST(WiiExtensionPort, GarbageNeverCrashesAndStaysInRange) {
@@ -233,6 +270,7 @@ TEST(WiiExtensionPort, GarbageNeverCrashesAndStaysInRange) {
   };
   Port p;
   p.port.begin(false, true);
+  int mode_requests = 0;
   const uint8_t ids[] = {0x20, 0x21, 0x22, 0x30, 0x31, 0x32, 0x35, 0x3D};
   for (int i = 0; i < 50000; ++i) {
     Bytes r(next() % 24);
@@ -244,7 +282,19 @@ TEST(WiiExtensionPort, GarbageNeverCrashesAndStaysInRange) {
       for (int a : p.fields.accel) ASSERT_LE(std::abs(a), 512);
     }
     ASSERT_LE(p.sent.len, 23);
+    if (p.sent.len > 0 && p.sent.bytes[1] == kOutDataMode) {
+      ASSERT_EQ(p.sent.bytes[2], kDataModeContinuous) << "report " << i;
+      ++mode_requests;
+    }
+    if (r.size() >= 1 && (r[0] == kReportAck || r[0] == kReportReadData)) {
+      ASSERT_EQ(p.feed(r), WiiVerdict::kConsumed) << "report " << i;
+    }
+    if (i % 97 == 0) {
+      p.port.onSilence(p.now + 1000, &p.sent);
+      if (p.sent.len > 0 && p.sent.bytes[1] == kOutDataMode) ASSERT_EQ(p.sent.bytes[2], kDataModeContinuous);
+    }
   }
+  EXPECT_GT(mode_requests, 100);
 }
 
 }  // namespace

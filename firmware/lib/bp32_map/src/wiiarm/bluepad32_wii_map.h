@@ -114,13 +114,6 @@ constexpr WiiLayout layoutWithFilter(uint8_t report, int subtype) {
   return report == kReportCoreAccelExt16 ? WiiLayout::kNunchuk : layoutOf(report, subtype);
 }
 
-// The report mode to (re)request so that data flows: the one in use, except
-// 0x35, which Bluepad32 cannot decode: 0x31 instead (buttons and tilt; the
-// Nunchuk is then not read).
-constexpr uint8_t reportToRequest(uint8_t in_use) {
-  return in_use == kReportCoreAccelExt16 ? kReportCoreAccel : in_use;
-}
-
 // A connected remote that has been silent this long gets its report mode
 // requested again, and again every kReprobeEveryMs while it stays silent:
 // Bluepad32 ignores unrequested status reports (an extension plugged in,

@@ -117,11 +117,19 @@ struct WiiOutReport {
   uint8_t bytes[23] = {};
   uint8_t len = 0;
 };
+// Byte 2 of a data-mode request (wiibrew "Data Reporting"): 0x04 asks for a
+// report at every sampling even when nothing changed. Bluepad32 sends 0x00
+// (uni_hid_parser_wii_request_report_type), so a remote lying still with no
+// button held reports nothing, which the arm then takes for a lost remote.
+constexpr uint8_t kDataModeContinuous = 0x04;
+
+// Every data-mode request the ESP32 layer sends is built here: continuous,
+// no rumble bit (as Bluepad32's own; a running rumble pulse ends early).
 inline WiiOutReport dataModeReport(uint8_t mode) {
   WiiOutReport o;
   o.bytes[0] = 0xA2;
   o.bytes[1] = kOutDataMode;
-  o.bytes[2] = 0x00;  // not continuous, no rumble (as Bluepad32 sends it)
+  o.bytes[2] = kDataModeContinuous;
   o.bytes[3] = mode;
   o.len = 4;
   return o;
@@ -161,7 +169,7 @@ constexpr uint32_t kRegExtId = 0xA400FA;     // 6 identifier bytes; a Nunchuk: .
 enum class WiiVerdict : uint8_t {
   kForward = 0,  // Bluepad32's parser handles it as before
   kDecoded,      // decoded here (fields set): Bluepad32's parser must not see it
-  kConsumed,     // a reply to the handshake: nobody else's business
+  kConsumed,     // an ack or a memory read reply: nobody else's business
   kStatus,       // a status report: Bluepad32 may see it, but it is no data
 };
 
@@ -217,7 +225,15 @@ class WiiExtensionPort {
         return WiiVerdict::kStatus;
       }
       case kReportAck:
-        if (step_ == 0 || len < 5 || r[3] != kOutWriteMemory) return WiiVerdict::kForward;
+        // Never forwarded once the filter is installed: Bluepad32's set-up
+        // is over by then (its FSM reached LED_UPDATED before the device
+        // was ready), yet its process_req_return() restarts the whole
+        // set-up on an error ack to a memory write (state WII_FSM_SETUP,
+        // and it asks for its own, non-continuous report mode again), and
+        // every forwarded report reaches the Arduino side as an
+        // all-released data report. A late or repeated ack of ours, an ack
+        // of another output report or a short one: consumed, nothing done.
+        if (step_ == 0 || len < 5 || r[3] != kOutWriteMemory) return WiiVerdict::kConsumed;
         if (r[4] != 0) {
           giveUp(send);
         } else if (step_ == 1) {
@@ -231,7 +247,8 @@ class WiiExtensionPort {
         }
         return WiiVerdict::kConsumed;
       case kReportReadData:
-        if (step_ != 3 || len < 12 || r[4] != 0x00 || r[5] != 0xFA) return WiiVerdict::kForward;
+        // Likewise: Bluepad32 reads memory only during its set-up.
+        if (step_ != 3 || len < 12 || r[4] != 0x00 || r[5] != 0xFA) return WiiVerdict::kConsumed;
         if (r[3] & 0x0F) {
           giveUp(send);
         } else {
