@@ -168,3 +168,54 @@ def test_docs_quote_the_board_pins(rel):
     assert not re.search(r"GPIO ?17\b", text), f"{rel} still wires GPIO17 (PSRAM on WROVER)"
     for pin in pwm:
         assert re.search(rf"\b{pin}\b", text)
+
+
+# ---------------------------------------------------------------- Bluetooth
+
+# Gamepads the docs list that Bluepad32 reaches over BLE only (its
+# docs/supported_gamepads.md: Xbox Wireless firmware v5 and newer).
+BLE_ONLY_PADS = ["Xbox"]
+
+
+def test_ble_is_on_where_a_ble_only_pad_is_listed():
+    """With CONFIG_BLUEPAD32_ENABLE_BLE_BY_DEFAULT=n Bluepad32 never scans
+    over BLE (uni_bt_le_scan_start returns at once), so a pad that only
+    speaks BLE can never pair: either BLE is on, or the docs do not offer
+    the pad."""
+    cfg = sdkconfig_defaults()
+    ble = cfg.get("CONFIG_BLUEPAD32_ENABLE_BLE_BY_DEFAULT", "y") == "y"  # Kconfig default y
+    for rel in ["README.md", "docs/hardware.md"]:
+        for pad in BLE_ONLY_PADS:
+            if pad in read(rel):
+                assert ble, f"{rel} lists {pad} pads, but BLE is off in sdkconfig.defaults"
+    # BLE needs the controller's BLE half: dual mode.
+    if ble:
+        assert cfg.get("CONFIG_BTDM_CTRL_MODE_BTDM") == "y"
+        assert int(cfg.get("CONFIG_BTDM_CTRL_BLE_MAX_CONN", "3")) >= 1
+
+
+def test_classic_pairing_of_the_wii_remote_is_kept():
+    """What Bluetooth Classic (the Wii Remote's only protocol) needs, with
+    BLE on beside it: the original ESP32 (the only one with BR/EDR), the
+    controller in dual mode (BLE_ONLY would drop Classic), BTstack as the
+    host, and one more ACL link than Bluepad32 may connect devices (the
+    template's rule, bluepad32 issue 11). Bluepad32 sets BR/EDR up the same
+    way whether BLE is on or not (bt/uni_bt_setup.c), and nothing in
+    sdkconfig can turn its BR/EDR off (uni_bt_bredr.c: always enabled)."""
+    cfg = sdkconfig_defaults()
+    assert cfg["CONFIG_IDF_TARGET"] == "esp32"
+    assert cfg["CONFIG_BT_ENABLED"] == "y"
+    assert cfg["CONFIG_BT_CONTROLLER_ONLY"] == "y"
+    assert cfg["CONFIG_BTDM_CTRL_MODE_BTDM"] == "y"
+    for off in ("CONFIG_BTDM_CTRL_MODE_BLE_ONLY", "CONFIG_BTDM_CTRL_MODE_BR_EDR_ONLY"):
+        assert cfg.get(off, "n") == "n", off
+    assert int(cfg["CONFIG_BTDM_CTRL_BR_EDR_MAX_ACL_CONN"]) >= int(cfg["CONFIG_BLUEPAD32_MAX_DEVICES"]) + 1
+    # The Switch Pro needs GAP security (Kconfig default y); nothing here turns it off.
+    assert cfg.get("CONFIG_BLUEPAD32_GAP_SECURITY", "y") == "y"
+
+
+def test_main_task_stack_has_room_for_btstack_and_bluepad32():
+    """BTstack, Bluepad32 (with BLE's GATT/HID clients), the Wii report
+    filter and initArduino() run on the IDF main task, whose default is
+    3584 bytes (Bluepad32 PR 143 needed 4096 for an Xbox BLE connection)."""
+    assert int(sdkconfig_defaults().get("CONFIG_ESP_MAIN_TASK_STACK_SIZE", "3584")) >= 4096
