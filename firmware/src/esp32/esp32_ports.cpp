@@ -55,6 +55,28 @@ void SerialTextPort::write(const char* data, size_t len) {
 
 // ---------------------------------------------------------------- servo UART
 
+namespace {
+
+// Serial2 without a TX ring buffer, for the baud switch.
+class Serial2Tx final : public UartTx {
+ public:
+  // Without a ring buffer this is the FIFO's exact free space
+  // (uartAvailableForWrite: uart_ll_get_txfifo_len when the ring is 0), and
+  // a write of at most that many bytes returns at once.
+  size_t room() override {
+    const int n = Serial2.availableForWrite();
+    return n > 0 ? static_cast<size_t>(n) : 0u;
+  }
+  void write(const uint8_t* data, size_t len) override { Serial2.write(data, len); }
+  // Sets the divider (uartSetBaudRate); waits for nothing.
+  void setBaud(uint32_t baud) override { Serial2.updateBaudRate(baud); }
+};
+Serial2Tx g_serial2_tx;
+
+uint64_t nowUs() { return static_cast<uint64_t>(esp_timer_get_time()); }
+
+}  // namespace
+
 void UartServoSerial::begin(uint32_t baud, int8_t tx_pin, bool invert) {
   // 0: no ring buffer, the driver writes into the hardware FIFO only
   // (HardwareSerial::setTxBufferSize: sizes <= SOC_UART_FIFO_LEN mean 0).
@@ -62,27 +84,22 @@ void UartServoSerial::begin(uint32_t baud, int8_t tx_pin, bool invert) {
   // begin(baud, config, rxPin, txPin, invert): explicit pins, the defaults
   // differ between cores (2.x: UART2 on 16/17; 3.x: RX2=4, TX2=25).
   Serial2.begin(baud, SERIAL_8N1, kServoRxPin, tx_pin, invert);
-  baud_ = baud;
+  switch_.start(baud, nowUs());
   started_ = true;
 }
 
 void UartServoSerial::setBaud(uint32_t baud) {
-  if (!started_ || baud == 0 || baud == baud_) return;
-  Serial2.flush();  // the FIFO's bytes leave at the old rate first
-  Serial2.updateBaudRate(baud);
-  baud_ = baud;
+  if (!started_ || baud == 0) return;
+  switch_.setBaud(g_serial2_tx, baud, nowUs());  // made once the old rate's bytes are out
+}
+
+void UartServoSerial::service() {
+  if (started_) switch_.service(g_serial2_tx, nowUs());
 }
 
 void UartServoSerial::write(const uint8_t* data, size_t len) {
   if (!started_ || data == nullptr || len == 0) return;
-  // Without a ring buffer this is the FIFO's exact free space
-  // (uartAvailableForWrite: uart_ll_get_txfifo_len when the ring is 0).
-  const int room = Serial2.availableForWrite();
-  if (room < 0 || static_cast<size_t>(room) < len) {
-    dropped_ += static_cast<uint32_t>(len);
-    return;
-  }
-  Serial2.write(data, len);
+  if (!switch_.write(g_serial2_tx, data, len, nowUs())) dropped_ += static_cast<uint32_t>(len);
 }
 
 // ---------------------------------------------------------------- PWM

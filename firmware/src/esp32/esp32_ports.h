@@ -15,6 +15,7 @@
 
 #include "board_pins.h"
 #include "line_budget.h"
+#include "uart_baud_switch.h"
 #include "wiiarm/hal.h"
 
 namespace wiiarm {
@@ -64,19 +65,24 @@ class SerialTextPort final : public TextPort {
 // The application's per-tick byte budget uses the same baud figure, so the
 // FIFO never fills in normal operation; a frame that does not fit is
 // dropped whole (a partial Mini SSC frame would be worse) and counted.
+//
+// A baud change (setting "out.baud") never waits: the bytes in the FIFO
+// leave at the old rate first, and what is written meanwhile is held and
+// sent at the new rate once they have (uart_baud_switch.h). service(),
+// called every loop, makes the switch and sends held bytes even when the
+// application writes nothing.
 class UartServoSerial final : public ServoSerial {
  public:
   void begin(uint32_t baud, int8_t tx_pin, bool invert);
   void write(const uint8_t* data, size_t len) override;
-  // Changes the line speed (setting "out.baud"); first lets the bytes in the
-  // FIFO leave at the old rate (at most one tick's budget of bytes).
   void setBaud(uint32_t baud) override;
   uint32_t droppedBytes() const override { return dropped_; }
-  uint32_t baud() const { return baud_; }
+  uint32_t baud() const { return switch_.baud(); }
+  void service();
 
  private:
   bool started_ = false;
-  uint32_t baud_ = 0;
+  UartBaudSwitch switch_;
   uint32_t dropped_ = 0;
 };
 
