@@ -26,6 +26,7 @@
 #include <arduino_platform.h>
 #include <uni.h>
 
+#include "log_route.h"
 #include "nvs_boot.h"
 
 #if CONFIG_AUTOSTART_ARDUINO
@@ -55,6 +56,9 @@ static void init_nvs(void) {
 }
 
 void app_main(void) {
+  // First: every later log line (IDF, Bluepad32, BTstack) goes through the
+  // console as a whole "# " line (log_route.h).
+  wiiarm_log_route_begin();
   init_nvs();
   // BTstack on the ESP32 VHCI controller.
   btstack_init();

@@ -8,6 +8,7 @@
 #include <esp_arduino_version.h>
 #endif
 
+#include "log_route.h"
 #include "wiiarm/servo_encoders.h"  // pwmDutyForPulse
 
 // Arduino-ESP32 3.0 replaced ledcSetup/ledcAttachPin/ledcWrite(channel) by
@@ -31,6 +32,11 @@ void SerialTextPort::begin(uint32_t baud) {
   Serial.setRxBufferSize(512);
   Serial.setTxBufferSize(kTxRing);
   Serial.begin(baud);
+  // Arduino's own log_x() print with ets_printf straight into UART0's FIFO
+  // (esp32-hal-uart.c log_printfv), past this port: off (they are at
+  // ERROR level anyway). ESP-IDF, Bluepad32 and BTstack output comes through
+  // pumpLogLines().
+  Serial.setDebugOutput(false);
   budget_.start(baud, static_cast<uint64_t>(esp_timer_get_time()));
   // End whatever the boot loader, ESP-IDF or Bluepad32 left half-written on
   // this UART, so the first protocol line starts on a line of its own.
@@ -51,6 +57,19 @@ void SerialTextPort::write(const char* data, size_t len) {
   if (len == 0) return;
   Serial.write(reinterpret_cast<const uint8_t*>(data), len);
   budget_.spend(len);
+  edge_.wrote(data, len);
+}
+
+void SerialTextPort::pumpLogLines() {
+  for (int i = 0; i < kLogLinesPerLoop && edge_.atStart(); ++i) {
+    const size_t len = wiiarm_log_route_next_length();
+    if (len == 0 || len + kLogReserve > writable()) return;
+    char line[WIIARM_LOG_LINE_MAX];
+    const size_t n = wiiarm_log_route_pop(line, sizeof line);
+    if (n == 0) return;
+    Serial.write(reinterpret_cast<const uint8_t*>(line), n);
+    budget_.spend(n);  // a whole line: the edge stays at a line start
+  }
 }
 
 // ---------------------------------------------------------------- servo UART

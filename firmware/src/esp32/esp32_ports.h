@@ -15,6 +15,7 @@
 
 #include "board_pins.h"
 #include "line_budget.h"
+#include "log_lines.h"
 #include "uart_baud_switch.h"
 #include "wiiarm/hal.h"
 
@@ -37,8 +38,9 @@ class EspClock final : public Clock {
 // uart_write_bytes() block once output outruns the line. Instead the port
 // keeps its own budget: every write costs its length plus kWriteOverhead,
 // the line drains baud/10 bytes per second, and writable() is what is left
-// of kBudget (half the ring buffer: room for the headers, wrap-around waste
-// and the odd ESP-IDF log line from another task). The model only ever
+// of kBudget (half the ring buffer: room for the headers and wrap-around
+// waste). Log lines of other tasks go through this port too
+// (pumpLogLines), so nothing else writes to the UART. The model only ever
 // over-estimates what is queued, so a write that fits never blocks.
 class SerialTextPort final : public TextPort {
  public:
@@ -52,9 +54,18 @@ class SerialTextPort final : public TextPort {
   void write(const char* data, size_t len) override;
   size_t writable() override;
   uint32_t droppedBytes() const override { return dropped_; }
+  // Sends queued log lines of other tasks (log_route.h), whole, only where
+  // the console's own output stands at a line start, and only while at
+  // least kLogReserve bytes of budget stay for the console. Called every
+  // loop, after the application's poll.
+  void pumpLogLines();
+
+  static constexpr size_t kLogReserve = 256;
+  static constexpr int kLogLinesPerLoop = 2;
 
  private:
   LineBudget budget_{kBudget, kWriteOverhead};
+  LineEdge edge_;  // the console's own output (protocol lines)
   uint32_t dropped_ = 0;
 };
 

@@ -73,6 +73,8 @@ void loop() {
   // A servo baud change is made here once the old rate's bytes are out, and
   // bytes held meanwhile go out (UartServoSerial: the control task never waits).
   g_servo_serial.service();
+  // Log lines of other tasks, between the console's own lines.
+  g_console.pumpLogLines();
   // Sleep until the next control tick; at least one FreeRTOS tick so lower
   // priority tasks (the NVS writer, idle and its watchdog) run on this core.
   uint32_t wait_ms = g_app->msUntilNextTick();
