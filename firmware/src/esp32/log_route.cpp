@@ -48,7 +48,9 @@ int streamWrite(void* /*cookie*/, const char* data, int len) {
 extern "C" void wiiarm_log_route_begin(void) {
   esp_log_set_vprintf(&logVprintf);
   // newlib: a FILE whose writes call streamWrite. Allocated once, at boot.
-  FILE* f = fwopen(nullptr, &streamWrite);
+  // funopen() itself: newlib's fwopen() macro casts to int (*)(), which is
+  // no function pointer type C++ accepts.
+  FILE* f = funopen(nullptr, nullptr, &streamWrite, nullptr, nullptr);
   if (f == nullptr) return;  // stdout stays on UART0: rare lines may still cut in
   setvbuf(f, nullptr, _IONBF, 0);
   // New tasks take their standard streams from _GLOBAL_REENT (ESP-IDF
