@@ -87,7 +87,8 @@ class Serial2Tx final : public UartTx {
     return n > 0 ? static_cast<size_t>(n) : 0u;
   }
   void write(const uint8_t* data, size_t len) override { Serial2.write(data, len); }
-  // Sets the divider (uartSetBaudRate); waits for nothing.
+  // Sets the divider and waits for nothing (2.0.x uartSetBaudRate:
+  // uart_ll_set_baudrate; the 3.x core was not at hand to read).
   void setBaud(uint32_t baud) override { Serial2.updateBaudRate(baud); }
 };
 Serial2Tx g_serial2_tx;
