@@ -28,8 +28,10 @@
 # or arms/ changed. With CI=true every package of the table must install; on
 # a contributor's machine the "if-available" ones may be missing from the
 # distribution, and the checks that need them then skip.
+#
+# Its functions can be sourced (tests/host/test_setup_script.py does).
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
 . tests/dev_env.sh
 
 # group    need          packages                                          what needs them
@@ -152,7 +154,7 @@ make_venv() {
   else
     "$python" -m venv "$venv"
   fi
-  echo "made $venv from $(command -v "$python")"
+  echo "made $venv from $("$python" -c 'import sys; print(sys.executable)')"
 }
 
 # What the wheel is built from (and for which Python): equal fingerprints,
@@ -210,33 +212,39 @@ platformio_native() {
   fi
 }
 
-SYSTEM=yes TESTS=yes
-for arg in "$@"; do
-  case "$arg" in
-    --no-system) SYSTEM=no ;;
-    --no-tests) TESTS=no ;;
-    --list) print_packages; exit 0 ;;
-    -h|--help) usage; exit 0 ;;
-    *) echo "setup: unknown option $arg" >&2; usage >&2; exit 2 ;;
-  esac
-done
+main() {
+  local SYSTEM=yes TESTS=yes arg PYTHON_BASE
+  for arg in "$@"; do
+    case "$arg" in
+      --no-system) SYSTEM=no ;;
+      --no-tests) TESTS=no ;;
+      --list) print_packages; exit 0 ;;
+      -h|--help) usage; exit 0 ;;
+      *) echo "setup: unknown option $arg" >&2; usage >&2; exit 2 ;;
+    esac
+  done
 
-echo "== setup: system packages"
-if [ "$SYSTEM" = yes ]; then system_packages; else echo "skipped (--no-system)"; fi
-echo "== setup: the venv"
-PYTHON_BASE="$(base_python)"
-make_venv "$PYTHON_BASE"
-echo "== setup: Python packages into $WIIARM_VENV"
-python_packages
-echo "== setup: PlatformIO's native platform"
-platformio_native
+  echo "== setup: system packages"
+  if [ "$SYSTEM" = yes ]; then system_packages; else echo "skipped (--no-system)"; fi
+  echo "== setup: the venv"
+  PYTHON_BASE="$(base_python)"
+  make_venv "$PYTHON_BASE"
+  echo "== setup: Python packages into $WIIARM_VENV"
+  python_packages
+  echo "== setup: PlatformIO's native platform"
+  platformio_native
 
-# As `. $WIIARM_VENV/bin/activate` would: the tests spawn pio, wiiarm,
-# wiiarm-twin and python3 by name.
-export VIRTUAL_ENV="$WIIARM_VENV"
-wiiarm_use_venv
-unset PYTHONHOME
-echo "== setup: done. The venv is $WIIARM_VENV: bash tests/run_all.sh uses it by itself; for your shell: . ${WIIARM_VENV#"$PWD"/}/bin/activate"
-[ "$TESTS" = yes ] || exit 0
-echo "== tests: bash tests/run_all.sh"
-bash tests/run_all.sh
+  # As `. $WIIARM_VENV/bin/activate` would: the tests spawn pio, wiiarm,
+  # wiiarm-twin and python3 by name.
+  export VIRTUAL_ENV="$WIIARM_VENV"
+  wiiarm_use_venv
+  unset PYTHONHOME
+  echo "== setup: done. The venv is $WIIARM_VENV: bash tests/run_all.sh uses it by itself; for your shell: . ${WIIARM_VENV#"$PWD"/}/bin/activate"
+  [ "$TESTS" = yes ] || exit 0
+  echo "== tests: bash tests/run_all.sh"
+  bash tests/run_all.sh
+}
+
+if [ "${BASH_SOURCE[0]}" = "$0" ]; then
+  main "$@"
+fi

@@ -266,7 +266,28 @@ def check_bash(c):
     listed = c.comment.lstrip("= ").split(", ")
     for part in listed:
         if part.split()[0] in PROGRAMS:
-            assert re.search(rf"^{re.escape(part)}\b", body, re.M), f"{c.text}: the script does not run `{part}`"
+            assert re.search(rf"^\s*{re.escape(part)}\b", body, re.M), f"{c.text}: the script does not run `{part}`"
+
+
+def check_setup(c):
+    """`bash tests/setup.sh` installs system packages (root), a venv from
+    PyPI and PlatformIO's platform, then runs the whole suite: .ci/run runs
+    it on a fresh clone. Checked: its options in its --help, the commands
+    its comment lists, the venv where the README says (tests/dev_env.sh's
+    default), and that it is the first command of the Development section."""
+    _options_in_help(c.argv, ["bash", str(REPO / c.argv[1]), "--help"])
+    check_bash(c)
+    m = re.search(r"a venv in (\S+)", c.comment)
+    if m:
+        env = {k: v for k, v in os.environ.items() if k != "WIIARM_VENV"}
+        venv = subprocess.run(["bash", "-c", ". tests/dev_env.sh && echo $WIIARM_VENV"], cwd=REPO, env=env,
+                              capture_output=True, text=True, check=True).stdout.strip()
+        assert venv == str(REPO / m.group(1)), f"{c.text}: the README says the venv is {m.group(1)}, it is {venv}"
+    if not c.inline:
+        text = README.read_text()
+        section = text[text.index("## Development"):]
+        first = readme_commands(section.split("\n## ", 1)[0])
+        assert first and first[0].text == c.text, f"the Development section does not start with `{c.text}`"
 
 
 def check_gen(c):
@@ -306,6 +327,8 @@ NOT_RUN = {
                     check_pio),
     ("git", None): ("fetches the submodule from GitHub", check_git),
     ("bash", None): ("the whole test suite, this test included", check_bash),
+    ("bash", "tests/setup.sh"): ("installs system packages as root and a venv from PyPI, then runs the whole "
+                                 "test suite (.ci/run runs it on a fresh clone)", check_setup),
     ("wiiarm", "gen"): ("writes into the checkout (gen --check runs instead)", check_gen),
     ("PYTHONPATH=host", None): ("`...` stands for any command (--version runs)", check_checkout_form),
     ("wiiarm", "bench"): ("a benchmark of minutes that rewrites docs/benchmarks.md in the checkout",
