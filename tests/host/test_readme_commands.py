@@ -265,7 +265,7 @@ def check_bash(c):
     body = script.read_text()
     listed = c.comment.lstrip("= ").split(", ")
     for part in listed:
-        if part.split()[0] in PROGRAMS:
+        if part.split() and part.split()[0] in PROGRAMS:
             assert re.search(rf"^\s*{re.escape(part)}\b", body, re.M), f"{c.text}: the script does not run `{part}`"
 
 
@@ -277,7 +277,7 @@ def check_setup(c):
     default), and that it is the first command of the Development section."""
     _options_in_help(c.argv, ["bash", str(REPO / c.argv[1]), "--help"])
     check_bash(c)
-    m = re.search(r"a venv in (\S+)", c.comment)
+    m = re.search(r"a venv in ([^\s,]+)", c.comment)
     if m:
         env = {k: v for k, v in os.environ.items() if k != "WIIARM_VENV"}
         venv = subprocess.run(["bash", "-c", ". tests/dev_env.sh && echo $WIIARM_VENV"], cwd=REPO, env=env,
