@@ -8,7 +8,7 @@
 # Needs clang++ with the libFuzzer and sanitizer runtimes. Debian/Ubuntu:
 #   apt-get install -y clang libclang-rt-dev
 # (`clang` alone only *recommends* libclang-rt-<N>-dev, which holds
-# libFuzzer and ASan: with --no-install-recommends, as in .ci/run, it is
+# libFuzzer and ASan: with --no-install-recommends, as in tests/setup.sh, it is
 # missing). Eigen from libeigen3-dev.
 #
 # Work files go to $FUZZ_OUT (default /tmp/wiiarm-fuzz); a crashing input is

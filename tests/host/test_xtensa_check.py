@@ -5,7 +5,7 @@ tool is missing; a new library without a budget entry is held to the
 default one. CI runs the check on the real tree (.ci/run).
 
 Needs Debian's clang-22, llvm-22, libc++-22-dev and picolibc-xtensa-lx106-elf
-(installed by .ci/run); skipped without them."""
+(installed by tests/setup.sh); skipped without them."""
 
 import json
 import os
