@@ -65,6 +65,23 @@ candidate() {
   [ -n "$c" ] && [ "$c" != "(none)" ]
 }
 
+# $missing ("group:need:package" words) -> $install (apt has them), $absent
+# (needed but apt has none) and $skipped (optional, apt has none).
+sort_missing() {
+  local entry group need pkg
+  install="" absent="" skipped=""
+  for entry in $missing; do
+    group="${entry%%:*}"; need="${entry#*:}"; need="${need%%:*}"; pkg="${entry##*:}"
+    if candidate "$pkg"; then
+      install="$install $pkg"
+    elif [ "$need" = always ] || [ "${CI:-}" = true ]; then
+      absent="$absent $pkg"
+    else
+      skipped="$skipped $pkg($group)"
+    fi
+  done
+}
+
 system_packages() {
   if ! command -v apt-get >/dev/null || ! command -v dpkg-query >/dev/null; then
     echo "setup: no apt-get here. Install these Debian packages or your system's equivalents:" >&2
@@ -72,7 +89,7 @@ system_packages() {
     echo "then run: bash tests/setup.sh --no-system" >&2
     exit 1
   fi
-  local missing="" group need packages why pkg prog
+  local missing="" group need packages why pkg prog install absent skipped
   while IFS='|' read -r group need packages why; do
     prog="$(group_program "$group")"
     if [ -n "$prog" ] && command -v "$prog" >/dev/null; then continue; fi
@@ -80,6 +97,13 @@ system_packages() {
   done < <(table_rows)
   if [ -z "$missing" ]; then
     echo "all installed"
+    return
+  fi
+  # Only optional packages this distribution does not have (a run before
+  # found them so): nothing to install, no root needed.
+  sort_missing
+  if [ -z "$install$absent" ] && compgen -G "/var/lib/apt/lists/*Packages*" >/dev/null; then
+    echo "not in this distribution, its checks will skip:$skipped"
     return
   fi
   local sudo=""
@@ -93,17 +117,7 @@ system_packages() {
     sudo=sudo
   fi
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-  local install="" absent="" skipped="" entry
-  for entry in $missing; do
-    group="${entry%%:*}"; need="${entry#*:}"; need="${need%%:*}"; pkg="${entry##*:}"
-    if candidate "$pkg"; then
-      install="$install $pkg"
-    elif [ "$need" = always ] || [ "${CI:-}" = true ]; then
-      absent="$absent $pkg"
-    else
-      skipped="$skipped $pkg($group)"
-    fi
-  done
+  sort_missing
   if [ -n "$absent" ]; then
     echo "setup: this distribution has no package$absent (see: bash tests/setup.sh --list)" >&2
     exit 1

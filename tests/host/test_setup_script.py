@@ -107,6 +107,16 @@ def test_root_installs_what_is_missing_and_skips_what_the_distribution_lacks(tmp
     assert lacking in out and "skip" in out, out
 
 
+def test_optional_packages_the_distribution_lacks_need_no_root_again(tmp_path):
+    """A second run where only if-available packages are missing (this
+    distribution has none of them): nothing to install, so neither root nor
+    apt is needed."""
+    optional = _pick("if-available")
+    code, out, err, calls = system_step(tmp_path, [p for p in PACKAGES if p != optional], uid=1000)
+    assert code == 0 and optional in out and "skip" in out, out + err
+    assert calls == []
+
+
 def test_ci_needs_every_package(tmp_path):
     optional = _pick("if-available")
     code, out, err, calls = system_step(tmp_path, [p for p in PACKAGES if p != optional], ci=True)
