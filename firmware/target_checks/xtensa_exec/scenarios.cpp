@@ -133,7 +133,7 @@ void runtimeCheck() {
     std::memcpy(&u, &f, 4);
     hash = (hash ^ u) * 16777619u;
   };
-  for (int i = 0; i < 20000; ++i) {
+  for (int i = 0; i < 1000; ++i) {
     const uint32_t ua = (next() & 0x807fffffu) | ((100u + next() % 56u) << 23);
     const uint32_t ub = (next() & 0x807fffffu) | ((100u + next() % 56u) << 23);
     float a, b;

@@ -111,6 +111,7 @@ void appTick(bool orientation_hold, const char* name) {
   g_console.input = "";
   Settings st = defaultSettings(*findArm("lynx6"));
   st.telemetry_at_boot = true;
+  st.output = OutputKind::kMiniSsc;  // the Lynx 6's board
   g_store.len = encodeSettings(st, g_store.blob, sizeof g_store.blob);
   const AppPorts ports{g_clock, g_remote, g_console, g_store, &g_serial, &g_pwm, 8};
   AppInfo info{"harness", "lynx6", 0};
