@@ -15,6 +15,7 @@
 
 #include "wiiarm/eigen_compat.h"
 #include "wiiarm/joint_types.h"
+#include "wiiarm/sin_cos.h"
 
 // The per-step helpers below must inline into the step: out of line, the
 // chain pass would write every axis and origin to memory for the caller to
@@ -105,7 +106,8 @@ WIIARM_HOT_INLINE void walkChain(const Chain<N>& chain, const VecN<N, S>& q, Vis
     const S d = prismatic ? S(row.d) + q[i] : S(row.d);
     const S a = S(row.a);
     const S ca = S(chain.cos_alpha[i]), sa = S(chain.sin_alpha[i]);
-    const S ct = std::cos(theta), st = std::sin(theta);
+    S st, ct;
+    sinCos(theta, st, ct);  // one range reduction for both (sin_cos.h)
 #pragma GCC unroll 3
     for (int k = 0; k < 3; ++k) {
       const S y1 = ca * y[k] + sa * z[k];

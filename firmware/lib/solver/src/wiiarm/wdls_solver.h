@@ -289,9 +289,12 @@ class WdlsSolver final : public IkEngine {
     }
 
     // Per-joint speed limits: scale the whole step so its direction is kept.
+    // Only a joint over its limit can raise the scale (|dq| <= max gives a
+    // ratio <= 1), so only those pay for a division (a library call on the
+    // ESP32): the same scale, bit for bit, with none on most steps.
     float scale = 1.f;
     for (int i = 0; i < N; ++i) {
-      if (prm.max_step[i] > 0.f) {
+      if (prm.max_step[i] > 0.f && std::fabs(dq[i]) > prm.max_step[i]) {
         const float s = std::fabs(dq[i]) / prm.max_step[i];
         if (s > scale) scale = s;
       }
