@@ -6,11 +6,14 @@
 // (scripted_remote.h). A virtual remote on the host (wiiarm view) labels
 // its controls and builds its samples with these, never with a copy.
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
 
 #include <cmath>
 
 #include "array_io.h"
 #include "bindings.h"
+#include "controls_table.h"
 #include "scripted_remote.h"
 #include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
@@ -85,7 +88,10 @@ const char* holdKindName(AxisHoldKind k) {
 }  // namespace
 
 void bindRemote(nb::module_& m) {
-  m.def("controls", [] {
+  m.def("controls", [](std::optional<std::string> arm_name) {
+    const ArmDescriptor* arm = nullptr;
+    if (arm_name && (arm = findArm(arm_name->c_str())) == nullptr)
+      throw nb::value_error(("controls: no arm '" + *arm_name + "'").c_str());
     size_t count = 0;
     const DeviceMapping* const* all = deviceMappings(&count);
     nb::list devices;
@@ -104,6 +110,12 @@ void bindRemote(nb::module_& m) {
       d["rows"] = rows;
       d["buttons"] = buttonsOf(dm.device);
       d["axes"] = axesOf(dm.device);
+      if (arm != nullptr) {
+        nb::list arm_rows;
+        for (const twin::ArmControlRow& r : twin::controlRowsFor(dm, *arm))
+          arm_rows.append(nb::make_tuple(r.control, r.cartesian, r.spherical, r.joint, r.needs));
+        d["arm_rows"] = arm_rows;
+      }
       devices.append(d);
     }
     size_t n = 0;
@@ -137,14 +149,22 @@ void bindRemote(nb::module_& m) {
     d["axis_full_scale"] = static_cast<int>(kAxisFullScale);
     d["orientation_hold"] = hold;
     d["orientation_hold_flag"] = static_cast<int>(kFlagOrientHold);
+    if (arm != nullptr) {
+      nb::list lacks;
+      for (const std::string& s : twin::armLacks(*arm)) lacks.append(s);
+      d["arm"] = arm->name;
+      d["arm_lacks"] = lacks;
+    }
     return d;
-  }, "The operator's tables (firmware/lib/input). 'devices': per input device (README order)\n"
+  }, "arm"_a = nb::none(), "The operator's tables (firmware/lib/input). 'devices': per input device (README order)\n"
      "name, id (InputDevice), title, uses_tilt, rows [(control, cartesian, spherical, joint,\n"
      "needs)], buttons {name: bit} and the axes it fills; 'needs': the bits of a row's needs\n"
      "(wrist, tool_yaw); 'leds': (state, mask, text) per row, mask bit0 = LED1; 'lightbar': {mask:\n"
      "(r, g, b)} a light-bar pad shows for a row's mask, 'lightbar_other' for any other; 'axes': {name:\n"
      "index} of a sample's axes, full scale 'axis_full_scale'; 'orientation_hold': {arm: none |\n"
-     "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis.");
+     "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis. With an arm\n"
+     "name: each device also has 'arm_rows', its rows as they apply to that arm (joint names, rows\n"
+     "it cannot do left out: firmware/src/twin/controls_table.h), and 'arm_lacks' says what for.");
   m.def("accel_for_tilt", [](float pitch_deg, float roll_deg, float g_counts) {
     if (!(std::isfinite(pitch_deg) && std::isfinite(roll_deg) && std::isfinite(g_counts)))
       throw nb::value_error("accel_for_tilt: pitch, roll and gravity must be finite");

@@ -182,31 +182,39 @@ def test_button_labels_come_from_the_firmwares_control_table():
     info = native.arm_info("lynx6")
     names = [j["name"] for j in info["joints"]]
     jm = [names[k] for k in info["defaults"]["joint_mode"]]
-    c = native.controls()
-    labels = remote_panel.action_labels(device_table(c, "wii_remote"), jm, c["needs"], "approach")
+    c = native.controls("lynx6")
+    labels = remote_panel.action_labels(device_table(c, "wii_remote"))
     assert labels["cartesian"]["up"] == "x: forward +" and labels["cartesian"]["down"] == "back -"
     assert labels["cartesian"]["right"] == "wrist rotate +" and labels["cartesian"]["left"] == "wrist rotate -"
     assert labels["cartesian"]["b"] == "gripper close"
     assert labels["cartesian"]["two"] == "orientation hold on / off"   # issue 10: the hold toggle
-    assert labels["joint"]["one"] == f"{jm[3]} -"
+    assert labels["joint"]["one"] == f"{jm[3]} -" == "wrist -"
     assert labels["spherical"]["minus"] == "next mode: joint"
     assert "c" not in labels["cartesian"]                                # the remote alone has no C
     # With the Nunchuk: C / Z lift and lower, A / B share a row, the d-pad
     # pitches the tool only while the orientation is held.
-    nun = remote_panel.action_labels(device_table(c, "wii_nunchuk"), jm, c["needs"], "approach")
+    nun = remote_panel.action_labels(device_table(c, "wii_nunchuk"))
     assert nun["cartesian"]["c"] == "z: up +" and nun["cartesian"]["z"] == "down -"
     assert nun["joint"]["c"] == f"{jm[1]} +" and nun["joint"]["z"] == f"{jm[1]} -"
     assert nun["cartesian"]["a"] == "gripper open" and nun["cartesian"]["b"] == "close"
     assert nun["cartesian"]["up"] == "tool pitch: up + (orientation hold on)"
     assert nun["joint"]["up"] == "" and nun["cartesian"]["right"] == "wrist rotate +"
-    # An arm without a wrist (the Kesla crane) says so instead of offering the hold.
+    # An arm without a wrist, gripper or wrist rotate (the Kesla crane) names its
+    # joints, says what it cannot do and offers nothing for what it has not.
     assert c["orientation_hold"]["kesla2024"] == "none" and c["orientation_hold"]["lynx6"] == "approach"
-    crane = remote_panel.action_labels(device_table(c, "wii_nunchuk"), jm, c["needs"], "none")
-    assert crane["cartesian"]["two"] == remote_panel.NOT_ON_THIS_ARM["wrist"]
-    assert crane["joint"]["two"] == f"{jm[3]} +"
+    k = native.controls("kesla2024")
+    crane = remote_panel.action_labels(device_table(k, "wii_nunchuk"))
+    assert crane["cartesian"]["two"] == "no wrist: no orientation hold on this arm"
+    assert crane["joint"]["two"] == "extension +" and crane["joint"]["c"] == "boom +"
+    assert all(not crane[m][b] for m in crane for b in ("a", "b", "left", "right")), crane
+    assert "no gripper" in k["arm_lacks"] and "no wrist rotate" in k["arm_lacks"] and c["arm_lacks"] != k["arm_lacks"]
     # The slider hints: the Nunchuk's table has no roll row (roll does nothing with it).
-    hints = remote_panel.analog_hints(device_table(c, "wii_nunchuk"), jm)
+    hints = remote_panel.analog_hints(device_table(c, "wii_nunchuk"))
     assert "roll" not in hints and "stick up" in hints["ly"] and "stick left" in hints["lx"]
+    pad = remote_panel.analog_hints(device_table(k, "gamepad"))
+    assert "rx" not in pad and "l2" not in pad and "joint: boom + / -" in pad["ry"], pad
+    with pytest.raises(ValueError, match="no arm 'nosuch'"):
+        native.controls("nosuch")
 
 
 def test_every_button_of_every_wii_table_is_a_button_of_the_virtual_remote():
@@ -615,24 +623,26 @@ def test_a_slider_value_that_is_no_finite_number_changes_nothing(bad):
 
 def test_the_panels_sliders_refuse_nan_without_an_exception_in_visers_thread():
     """A client that sends NaN for a slider: the remote keeps its value,
-    the slider shows it again, the callback raises nothing."""
+    the slider shows it again, the callback raises nothing. (The callbacks
+    run on viser's event loop, in order: each value is waited for.)"""
     import viser
+    from view_fixtures import wait_until
     from wiiarm.view.remote_panel import RemotePanel
     native = extension()
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         remote = VirtualRemote(native.accel_for_tilt, CONTROLS)
-        panel = RemotePanel(server, remote, CONTROLS, native.arm_info("lynx6"))
-        panel.pitch.value = 20                                     # the callbacks run here
-        assert remote.tilt() == (20.0, 0.0)
+        panel = RemotePanel(server, remote, native.controls("lynx6"), native.arm_info("lynx6"))
+        panel.pitch.value = 20
+        wait_until(lambda: remote.tilt() == (20.0, 0.0), "the slider's tilt")
         for bad in (float("nan"), float("inf")):                   # float sliders pass them on
             panel.pitch.value = bad
             panel.roll.value = bad
+            wait_until(lambda: (panel.pitch.value, panel.roll.value) == (20.0, 0.0), "the sliders shown again")
             assert remote.tilt() == (20.0, 0.0)
-            assert (panel.pitch.value, panel.roll.value) == (20.0, 0.0)
         panel.choose("gamepad")
         panel.pad_sliders["lx"].value = 40                         # int sliders: viser casts (NaN never passes)
-        assert remote.analog["lx"] == pytest.approx(0.4)
+        wait_until(lambda: remote.analog["lx"] == pytest.approx(0.4), "the stick")
     finally:
         server.stop()
 

@@ -51,6 +51,7 @@
 #include <string>
 
 #include "clock_control.h"
+#include "controls_table.h"
 #include "console_ports.h"
 #include "esp32_console_noise.h"
 #include "file_store.h"
@@ -62,9 +63,6 @@
 #include "wiiarm/application.h"
 #include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
-#include "wiiarm/control_mode.h"
-#include "wiiarm/device_mapping.h"
-#include "wiiarm/tool_axis_hold.h"
 
 using namespace wiiarm;
 using namespace wiiarm::twin;
@@ -241,64 +239,6 @@ void drainConsole(Application& app, ScriptedRemote& remote, InjectingPort& port)
 }
 
 }  // namespace
-
-// What orientation hold can do on an arm (tool_axis_hold.h).
-AxisHoldKind orientationOf(const ArmDescriptor& arm) {
-  ArmSolver solver(arm);
-  return axisHoldGeometry(arm, solver.engine(), ikActiveMask(arm)).kind;
-}
-
-// A cell of a row that needs more of the arm than it has: say so instead.
-const char* cellFor(const ControlRow& row, const char* cell, const ArmDescriptor* arm) {
-  if (arm == nullptr || row.needs == kNeedsNothing) return cell;
-  const AxisHoldKind kind = orientationOf(*arm);
-  if ((row.needs & kNeedsWrist) && kind == AxisHoldKind::kNone) return "- (no wrist: no orientation hold on this arm)";
-  if ((row.needs & kNeedsToolYaw) && kind != AxisHoldKind::kFree) return "- (on this arm the waist sets the tool's yaw)";
-  return cell;
-}
-
-// The operator's tables (one per input device, and the LEDs) as Markdown,
-// straight from the input library's mappings, then what orientation hold
-// does on each arm: the README embeds this output and a test keeps it
-// equal. With an arm: its tables, where a row it cannot do says so.
-int printControls(const ArmDescriptor* arm) {
-  if (arm) std::printf("Controls on the %s (%s)\n\n", arm->title, arm->name);
-  size_t devices = 0;
-  const DeviceMapping* const* all = deviceMappings(&devices);
-  for (size_t d = 0; d < devices; ++d) {
-    const DeviceMapping& m = *all[d];
-    std::printf("%s### %s\n\n| control | Cartesian | Spherical | Joint |\n|---|---|---|---|\n", d ? "\n" : "", m.title);
-    for (size_t i = 0; i < m.row_count; ++i) {
-      const ControlRow& r = m.rows[i];
-      std::printf("| %s | %s | %s | %s |\n", r.control, cellFor(r, r.cartesian, arm), cellFor(r, r.spherical, arm),
-                  r.joint);
-    }
-  }
-  size_t n = 0;
-  const LedRow* leds = ledRows(&n);
-  std::printf("\n### LEDs\n\n| state | LEDs (1 2 3 4; 3 is always on in accelerometer mode) |\n|---|---|\n");
-  for (size_t i = 0; i < n; ++i) std::printf("| %s | `%s` |\n", leds[i].state, leds[i].leds);
-  if (arm) return 0;
-  std::printf("\n### Orientation hold on each arm\n\n");
-  for (int i = 0; i < armCount(); ++i) {
-    const ArmDescriptor& a = armAt(i);
-    switch (orientationOf(a)) {
-      case AxisHoldKind::kApproach:
-        std::printf("- %s (`%s`): holds the tool's approach angle while the target moves; tool pitch turns it. "
-                    "The waist sets the tool's yaw, so tool yaw does nothing.\n", a.title, a.name);
-        break;
-      case AxisHoldKind::kFree:
-        std::printf("- %s (`%s`): holds the tool axis while the target moves; tool pitch and yaw turn it.\n",
-                    a.title, a.name);
-        break;
-      case AxisHoldKind::kNone:
-        std::printf("- %s (`%s`): no wrist that points the tool: orientation hold is not offered (its toggle "
-                    "does nothing).\n", a.title, a.name);
-        break;
-    }
-  }
-  return 0;
-}
 
 // Fast mode: as fast as possible, straight from tick to tick. The run ends
 // after the script's end (events at that very time still run).

@@ -16,6 +16,7 @@ wrist) says so. The gamepad's buttons are named as its table spells them.
 import re
 
 from wiiarm import protocol
+from wiiarm.view.panels import in_order
 from wiiarm.view.remote import (BUTTONS, DEVICES, EXTRA_KEYS, GAMEPAD, HOLD_HZ, KEY_TILT_DEG, NUNCHUK,
                                 NUNCHUK_BUTTONS, STICK_KEYS, STICK_MODIFIER, TILT_KEYS, TILT_RANGE_DEG,
                                 WII_REMOTE, device_table)
@@ -29,8 +30,7 @@ COLOR = {"up": "gray", "down": "gray", "left": "gray", "right": "gray", "a": "te
 # How the tables write a button that is not its own name.
 SPELLED = {"-": "minus", "+": "plus", "1": "one", "2": "two"}
 MODES = protocol.MODE_NAMES   # the firmware's names, in Mode order
-NOT_ON_THIS_ARM = {"wrist": "nothing on this arm (no wrist: no orientation hold)",
-                   "tool_yaw": "nothing on this arm (its waist sets the tool's yaw)"}
+UNUSED_HINT = "does nothing with this device on this arm"
 
 INTRO = """**Drive the arm.** Tilt the remote with the **pitch** and **roll** sliders
 (or hold **I K J L**): the green target moves, the arm follows it. Hold **A** /
@@ -78,38 +78,24 @@ def parse_control(control, buttons):
     return names, condition
 
 
-def unmet(needs, needs_bits, hold_kind):
-    """The first thing a row needs that the arm lacks (NOT_ON_THIS_ARM key) or None."""
-    lacks = {"none": ("wrist", "tool_yaw"), "approach": ("tool_yaw",)}.get(hold_kind, ())
-    for what in ("wrist", "tool_yaw"):
-        if needs & needs_bits[what] and what in lacks:
-            return what
-    return None
-
-
-def _joint_names(text, joint_names):
-    return re.sub(r"joint_mode\[(\d)\]", lambda g: joint_names[int(g.group(1))]
-                  if int(g.group(1)) < len(joint_names) else g.group(0), text)
-
-
-def action_labels(device, joint_names, needs_bits=None, hold_kind="free"):
-    """{mode: {button: what it does}} from a device's table (an entry of
-    controls()["devices"]); joint_names[k]: the joint joint_mode[k] drives;
-    hold_kind: what orientation hold does on the arm (controls()["orientation_hold"])."""
+def action_labels(device):
+    """{mode: {button: what it does}} from a device's table as it applies to
+    the arm (the "arm_rows" of controls(arm)["devices"]: joint names, rows
+    the arm cannot do left out, a cell it cannot do saying why)."""
     out = {m: {b: [] for b in device["buttons"]} for m in MODES}
-    for control, *cells, needs in device["rows"]:
+    for control, *cells, needs in device["arm_rows"]:
         names, condition = parse_control(control, device["buttons"])
-        lacking = unmet(needs, needs_bits, hold_kind) if needs_bits else None
         for half, button in enumerate(names):
             for m, cell in zip(MODES, cells):
-                text = _split(cell, half if len(names) == 2 else None)
-                if text.strip() in ("-", ""):
-                    continue
-                if lacking and m != "joint":
-                    text = NOT_ON_THIS_ARM[lacking]
-                elif condition:
-                    text = f"{text} ({condition})"
-                out[m][button].append(_joint_names(text, joint_names))
+                if cell.startswith("- (") and cell.endswith(")"):   # not on this arm, and why
+                    text = cell[3:-1]
+                else:
+                    text = _split(cell, half if len(names) == 2 else None)
+                    if text.strip() in ("-", ""):
+                        continue
+                    if condition:
+                        text = f"{text} ({condition})"
+                out[m][button].append(text)
     return {m: {b: " · ".join(t) for b, t in labels.items()} for m, labels in out.items()}
 
 
@@ -119,12 +105,11 @@ triggers with the sliders (they stay where they are put: **Center** lets go;
 says what it does now, from the firmware's gamepad table."""
 
 
-def _cells(control, cells, joint_names):
-    c = [_joint_names(cell, joint_names) for cell in cells]
-    return f"{control} — cartesian: {c[0]}; spherical: {c[1]}; joint: {c[2]}"
+def _cells(control, cells):
+    return f"{control} — cartesian: {cells[0]}; spherical: {cells[1]}; joint: {cells[2]}"
 
 
-def analog_hints(device, joint_names):
+def analog_hints(device):
     """Hints of the sliders from the rows about tilt, sticks and triggers:
     {"pitch", "roll", or an axis name of the device ("lx", "r2", ...)} ->
     text (only those the device's table has). A row "stick up / down" is the
@@ -132,7 +117,7 @@ def analog_hints(device, joint_names):
     the right one; "L2 / R2 (pull)" names its axes."""
     axes = device["axes"]
     hints = {}
-    for control, *cells, _ in device["rows"]:
+    for control, *cells, _ in device["arm_rows"]:
         keys = []
         if control.startswith(("tilt pitch", "tilt roll")):
             keys = [control.split()[1]]
@@ -147,7 +132,7 @@ def analog_hints(device, joint_names):
                 keys = []
         for key in keys:
             if key in ("pitch", "roll") or key in axes:
-                hints.setdefault(key, _cells(control, cells, joint_names))
+                hints.setdefault(key, _cells(control, cells))
     return hints
 
 
@@ -190,18 +175,17 @@ class RemotePanel:
     def __init__(self, server, remote, controls, info):
         gui = server.gui
         self.remote = remote
-        names = [j["name"] for j in info["joints"]]
-        joint_names = [names[k] if 0 <= k < len(names) else "?" for k in info["defaults"]["joint_mode"]]
-        hold_kind = controls["orientation_hold"].get(info["name"], "none")
+        if controls.get("arm") != info["name"]:
+            raise ValueError(f"the panel needs the controls of arm {info['name']} (native.controls(arm))")
         tables = {d: device_table(controls, d) for d in DEVICES}
-        self.actions = {d: action_labels(t, joint_names, controls["needs"], hold_kind) for d, t in tables.items()}
-        self.hints = {d: analog_hints(t, joint_names) for d, t in tables.items()}
+        self.actions = {d: action_labels(t) for d, t in tables.items()}
+        self.hints = {d: analog_hints(t) for d, t in tables.items()}
         self.titles = {d: t["title"] for d, t in tables.items()}
         self.mode, self.device = "cartesian", remote.device()
         self.choice = gui.add_dropdown("Device", options=[self.titles[d] for d in DEVICES],
                                        initial_value=self.titles[self.device],
                                        hint="the controller in the hand: another one lets go of what was held")
-        self.choice.on_update(lambda e: self.choose(self._by_title(self.choice.value)))
+        self.choice.on_update(in_order(lambda e: self.choose(self._by_title(self.choice.value))))
         self.wii = []                       # the handles shown with the Wii Remote only
         self.wii.append(gui.add_markdown(INTRO))
         hints = self.hints[WII_REMOTE]
@@ -214,7 +198,7 @@ class RemotePanel:
         self._slider(self.roll, lambda v: remote.set_tilt(roll=v), lambda: remote.roll)
 
         level = gui.add_button("Level the remote [Space]", color="gray")
-        level.on_click(lambda _: self.level())
+        level.on_click(in_order(lambda _: self.level()))
         self.wii += [self.pitch, self.roll, level]
         self.buttons = {}
         for name, key in BUTTONS:
@@ -229,9 +213,9 @@ class RemotePanel:
             accel = gui.add_checkbox("Accelerometer (A held at connection)", initial_value=remote.accel_mode,
                                      hint="off: buttons only, tilt does nothing (LED 3 dark); "
                                           "the Wii Remote's only")
-        connected.on_update(lambda e: setattr(remote, "connected", connected.value))
-        silent.on_update(lambda e: setattr(remote, "silent", silent.value))
-        accel.on_update(lambda e: setattr(remote, "accel_mode", accel.value))
+        connected.on_update(in_order(lambda e: setattr(remote, "connected", connected.value)))
+        silent.on_update(in_order(lambda e: setattr(remote, "silent", silent.value)))
+        accel.on_update(in_order(lambda e: setattr(remote, "accel_mode", accel.value)))
         self.connected, self.silent, self.accel = connected, silent, accel
         self.nunchuk_folder = gui.add_folder("Nunchuk", expand_by_default=False)
         with self.nunchuk_folder:
@@ -243,10 +227,10 @@ class RemotePanel:
             for name, key in NUNCHUK_BUTTONS:
                 self.buttons[name] = (self._button(gui, name, key), key)
         self.wii.append(self.nunchuk_folder)
-        plugged.on_update(lambda e: self.plug(plugged.value))
+        plugged.on_update(in_order(lambda e: self.plug(plugged.value)))
         self._slider(self.stick_x, lambda v: remote.set_stick(x=v / 100), lambda: remote.analog["lx"] * 100)
         self._slider(self.stick_y, lambda v: remote.set_stick(y=v / 100), lambda: remote.analog["ly"] * 100)
-        center.on_click(lambda _: self.center_stick())
+        center.on_click(in_order(lambda _: self.center_stick()))
         self.plugged, self.center = plugged, center
         self._hotkeys(gui)
         self._relabel()
@@ -265,12 +249,12 @@ class RemotePanel:
             for axis in table["axes"]:
                 lo = 0 if axis in pulled else -100
                 slider = gui.add_slider(axis_label(axis, axis in pulled), min=lo, max=100, step=1, initial_value=0,
-                                        hint=self.hints[GAMEPAD].get(axis, "does nothing with this device"))
+                                        hint=self.hints[GAMEPAD].get(axis, UNUSED_HINT))
                 self._slider(slider, lambda v, a=axis: self.remote.set_axis(**{a: v / 100}),
                              lambda a=axis: self.remote.analog[a] * 100)
                 self.pad_sliders[axis] = slider
             center = gui.add_button("Center the sticks and triggers", color="gray")
-            center.on_click(lambda _: self.center_pad())
+            center.on_click(in_order(lambda _: self.center_pad()))
             for name in table["buttons"]:                     # the firmware's bit order
                 word, aside = spelled.get(name, (name.upper() if len(name) <= 2 else name.capitalize(), ""))
                 self.pad_names[name] = SYMBOL.get(name, word)       # the d-pad drawn as the remote's
@@ -291,7 +275,13 @@ class RemotePanel:
                 apply(handle.value)
             except (ValueError, TypeError):
                 handle.value = current()
-        handle.on_update(update)
+        handle.on_update(in_order(update))
+
+    def let_go_all(self):
+        """Nothing held, pushed or tilted any more, and the sliders say so."""
+        self.remote.let_go_all()
+        for slider in (self.pitch, self.roll, self.stick_x, self.stick_y, *self.pad_sliders.values()):
+            slider.value = 0
 
     def center_pad(self):
         self.remote.center()
@@ -336,6 +326,8 @@ class RemotePanel:
         keys = f"   [{key}]" if key else ""
         if name not in labels:
             return f"{symbol} — plug in the Nunchuk{keys}"
+        if not any(self.actions[device][m][name] for m in MODES):
+            return f"{symbol} — nothing on this arm{keys}"
         return f"{symbol} — {labels[name] or 'nothing in this mode'}{keys}"
 
     def _holder(self, name):
@@ -374,22 +366,22 @@ class RemotePanel:
         for name, key in BUTTONS + NUNCHUK_BUTTONS:
             cmd = gui.add_command(f"Remote {SYMBOL[name]}", description="hold the key to hold the button",
                                   hotkey=key)
-            cmd.on_trigger(lambda e, n=name, k=key: self.remote.key(k, n))
+            cmd.on_trigger(in_order(lambda e, n=name, k=key: self.remote.key(k, n)))
         for name, key in EXTRA_KEYS:
             cmd = gui.add_command(f"Remote {SYMBOL[name]} ({key} key)", hotkey=key)
-            cmd.on_trigger(lambda e, n=name, k=key: self.remote.key(k, n))
+            cmd.on_trigger(in_order(lambda e, n=name, k=key: self.remote.key(k, n)))
         for key, axis, sign in TILT_KEYS:
             what = {("pitch", 1): "nose up", ("pitch", -1): "nose down", ("roll", 1): "roll left",
                     ("roll", -1): "roll right"}[(axis, sign)]
             cmd = gui.add_command(f"Tilt {what} {KEY_TILT_DEG:g}°", description="while the key is held",
                                   hotkey=key)
-            cmd.on_trigger(lambda e, k=key, t=(axis, sign): self.remote.key(k, t))
+            cmd.on_trigger(in_order(lambda e, k=key, t=(axis, sign): self.remote.key(k, t)))
         for key, axis, sign in STICK_KEYS:
             what = {("ly", 1): "away", ("ly", -1): "back", ("lx", -1): "left", ("lx", 1): "right"}[(axis, sign)]
             cmd = gui.add_command(f"Stick {what}", description="the Nunchuk's (the gamepad's left) stick, "
                                   "pushed while the key is held", hotkey=key, modifier=STICK_MODIFIER)
-            cmd.on_trigger(lambda e, k=f"{STICK_MODIFIER}+{key}", t=("axis", axis, sign): self.remote.key(k, t))
-        gui.add_command("Level the remote", hotkey="space").on_trigger(lambda e: self.level())
+            cmd.on_trigger(in_order(lambda e, k=f"{STICK_MODIFIER}+{key}", t=("axis", axis, sign): self.remote.key(k, t)))
+        gui.add_command("Level the remote", hotkey="space").on_trigger(in_order(lambda e: self.level()))
 
     def _relabel(self):
         device = self.device
@@ -407,7 +399,7 @@ class RemotePanel:
         hints = self.hints[device]
         for key, handle in (("pitch", self.pitch), ("roll", self.roll), ("lx", self.stick_x),
                             ("ly", self.stick_y)):
-            handle.hint = hints.get(key, "does nothing with this device")
+            handle.hint = hints.get(key, UNUSED_HINT)
 
     def show_mode(self, mode):
         """Relabels the controls for `mode` (a mode name) and the device connected now."""

@@ -14,12 +14,16 @@
 
 namespace wiiarm {
 
-// What a row's Cartesian and spherical cells need of the arm (a table
-// printed for one arm says so instead of offering them).
+// What a row needs of the arm. Wrist and tool yaw are about its Cartesian and
+// spherical cells (a table for one arm says so instead of offering them);
+// gripper and wrist rotate about the whole row (a table for an arm without
+// them drops it: firmware/src/twin/controls_table.h).
 enum ControlNeeds : uint8_t {
   kNeedsNothing = 0,
-  kNeedsWrist = 1u << 0,    // orientation hold: a wrist that points the tool
-  kNeedsToolYaw = 1u << 1,  // a wrist that also turns the tool's yaw (not the waist)
+  kNeedsWrist = 1u << 0,        // orientation hold: a wrist that points the tool
+  kNeedsToolYaw = 1u << 1,      // a wrist that also turns the tool's yaw (not the waist)
+  kNeedsGripper = 1u << 2,      // the arm file's gripper
+  kNeedsWristRotate = 1u << 3,  // the arm file's wrist_rotate joint
 };
 
 // One row of a controls table: the control and what it does in each mode.
