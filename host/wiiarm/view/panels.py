@@ -9,6 +9,16 @@ import math
 from wiiarm import protocol, units
 from wiiarm.telemetry import FLAG_NAMES, MODE_NAMES
 
+def in_order(fn):
+    """A page callback that runs on viser's event loop, in the order the
+    page's messages came (a plain function runs on viser's thread pool,
+    where a slider's late update could overtake the let-go after it and
+    tilt the remote again). For quick work that never blocks."""
+    async def run(event):
+        fn(event)
+    return run
+
+
 # How each TeleopFlag reads in the panel: (text, colour). A flag the
 # firmware adds later shows under its own name.
 FLAG_LOOK = {

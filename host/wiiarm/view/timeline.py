@@ -5,6 +5,7 @@ playhead (read-only: a log is what happened)."""
 import html
 
 from wiiarm.view.log_source import SPEEDS
+from wiiarm.view.panels import in_order
 from wiiarm.view.tuning import TUNED, shown_text, tuned_names
 
 
@@ -19,17 +20,17 @@ class TimelinePanel:
         self.names = tuned_names(TUNED, arm_info)
         duration = (source.end_ms - source.start_ms) / 1000.0
         self.play = gui.add_button("▶ Play", color="blue")
-        self.play.on_click(lambda _: self.toggle())
+        self.play.on_click(in_order(lambda _: self.toggle()))
         self.speed = gui.add_dropdown("Speed", options=[speed_label(s) for s in SPEEDS],
                                       initial_value=speed_label(1.0))
-        self.speed.on_update(lambda _: source.set_speed(float(self.speed.value.rstrip("×"))))
+        self.speed.on_update(in_order(lambda _: source.set_speed(float(self.speed.value.rstrip("×")))))
         self.scrub = gui.add_slider("Time s", min=0.0, max=max(duration, 0.01), step=0.01, initial_value=0.0,
                                     disabled=duration <= 0)
-        self.scrub.on_update(self._scrubbed)
+        self.scrub.on_update(in_order(self._scrubbed))
         back = gui.add_button("◀ one record")
         fwd = gui.add_button("one record ▶")
-        back.on_click(lambda _: self.step(-1))
-        fwd.on_click(lambda _: self.step(+1))
+        back.on_click(in_order(lambda _: self.step(-1)))
+        fwd.on_click(in_order(lambda _: self.step(+1)))
         self.readout = gui.add_html("")
         self.params = gui.add_html("")
         self._shown_index = None
