@@ -6,11 +6,21 @@
   --log FILE           a recorded session, with a timeline
 
 It prints the address to open (http://127.0.0.1:8080 by default) and runs
-until Ctrl-C. With --twin the twin's console is also on a pty, so the other
-commands work on it (`wiiarm record --port /dev/pts/N`)."""
+until Ctrl-C (or SIGTERM, as a service manager stops it). With --twin the
+twin's console is also on a pty, so the other commands work on it (`wiiarm
+record --port /dev/pts/N`).
+
+Only the view's own page may use it: requests for another host name (DNS
+rebinding) and WebSockets from another origin (a cross-site page) get 403.
+With --host off this machine (0.0.0.0, a LAN address) the printed URL
+carries a random token, as Jupyter's does; a request without it gets 403.
+One page drives at a time: the first; the others watch until they press
+"Take control". A page that closes lets go of everything it held."""
 
 import argparse
+import signal
 import sys
+import threading
 
 from wiiarm.cli import UserError
 
@@ -27,6 +37,8 @@ def _run(args):
         raise UserError("--arm is for --twin (a board and a log name their arm)")
     if args.settings and not args.twin:
         raise UserError("--settings is for --twin (a board keeps its own)")
+    if not 0 <= args.http <= 65535:
+        raise UserError(f"--http {args.http}: a port is 0..65535 (0: any free one)")
     try:
         native = extension()
     except NativeBuildError as err:
@@ -54,20 +66,46 @@ def _run(args):
         if hasattr(source, "dev") and source.dev is not None:
             source.dev.close()
         raise
-    app.start()
-    print(f"wiiarm view: {source.describe()}", flush=True)
-    if console is not None:
-        print(f"console: {console.path}  (e.g. wiiarm status --port {console.path})", flush=True)
-    print(f"open {app.url}  (Ctrl-C to stop)", flush=True)
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"wiiarm view: warning: listening on {args.host}: anyone who can reach it can move the arm",
-              file=sys.stderr)
+    stopping = _stop_on_signals(app)
     try:
+        app.start()
+        print(f"wiiarm view: {source.describe()}", flush=True)
+        if console is not None:
+            print(f"console: {console.path}  (e.g. wiiarm status --port {console.path})", flush=True)
+        print(f"open {app.url}  (Ctrl-C to stop)", flush=True)
+        if app.gate.token is not None:
+            what = "see the recording" if args.log else "drive the arm"
+            print(f"wiiarm view: listening on {args.host or 'every interface'}: anyone with this URL (its token) "
+                  f"can {what}", file=sys.stderr, flush=True)
         app.wait()
     finally:
+        stopping.restore()
         app.stop()
         print(f"wiiarm view: {app.summary()}", flush=True)
     return 0
+
+
+class _stop_on_signals:
+    """SIGINT (Ctrl-C) and SIGTERM stop the view cleanly (its summary, the
+    source closed), also when it was started with SIGINT ignored (a
+    background job): a second one gives up at once."""
+
+    def __init__(self, app):
+        self.previous = {}
+        if threading.current_thread() is not threading.main_thread():
+            return
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self.previous[sig] = signal.signal(sig, lambda signum, frame: self._stop(app))
+
+    @staticmethod
+    def _stop(app):
+        if app.stopping():
+            raise KeyboardInterrupt
+        app.request_stop()
+
+    def restore(self):
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
 
 
 def register(sub):

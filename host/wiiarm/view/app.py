@@ -9,6 +9,7 @@ stream is drawn at 30 frames/s and its trail still has every point.
 
 import contextlib
 import io
+import socket
 import threading
 import time
 
@@ -17,7 +18,8 @@ import numpy as np
 from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
 from wiiarm.paths import ARMS_DIR
-from wiiarm.view import panels
+from wiiarm.view import guard, panels
+from wiiarm.view.driver import PageSeats
 from wiiarm.view.scene import LINK, LINK_HELD, LINK_LOST, ArmScene, limit_state
 from wiiarm.view.trail import PointStore
 
@@ -51,13 +53,22 @@ class ViewApp:
             raise UserError(f"{source.describe()} reports {source.joints} joints, arm {source.arm} has "
                             f"{len(self.info['joints'])}")
         self.arm = load_arm(ARMS_DIR / f"{source.arm}.toml")
-        self.controls = native.controls()
+        self.controls = native.controls(source.arm)   # the tables as they apply to this arm, too
         panels.ORIENTATION_FLAG = self.controls["orientation_hold_flag"]
         panels.LIGHTBAR = self.controls["lightbar"]
         panels.LIGHTBAR_OTHER = self.controls["lightbar_other"]
-        with contextlib.redirect_stdout(io.StringIO()):   # viser's banner: this command prints the address
+        self.gate = guard.Gate(host)
+        with guard.installed(self.gate) as hooked, \
+                contextlib.redirect_stdout(io.StringIO()):   # viser's banner: this command prints the address
             self.server = viser.ViserServer(host=host, port=port, label="WiiArm", verbose=False)
-        self.url = f"http://{host}:{self.server.get_port()}"
+        if not hooked:
+            self._stop_server()
+            raise UserError(f"viser {viser.__version__} serves its page in a way this wiiarm does not know: "
+                            "the view will not serve it without its Host, Origin and token checks")
+        self.gate.set_port(self.server.get_port())
+        shown = socket.gethostname() if self.gate.wildcard else host
+        self.url = f"http://{guard.url_host(shown)}:{self.server.get_port()}/" + (
+            f"?{guard.TOKEN_PARAM}={self.gate.token}" if self.gate.token else "")
         self.scene = ArmScene(self.server, native.Solver(source.arm), self.arm, self.info)
         self.scene.set_camera()
         self._stop = threading.Event()
@@ -76,6 +87,11 @@ class ViewApp:
         self._last_panel = 0.0
         self._html = {}
         self._build_gui(console_path)
+        try:
+            self.seats = PageSeats(self.server, self.gate, self._let_go)
+        except RuntimeError as err:
+            self._stop_server()
+            raise UserError(f"viser {viser.__version__}: {err}") from err
         self.clients = 0
         say = say or (lambda text: None)
 
@@ -167,16 +183,31 @@ class ViewApp:
         self._thread.start()
         return self
 
+    def _let_go(self):
+        """The page that drove is gone (or another took control): nothing it held drives on."""
+        if self.remote_panel is not None:
+            self.remote_panel.let_go_all()
+
+    def _stop_server(self):
+        with contextlib.redirect_stdout(io.StringIO()):   # "(viser) Server stopped"
+            self.server.stop()
+
     def stop(self):
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=5)
         self.source.stop()
-        with contextlib.redirect_stdout(io.StringIO()):   # "(viser) Server stopped"
-            self.server.stop()
+        self._stop_server()
+
+    def request_stop(self):
+        """wait() returns (a signal handler may call it)."""
+        self._stop.set()
+
+    def stopping(self):
+        return self._stop.is_set()
 
     def wait(self):
-        """Blocks until Ctrl-C (or stop())."""
+        """Blocks until Ctrl-C, request_stop() or stop()."""
         try:
             while not self._stop.wait(0.5):
                 if self._thread is not None and not self._thread.is_alive():

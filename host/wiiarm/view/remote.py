@@ -249,15 +249,25 @@ class VirtualRemote:
             return
         with self._lock:
             self.chosen = device
-            self.analog = dict.fromkeys(self.analog, 0.0)
-            self.pitch = self.roll = 0.0            # the remote picked up again is held level
-            for held in (self._until, self._since, self._owed, self._key_tilt, self._key_axis):
-                held.clear()
-            # A key held down through the switch keeps repeating: it would
-            # press the new device's button of that name (the d-pad is on
-            # both) or push its stick. Ignored until it is let go.
-            now = self._clock()
-            self._key_muted = {k for k, t in self._key_seen.items() if now - t < KEY_FIRST_S + 0.1}
+            self._let_go_locked()
+
+    def let_go_all(self):
+        """Everything in the hand let go: buttons, keys, tilt (level), sticks
+        and triggers (centred) -- the page that held them is gone, or another
+        page took control. The device stays what it was."""
+        with self._lock:
+            self._let_go_locked()
+
+    def _let_go_locked(self):
+        self.analog = dict.fromkeys(self.analog, 0.0)
+        self.pitch = self.roll = 0.0            # the remote picked up again is held level
+        for held in (self._until, self._since, self._owed, self._key_tilt, self._key_axis):
+            held.clear()
+        # A key held down through the switch keeps repeating: it would
+        # press the new device's button of that name (the d-pad is on
+        # both) or push its stick. Ignored until it is let go.
+        now = self._clock()
+        self._key_muted = {k for k, t in self._key_seen.items() if now - t < KEY_FIRST_S + 0.1}
 
     def level(self):
         with self._lock:

@@ -42,6 +42,14 @@ TOOL_AXIS_HELD = (200, 40, 200)
 HELD_GOAL = (120, 20, 120)
 FLASH = (255, 40, 40)
 NEAR_FRACTION = 0.08
+# The starting view: looking from the front left, a little above; the page's
+# scene between the docked panels is narrower than tall (1200 x 800: about
+# 560 x 650 px), so it frames by its width; 10 % to spare.
+CAMERA_FROM = (0.95, -1.15, 0.75)
+CAMERA_FOV = np.radians(50.0)
+SCENE_ASPECT = 0.85
+CAMERA_MARGIN = 1.1
+WORKSPACE_SAMPLES = 300
 
 
 def limit_state(q, lo, hi, at_limit):
@@ -119,14 +127,46 @@ class ArmScene:
 
     def camera(self):
         """(position, look_at) of the starting view: from the front left, a
-        little above, the arm filling the middle of the page."""
-        d = self.reach
-        return (0.95 * d, -1.15 * d, 0.75 * d), (0.3 * d, 0.0, 0.28 * d)
+        little above, looking at the middle of everywhere the arm can reach
+        (its joints over their whole ranges, by the firmware's own FK) from
+        far enough that all of it is on the page: a 5 m crane as a 0.4 m arm."""
+        pts = self.workspace()
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        center = (lo + hi) / 2.0
+        radius = float(np.linalg.norm(pts - center, axis=1).max()) or 0.1
+        # The narrower of the two fields of view frames the sphere round it.
+        half = 0.5 * min(CAMERA_FOV, 2.0 * np.arctan(np.tan(CAMERA_FOV / 2.0) * SCENE_ASPECT))
+        distance = CAMERA_MARGIN * radius / np.sin(half)
+        look = np.asarray(CAMERA_FROM, dtype=np.float64)
+        position = center + distance * look / np.linalg.norm(look)
+        return tuple(float(v) for v in position), tuple(float(v) for v in center)
+
+    def workspace(self, samples=WORKSPACE_SAMPLES):
+        """Points the arm's frames and tool reach (and its base), over the
+        joints' ranges: the home pose, every range's ends, seeded random
+        poses. The same every start."""
+        joints = self.info["joints"]
+        lo = np.array([j["min"] if j["limited"] else -np.pi for j in joints])
+        hi = np.array([j["max"] if j["limited"] else np.pi for j in joints])
+        home = np.array([j["home"] for j in joints])
+        rng = np.random.default_rng(0)
+        poses = [home, lo, hi, *rng.uniform(lo, hi, size=(samples, len(joints)))]
+        pts = [np.zeros(3)]
+        for q in poses:
+            F = np.asarray(self.solver.frames(np.asarray(q, dtype=np.float64)))
+            pts.extend(F[:, :3, 3])
+        pts = np.asarray(pts)
+        pts[:, 2] = np.maximum(pts[:, 2], 0.0)      # below the ground is not on show
+        return pts
 
     def set_camera(self):
         cam = self.server.initial_camera
         cam.position, cam.look_at = self.camera()
         cam.up = (0.0, 0.0, 1.0)
+        cam.fov = CAMERA_FOV
+        # The crane's 10 m and a 0.4 m arm both between near and far.
+        cam.near = 0.01 * self.reach
+        cam.far = 100.0 * self.reach
 
     def show_triads(self, on):
         for t in self.triads:
