@@ -9,12 +9,21 @@ module (twin_fixtures.py); what is here runs the twin in fast mode only.
 """
 
 import shutil
+import signal
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
 from wiiarm import cli, paths, twin
+
+# A suite started from a background job (`pytest &`, `(trap '' INT; ...)`)
+# inherits SIGINT ignored, and so would every program a test starts: a test
+# that stops `wiiarm view` or `record` with Ctrl-C (SIGINT) would then wait
+# for nothing. Restored here, once, for every child of every test (an
+# ignored signal is inherited across exec, a handler is not).
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 # Connects after the recording starts, so the replay runs free from the
 # connection; tilts, changes a parameter and drives the target with the d-pad.

@@ -22,13 +22,22 @@ from wiiarm.paths import CHECKOUT
 ENV = {**os.environ, "PYTHONPATH": str(CHECKOUT / "host")}
 
 
-def start_view(*args):
+# Only so that a hung view cannot hang the suite: every wait below ends on
+# an event (a line printed, the process gone), long before this on any machine.
+STUCK_S = 300
+
+
+def start_view(*args, sigint_ignored=False):
+    """wiiarm view, until it prints where to look. sigint_ignored: started
+    as from a background job (SIGINT ignored, inherited by the program)."""
+    def ignore_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     proc = subprocess.Popen([sys.executable, "-m", "wiiarm", "view", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env=ENV)
+                            stderr=subprocess.PIPE, env=ENV, preexec_fn=ignore_sigint if sigint_ignored else None)
     out = b""
     sel = selectors.DefaultSelector()
     sel.register(proc.stdout, selectors.EVENT_READ)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + STUCK_S
     while b"open http" not in out or not out.endswith(b"\n"):
         if proc.poll() is not None or time.monotonic() > deadline:
             proc.kill()
@@ -37,6 +46,18 @@ def start_view(*args):
             out += os.read(proc.stdout.fileno(), 4096)
     sel.close()
     return proc, out.decode().splitlines()
+
+
+def stop_view(proc, sig=signal.SIGINT):
+    """Sends sig and waits for the view to exit: (out, err)."""
+    proc.send_signal(sig)
+    try:
+        out, err = proc.communicate(timeout=STUCK_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+        raise AssertionError(f"wiiarm view did not stop on {sig.name}: {err.decode()[-2000:]}") from None
+    return out.decode(), err.decode()
 
 
 def screenshot(url, out):
@@ -64,11 +85,31 @@ def test_wiiarm_view_twin_shows_the_arm_and_its_console_answers(tmp_path):
                              capture_output=True, text=True, env=ENV, timeout=60)
         assert got.returncode == 0 and got.stdout.strip() == "ik.lambda 0.05", got
     finally:
-        proc.send_signal(signal.SIGINT)
-        out, err = (b.decode() for b in proc.communicate(timeout=30))
+        out, err = stop_view(proc)
     assert proc.returncode == 0, err
     assert "frames drawn" in out and "browser connected" in out, out
     assert "Traceback" not in err and "leaked" not in err, err
+
+
+@pytest.mark.parametrize("sig, ignored", [(signal.SIGTERM, False), (signal.SIGINT, True), (signal.SIGTERM, True)])
+def test_wiiarm_view_stops_cleanly_on_sigterm_and_on_sigint_from_a_background_job(sig, ignored):
+    """A service manager's SIGTERM, and Ctrl-C sent to a view started from a
+    background job (SIGINT ignored): both stop it with its summary."""
+    proc, lines = start_view("--twin", "--http", "0", sigint_ignored=ignored)
+    out, err = stop_view(proc, sig)
+    assert proc.returncode == 0, err
+    assert "frames drawn" in out and "Traceback" not in err, (out, err)
+
+
+def test_a_suite_started_with_sigint_ignored_starts_its_programs_with_it_restored():
+    """conftest.py: every program a test starts can be stopped with SIGINT,
+    also when pytest itself was started from a background job."""
+    probe = ("import signal, subprocess, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+             f"sys.path.insert(0, {str(Path(__file__).parent)!r}); import conftest; "
+             "print(subprocess.run([sys.executable, '-c', 'import signal; "
+             "print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN)'], capture_output=True, text=True).stdout)")
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=ENV, timeout=STUCK_S)
+    assert r.returncode == 0 and r.stdout.strip() == "False", r
 
 
 @pytest.mark.parametrize("args, message", [
@@ -79,10 +120,12 @@ def test_wiiarm_view_twin_shows_the_arm_and_its_console_answers(tmp_path):
     (["--port", "/dev/no-such-port"], "cannot open /dev/no-such-port"),
     (["--twin", "--fps", "0"], "--fps 0"),
     (["--port", "loop://", "--arm", "lynx6"], "--arm is for --twin"),
+    (["--twin", "--http", "70000"], "--http 70000: a port is 0..65535"),
+    (["--twin", "--http", "-1"], "--http -1: a port is 0..65535"),
 ])
 def test_bad_arguments_are_one_line_and_exit_2(args, message, tmp_path):
     r = subprocess.run([sys.executable, "-m", "wiiarm", "view", *args], capture_output=True, text=True,
-                       env=ENV, cwd=tmp_path, timeout=120)
+                       env=ENV, cwd=tmp_path, timeout=STUCK_S)
     assert r.returncode == 2, r
     assert message in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
