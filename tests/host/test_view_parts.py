@@ -667,3 +667,43 @@ def test_a_key_held_through_a_device_switch_presses_nothing_on_the_new_device():
     t[0] += KEY_FIRST_S + 0.5                                       # let go ...
     r.key("Up", "up")                                              # ... and pressed again
     assert r.held() == ["up"] and r.sample(int(t[0] * 1000))["buttons"] != 0
+
+
+def _on_page(position, look_at, points, fov, aspect):
+    """How far out the points project, as a fraction of the half field of
+    view (vertical, horizontal): below 1 is on the page."""
+    from numpy.linalg import norm
+    pos = np.asarray(position)
+    f = np.asarray(look_at) - pos
+    f /= norm(f)
+    r = np.cross(f, (0.0, 0.0, 1.0))
+    r /= norm(r)
+    u = np.cross(r, f)
+    d = points - pos
+    z = d @ f
+    assert (z > 0).all(), "a point behind the camera"
+    t = np.tan(fov / 2)
+    return float(np.abs(d @ u / z).max() / t), float(np.abs(d @ r / z).max() / (t * aspect))
+
+
+@pytest.mark.parametrize("arm", extension().arm_names())
+def test_the_camera_frames_all_the_arm_can_reach(arm):
+    """Issue 16 §5: the 5 m Kesla crane ran off the page (the camera was
+    placed by a sum of DH lengths). Every point the arm reaches over its
+    joints' whole ranges (by its own FK, sampled independently here) is on
+    the page between the panels, and the arm at home is not a speck."""
+    from wiiarm.view import scene
+    native = extension()
+    info, solver = native.arm_info(arm), native.Solver(arm)
+    position, look_at = scene.framing(scene.workspace_points(solver, info["joints"]))
+    joints = info["joints"]
+    lo = np.array([j["min"] if j["limited"] else -np.pi for j in joints])
+    hi = np.array([j["max"] if j["limited"] else np.pi for j in joints])
+    rng = np.random.default_rng(1234)
+    reach = np.concatenate([np.asarray(solver.frames(q))[:, :3, 3]
+                            for q in rng.uniform(lo, hi, size=(500, len(joints)))])
+    reach[:, 2] = np.maximum(reach[:, 2], 0.0)
+    v, h = _on_page(position, look_at, reach, scene.CAMERA_FOV, scene.SCENE_ASPECT)
+    assert v < 1.0 and h < 1.0, f"{arm}: the arm reaches {v:.2f}, {h:.2f} of the half view: off the page"
+    home = np.asarray(solver.frames(np.array([j["home"] for j in joints])))[:, :3, 3]
+    assert max(_on_page(position, look_at, home, scene.CAMERA_FOV, scene.SCENE_ASPECT)) > 0.2, "a speck"

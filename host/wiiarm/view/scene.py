@@ -42,12 +42,13 @@ TOOL_AXIS_HELD = (200, 40, 200)
 HELD_GOAL = (120, 20, 120)
 FLASH = (255, 40, 40)
 NEAR_FRACTION = 0.08
-# The starting view: looking from the front left, a little above; the page's
-# scene between the docked panels is narrower than tall (1200 x 800: about
-# 560 x 650 px), so it frames by its width; 10 % to spare.
+# The starting view: looking from the front left, a little above. The page's
+# canvas spans the window behind the docked panels; what shows between them
+# (at 1200 x 800: 560 px of its width, all 800 of its height) is like a
+# canvas 0.7 as wide as tall, so the width frames it; 10 % to spare.
 CAMERA_FROM = (0.95, -1.15, 0.75)
 CAMERA_FOV = np.radians(50.0)
-SCENE_ASPECT = 0.85
+SCENE_ASPECT = 0.7
 CAMERA_MARGIN = 1.1
 WORKSPACE_SAMPLES = 300
 
@@ -73,6 +74,7 @@ class ArmScene:
         self.info = info
         r = link_radius(arm)
         self.r = r
+        self._camera = None
         self.reach = sum(abs(j["dh"]["a"]) + abs(j["dh"]["d"]) for j in info["joints"]) + float(
             np.linalg.norm(info["tool"]))
         s = self.scene
@@ -126,38 +128,11 @@ class ArmScene:
         self.link_color = LINK
 
     def camera(self):
-        """(position, look_at) of the starting view: from the front left, a
-        little above, looking at the middle of everywhere the arm can reach
-        (its joints over their whole ranges, by the firmware's own FK) from
-        far enough that all of it is on the page: a 5 m crane as a 0.4 m arm."""
-        pts = self.workspace()
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        center = (lo + hi) / 2.0
-        radius = float(np.linalg.norm(pts - center, axis=1).max()) or 0.1
-        # The narrower of the two fields of view frames the sphere round it.
-        half = 0.5 * min(CAMERA_FOV, 2.0 * np.arctan(np.tan(CAMERA_FOV / 2.0) * SCENE_ASPECT))
-        distance = CAMERA_MARGIN * radius / np.sin(half)
-        look = np.asarray(CAMERA_FROM, dtype=np.float64)
-        position = center + distance * look / np.linalg.norm(look)
-        return tuple(float(v) for v in position), tuple(float(v) for v in center)
-
-    def workspace(self, samples=WORKSPACE_SAMPLES):
-        """Points the arm's frames and tool reach (and its base), over the
-        joints' ranges: the home pose, every range's ends, seeded random
-        poses. The same every start."""
-        joints = self.info["joints"]
-        lo = np.array([j["min"] if j["limited"] else -np.pi for j in joints])
-        hi = np.array([j["max"] if j["limited"] else np.pi for j in joints])
-        home = np.array([j["home"] for j in joints])
-        rng = np.random.default_rng(0)
-        poses = [home, lo, hi, *rng.uniform(lo, hi, size=(samples, len(joints)))]
-        pts = [np.zeros(3)]
-        for q in poses:
-            F = np.asarray(self.solver.frames(np.asarray(q, dtype=np.float64)))
-            pts.extend(F[:, :3, 3])
-        pts = np.asarray(pts)
-        pts[:, 2] = np.maximum(pts[:, 2], 0.0)      # below the ground is not on show
-        return pts
+        """(position, look_at) of the starting view (framing(): all the arm
+        can reach on the page, from the front left, a little above)."""
+        if self._camera is None:
+            self._camera = framing(workspace_points(self.solver, self.info["joints"]))
+        return self._camera
 
     def set_camera(self):
         cam = self.server.initial_camera
@@ -248,3 +223,32 @@ class ArmScene:
             above = np.asarray(rec["ee"], dtype=np.float64) + (0.0, 0.0, 0.12 * self.reach)
             if self._changed("label_at", np.round(above, 3)):
                 self.state_label.position = above
+
+
+def workspace_points(solver, joints, samples=WORKSPACE_SAMPLES):
+    """Where the arm's frames and tool point can be (and its base), by the
+    firmware's own FK over the joints' ranges: the home pose, the ranges'
+    ends, seeded random poses (the same every start); none below the ground."""
+    lo = np.array([j["min"] if j["limited"] else -np.pi for j in joints])
+    hi = np.array([j["max"] if j["limited"] else np.pi for j in joints])
+    home = np.array([j["home"] for j in joints])
+    rng = np.random.default_rng(0)
+    pts = [np.zeros((1, 3))]
+    for q in (home, lo, hi, *rng.uniform(lo, hi, size=(samples, len(joints)))):
+        pts.append(np.asarray(solver.frames(np.asarray(q, dtype=np.float64)))[:, :3, 3])
+    pts = np.concatenate(pts)
+    pts[:, 2] = np.maximum(pts[:, 2], 0.0)
+    return pts
+
+
+def framing(points, fov=CAMERA_FOV, aspect=SCENE_ASPECT):
+    """(position, look_at): looking at the middle of `points` from
+    CAMERA_FROM, far enough that the sphere round them fits the narrower
+    of the two fields of view (aspect: width / height of the scene)."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    center = (lo + hi) / 2.0
+    radius = float(np.linalg.norm(points - center, axis=1).max()) or 0.1
+    half = 0.5 * min(fov, 2.0 * np.arctan(np.tan(fov / 2.0) * aspect))
+    look = np.asarray(CAMERA_FROM, dtype=np.float64)
+    position = center + CAMERA_MARGIN * radius / np.sin(half) * look / np.linalg.norm(look)
+    return tuple(float(v) for v in position), tuple(float(v) for v in center)
