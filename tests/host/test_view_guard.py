@@ -86,8 +86,10 @@ def _pages(app, n):
 
 def test_a_dns_rebinding_host_is_refused_and_said(view, capfd):
     port = _port(view)
-    status, _, body = _get(port)
+    status, headers, body = _get(port)
     assert status == 200 and b"<html" in body.lower()
+    # Never framed by another site's page (its frame would have the view's own origin).
+    assert headers["X-Frame-Options"] == "DENY" and "frame-ancestors 'none'" in headers["Content-Security-Policy"]
     for bad in (f"evil.example:{port}", "evil.example", f"127.0.0.1.evil.example:{port}", f"localhost:{port + 1}"):
         status, _, body = _get(port, host_header=bad)
         assert status == 403, (bad, status)

@@ -18,6 +18,8 @@ The gate refuses, with 403 and a line on stderr:
   - off loopback, a request without the token printed in the URL (as
     Jupyter does): the page's GET carries it and gets it back as a
     cookie, which its WebSocket then carries.
+The page itself may not be framed by another site (X-Frame-Options,
+frame-ancestors): its own origin inside a frame would pass the checks.
 Messages from a page are checked against viser's own message types before
 viser sees them: a value that is not what the field holds (a string, a
 list, null or NaN where a number goes; a slider outside its range; an
@@ -205,6 +207,11 @@ class Gate:
                 self.say(f"refused {request.path.partition('?')[0]!r} from {_peer(connection)}: {why}")
                 return connection.respond(http.HTTPStatus.FORBIDDEN, f"wiiarm view: {why}\n")
             response = inner(connection, request) if inner is not None else None
+            if response is not None:
+                # Not inside another site's frame: its page could not script the
+                # view, but could lay its own buttons over the view's (clickjacking).
+                response.headers["X-Frame-Options"] = "DENY"
+                response.headers["Content-Security-Policy"] = "frame-ancestors 'none'"
             if response is not None and self.token is not None and self._query_token(request.path):
                 # The page's own requests after this one (its WebSocket) carry the token as a cookie.
                 response.headers["Set-Cookie"] = (f"{self.cookie_name}={self.token}; Path=/; HttpOnly; "
