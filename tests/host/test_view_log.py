@@ -3,7 +3,9 @@ page moves the arm to the recorded pose (the native FK of the recorded q is
 the recorded tip), play moves on, the panel shows the parameters in effect
 at the playhead; a log with one tick, and a long one, still work."""
 
+import contextlib
 import json
+import threading
 
 import numpy as np
 import pytest
@@ -75,6 +77,26 @@ SPEED_Y = ("(() => { for (const el of document.querySelectorAll('label')) {"
            " if (i) return i.getBoundingClientRect().top; } } return null; })()")
 
 
+@contextlib.contextmanager
+def looping(src, until_ms):
+    """While inside: the playback goes back to the start whenever it passes
+    until_ms, so it is still playing however long the page takes (a busy
+    machine): the test waits on what it sees, not on the log's length."""
+    done = threading.Event()
+
+    def loop():
+        while not done.wait(0.005):
+            if src.playing and src.playhead >= until_ms:
+                src.seek(src.start_ms)
+    thread = threading.Thread(target=loop, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join()
+
+
 def test_play_moves_on_and_the_panel_stands_still_while_it_plays(log_view, page):
     """The status lines above the controls change with every record (the
     flags, the numbers): the controls must not move under the mouse."""
@@ -84,20 +106,24 @@ def test_play_moves_on_and_the_panel_stands_still_while_it_plays(log_view, page)
     page.click(*page.center_of_button("▶ Play"))
     wait_until(lambda: src.playing, "playing")
     tops, flags, shown = set(), set(), set()
-    while src.playing and src.t_ms[src.index()] < src.start_ms + 2500:   # disconnected, connected, tilting
-        tops.add(page.evaluate(SPEED_Y))
-        flags.add(log_view.latest["flags"])
-        shown.add(log_view.status.content)
-    assert len(flags) >= 2 and len(shown) >= 10, "the test saw too little change to tell"
-    assert len(tops) == 1 and None not in tops, f"the Speed dropdown moved while playing: {sorted(tops)}"
-    # The speed chosen while it plays, where the mouse finds it.
-    page.click_until(lambda: page.input_for_label("Speed"),     # open the dropdown ...
-                     lambda: page.evaluate("[...document.querySelectorAll('[role=option]')]"
-                                           ".some(o => o.innerText.trim() === '10×'"
-                                           " && o.getBoundingClientRect().width > 0)"), "open the speeds", tries=1)
-    page.click_until(lambda: page.center_of_text("10×"), lambda: src.speed == 10.0, "choose 10×", tries=1)
-    assert src.playing
-    wait_until(lambda: not src.playing and src.index() == len(src.ticks) - 1, "the end of the log", 60)
+    with looping(src, src.start_ms + 2500):                # disconnected, connected, tilting
+        def seen_enough():
+            tops.add(page.evaluate(SPEED_Y))
+            flags.add(log_view.latest["flags"])
+            shown.add(log_view.status.content)
+            return len(flags) >= 2 and len(shown) >= 10
+        wait_until(seen_enough, "the status to change while it plays", 300)
+        assert len(tops) == 1 and None not in tops, f"the Speed dropdown moved while playing: {sorted(tops)}"
+        # The speed chosen while it plays, where the mouse finds it.
+        page.click_until(lambda: page.input_for_label("Speed"),     # open the dropdown ...
+                         lambda: page.evaluate("[...document.querySelectorAll('[role=option]')]"
+                                               ".some(o => o.innerText.trim() === '10×'"
+                                               " && o.getBoundingClientRect().width > 0)"), "open the speeds",
+                         tries=1, wait=60)
+        page.click_until(lambda: page.center_of_text("10×"), lambda: src.speed == 10.0, "choose 10×", tries=1,
+                         wait=60)
+        assert src.playing
+    wait_until(lambda: not src.playing and src.index() == len(src.ticks) - 1, "the end of the log", 120)
     wait_until(lambda: "▶ Play" in page_text(page), "the button to say Play again")
 
 

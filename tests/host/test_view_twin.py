@@ -250,25 +250,41 @@ def test_the_twins_console_on_its_pty_streams_telemetry_like_a_board(view):
 
 
 def test_two_browsers_at_once_and_one_closing_mid_stream(view, page):
+    """The second page watches (its buttons do nothing) until it takes
+    control with its button; closing it mid-stream lets go of what it held,
+    and the first page takes control back with its own button."""
     from view_browser import Browser
     second = Browser(view.url)
     try:
         wait_until(lambda: view.clients >= 2, "the second browser")
         wait_until(lambda: link_pixels(second.pixels())[0] > 300, "the arm in the second page", 60)
-        # A button held in the second page moves the twin both pages show.
+        wait_until(lambda: "Watching" in page_text(second) and "You drive" in page_text(page), "who drives, shown")
         g0 = view.latest["gripper"]
         x, y = second.center_of_button("B —")
         second.mouse("mouseMoved", x, y)
         second.mouse("mousePressed", x, y)
-        wait_until(lambda: view.latest["gripper"] > g0 + 0.1, "B held in the second page")
+        wait_until(lambda: "Another page drives" in page_text(second), "the watcher told how to drive")
         second.mouse("mouseReleased", x, y)
+        assert not view.remote.held() and view.latest["gripper"] == g0, "a watching page moved the arm"
+        second.click_until(lambda: second.center_of_button("Take control"),
+                           lambda: "You drive" in page_text(second), "take control in the second page")
+        wait_until(lambda: "Watching" in page_text(page), "the first page watching")
+        # A button held in the second page moves the twin both pages show.
+        x, y = second.center_of_button("B —")
+        second.mouse("mouseMoved", x, y)
+        second.mouse("mousePressed", x, y)
+        wait_until(lambda: view.latest["gripper"] > g0 + 0.1, "B held in the second page")
         shown = f"gripper {view.latest['gripper'] * 100:.0f} % closed"
     finally:
-        second.close()                                   # gone mid-stream
+        second.close()                                   # gone mid-stream, B still held
     wait_until(lambda: view.clients == 1, "the server to see one browser again")
+    assert not view.remote.held(), "the closed page's B still held"
     frames = view.frames
     wait_until(lambda: view.frames > frames + 30, "the view drawing on")
     wait_until(lambda: "% closed" in page_text(page) and shown.split()[1] != "0", "the first page alive")
+    wait_until(lambda: "Nobody drives" in page_text(page), "the first page told the seat is free")
+    page.click_until(lambda: page.center_of_button("Take control"), lambda: "You drive" in page_text(page),
+                     "take control back in the first page")
     x, y = page.center_of_button("A —")                  # open the gripper again from the first page
     page.mouse("mouseMoved", x, y)
     page.mouse("mousePressed", x, y)
@@ -290,11 +306,24 @@ def _still(view, n=30):
     return np.allclose(view.latest["q"], q0, atol=1e-6)
 
 
+def _comes_to_rest(view, what, within_ticks=2000):
+    """The arm still (_still) within `within_ticks` control ticks of the
+    twin: judged on the twin's own clock, however slow the machine runs it."""
+    start = view.source.ticks_run
+
+    def rest():
+        if _still(view):
+            return True
+        assert view.source.ticks_run < start + within_ticks, f"{what}: still moving after {within_ticks} ticks"
+        return False
+    wait_until(rest, what, 300)
+
+
 def _at_home(view):
     """The arm at its home pose and at rest (the tests before may leave it stretched out)."""
     view.source.request("home")
     wait_until(lambda: not view.latest["flags"] & 2, "the arm home", 20)     # homing (bit 1) over
-    wait_until(lambda: _still(view), "the arm at rest", 10)
+    _comes_to_rest(view, "the arm at rest")
 
 
 def test_the_nunchuk_from_the_page_plugs_in_without_a_jump_and_its_stick_drives_and_stops(view, page):
@@ -314,7 +343,8 @@ def test_the_nunchuk_from_the_page_plugs_in_without_a_jump_and_its_stick_drives_
     page.click(x0 + 0.97 * w, y)
     wait_until(lambda: view.remote.stick[1] > 0.8, "the slider to push the stick")
     wait_until(lambda: view.latest["target"][0] > target0 + 0.02, "the target to go forward")
-    page.click(*page.center_of_button("Center the stick"))
+    page.click_until(lambda: page.center_of_button("Center the stick"), lambda: view.remote.stick == (0.0, 0.0),
+                     "centre the stick")
     wait_until(lambda: view.remote.stick == (0.0, 0.0) and view.latest["axes"][1] == 0, "the stick centred")
     # Shift+K held: the stick pulled back (y -) while the key is held, the tilt untouched.
     target1 = view.latest["target"][0]
@@ -328,7 +358,7 @@ def test_the_nunchuk_from_the_page_plugs_in_without_a_jump_and_its_stick_drives_
     finally:
         page.key("keyUp", "K", "KeyK", 75, shift=True)
     wait_until(lambda: view.remote.stick == (0.0, 0.0), "the key let go")
-    wait_until(lambda: _still(view), "the arm to stop once the stick is let go", 10)
+    _comes_to_rest(view, "the arm to stop once the stick is let go")
     q1 = np.array(view.latest["q"])
     page.click_until(_checkbox(page, "Nunchuk plugged in"), lambda: not view.remote.nunchuk, "unplug the Nunchuk")
     wait_until(lambda: view.latest.get("device") == "wii_remote", "the firmware to get the remote's samples")
@@ -380,7 +410,9 @@ def test_the_gamepad_from_the_page_drives_with_its_stick_and_shows_its_light_bar
     target0 = view.latest["target"][0]
     page.click(x0 + 0.97 * w, y)
     wait_until(lambda: view.latest["target"][0] > target0 + 0.02, "the left stick to drive the target forward")
-    page.click(*page.center_of_button("Center the sticks and triggers"))
-    wait_until(lambda: _still(view), "the arm to stop once the stick is let go", 10)
+    # The click that centres them is seen (a click lost on a busy page is clicked again).
+    page.click_until(lambda: page.center_of_button("Center the sticks and triggers"),
+                     lambda: not any(view.remote.axes_now().values()), "centre the sticks")
+    _comes_to_rest(view, "the arm to stop once the stick is let go")
     view.remote_panel.choose("wii_remote")                 # back as the other tests expect it
     wait_until(lambda: view.latest.get("device") == "wii_remote", "the Wii Remote again")

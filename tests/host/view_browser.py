@@ -24,6 +24,10 @@ import time
 from pathlib import Path
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+# Each wait here is on an event (a reply, a condition); the timeout only
+# keeps a broken run from hanging: a busy machine (SwiftShader's WebGL
+# beside two CPU burners) answers a screenshot in tens of seconds.
+HANG_GUARD_S = 120.0
 FLAGS = ["--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
          "--disable-background-networking", "--disable-component-update", "--no-first-run",
          "--disable-background-timer-throttling", "--disable-renderer-backgrounding"]
@@ -38,7 +42,7 @@ def available():
 
 
 class Browser:
-    def __init__(self, url, width=1200, height=800, timeout=60.0):
+    def __init__(self, url, width=1200, height=800, timeout=HANG_GUARD_S):
         from websockets.sync.client import connect
         self.profile = tempfile.mkdtemp(prefix="wiiarm-view-browser-")
         self._log = open(Path(self.profile) / "chromium.log", "wb")
@@ -56,7 +60,7 @@ class Browser:
         import urllib.request
         targets = []
         while not targets:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10) as r:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=HANG_GUARD_S) as r:
                 targets = [t for t in json.load(r) if t.get("type") == "page"]
             if not targets and time.monotonic() > deadline:
                 raise BrowserError("chromium has no page")
@@ -75,7 +79,7 @@ class Browser:
         except OSError:
             return ""
 
-    def call(self, method, timeout=30.0, **params):
+    def call(self, method, timeout=HANG_GUARD_S, **params):
         i = next(self._ids)
         self.ws.send(json.dumps({"id": i, "method": method, "params": params}))
         deadline = time.monotonic() + timeout
@@ -95,7 +99,7 @@ class Browser:
             raise BrowserError(f"{expression[:80]}: {r['exceptionDetails'].get('text')}")
         return r["result"].get("value")
 
-    def wait_for(self, expression, timeout=30.0, what=None):
+    def wait_for(self, expression, timeout=HANG_GUARD_S, what=None):
         deadline = time.monotonic() + timeout
         while True:
             try:
@@ -108,7 +112,7 @@ class Browser:
                 raise BrowserError(f"timed out waiting for {what or expression}")
             time.sleep(0.05)
 
-    def center_of_button(self, starts_with, timeout=30.0):
+    def center_of_button(self, starts_with, timeout=HANG_GUARD_S):
         """The centre of the first visible <button> whose text starts so."""
         js = ("(() => { for (const b of document.querySelectorAll('button')) {"
               f" if (b.innerText.trim().startsWith({json.dumps(starts_with)})) {{"
@@ -116,7 +120,7 @@ class Browser:
               " return [r.x + r.width / 2, r.y + r.height / 2]; } } return null; })()")
         return self._settled(js, timeout, f"a button '{starts_with}'")
 
-    def center_of_text(self, text, timeout=30.0):
+    def center_of_text(self, text, timeout=HANG_GUARD_S):
         """The centre of the innermost visible element whose text is `text`
         (a folder's title, a tab)."""
         js = ("(() => { let best = null; for (const el of document.querySelectorAll('*')) {"
@@ -126,7 +130,7 @@ class Browser:
               " const r = best.getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2]; })()")
         return self._settled(js, timeout, f"the text '{text}'")
 
-    def _near_label(self, label, selector, what, timeout=30.0):
+    def _near_label(self, label, selector, what, timeout=HANG_GUARD_S):
         """The rect of the `selector` element in the row of the element whose
         text is `label`: its nearest ancestor (up to 6 levels) holding one."""
         js = ("(() => { for (const el of document.querySelectorAll('label, p, span, div')) {"
@@ -152,17 +156,17 @@ class Browser:
             self.call("Runtime.evaluate", expression="new Promise(r => requestAnimationFrame(() => "
                       "requestAnimationFrame(r)))", awaitPromise=True)
 
-    def slider_track(self, label, timeout=30.0):
+    def slider_track(self, label, timeout=HANG_GUARD_S):
         """(x0, y, width) of the track of the slider labelled `label`."""
         x, y, w, h = self._near_label(label, ".mantine-Slider-track", "a slider", timeout)
         return x, y + h / 2, w
 
-    def input_for_label(self, label, timeout=30.0):
+    def input_for_label(self, label, timeout=HANG_GUARD_S):
         """The centre of the text input labelled `label` (viser's inputs)."""
         x, y, w, h = self._near_label(label, "input:not([type=hidden])", "an input", timeout)
         return x + w / 2, y + h / 2
 
-    def click_until(self, locate, done, what, tries=5, wait=3.0):
+    def click_until(self, locate, done, what, tries=5, wait=10.0):
         """Clicks where locate() says until done() holds (an element that
         was still sliding into place takes the click elsewhere)."""
         for _ in range(tries):

@@ -3,7 +3,7 @@
     view_factory(source) -> a started ViewApp on a free port (stopped at teardown)
     twin_view            the view of an in-process twin (Lynx 6), its console on a pty
     open_browser(url)    a headless chromium on the page (view_browser.Browser)
-    wait_until(f, what)  polls f() until it is true (30 s by default: SwiftShader is slow), else fails
+    wait_until(f, what)  polls f() until it is true, else fails (after HANG_GUARD_S at least: a hang guard)
 
 The browser tests need Debian's chromium (apt-get install chromium; CI
 installs it). Without it they fail, naming the package; set
@@ -16,7 +16,7 @@ import time
 import numpy as np
 import pytest
 
-from view_browser import Browser, available
+from view_browser import HANG_GUARD_S, Browser, available
 from wiiarm.native import extension
 
 SCENE = (slice(170, 800), slice(310, 850))   # the scene between the docked panels, under the notices
@@ -24,6 +24,10 @@ LINK = (217, 140, 26)                         # the links' colour (wiiarm/urdf.p
 
 
 def wait_until(condition, what, timeout=30.0):
+    """Every wait is on an event; its timeout only keeps a broken run from
+    hanging, so it is never shorter than HANG_GUARD_S (a busy machine takes
+    many times longer than an idle one)."""
+    timeout = max(timeout, HANG_GUARD_S)
     deadline = time.monotonic() + timeout
     while True:
         value = condition()
