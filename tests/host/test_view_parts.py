@@ -310,6 +310,7 @@ def fed_view():
     native = extension()
     src = FedSource(native)
     app = ViewApp(src, native, port=0)    # not started: the test calls step() itself
+    app.panel_every_s = 0.0               # and reads the panel after each (not only every PANEL_S)
     yield app, src, native
     app.server.stop()
 
@@ -362,10 +363,10 @@ def test_states_colour_the_arm_and_the_target_shows_its_clamp(fed_view):
     app.step()
     assert s.target.color == TARGET and not s.clamp_line.visible
     assert all(link.color == LINK_LOST for link in s.links) and s.state_label.text == "INPUT LOST"
-    src.pending = [record(2, q, flags=f["hold"])]
+    src.pending = [record(2, q, flags=f["hold"], limit_mask=1)]
     app.step()
     assert all(link.color == LINK_HELD for link in s.links) and s.state_label.text == "EMERGENCY HOLD"
-    assert "#e03c3c" in app.joints_html.content        # waist's bar: on its limit
+    assert "#e03c3c" in app.joints_html.content        # waist's bar: on its limit (this record's mask)
 
 
 def test_the_tool_axis_is_always_drawn_and_highlighted_while_the_orientation_is_held(fed_view):

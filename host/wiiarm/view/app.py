@@ -85,6 +85,7 @@ class ViewApp:
         self.frames_dropped = 0
         self._rate = (time.monotonic(), 0, 0.0)
         self._last_panel = 0.0
+        self.panel_every_s = PANEL_S   # a test that steps by hand sets 0: every step refreshes
         self._html = {}
         self._build_gui(console_path)
         try:
@@ -303,7 +304,7 @@ class ViewApp:
         self._panel(now, look=look)
 
     def _panel(self, now, force=False, look=None):
-        if not force and now - self._last_panel < PANEL_S:
+        if not force and now - self._last_panel < self.panel_every_s:
             return
         t0, n0, rate = self._rate
         if now - t0 >= 1.0:
