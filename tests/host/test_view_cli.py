@@ -66,7 +66,7 @@ def screenshot(url, out):
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={profile}", "--window-size=1200,800",
                         "--virtual-time-budget=8000", f"--screenshot={out}", url],
-                       capture_output=True, timeout=120, check=True)
+                       capture_output=True, timeout=STUCK_S, check=True)
     from PIL import Image
     return np.asarray(Image.open(out).convert("RGB"))
 

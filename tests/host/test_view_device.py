@@ -80,7 +80,7 @@ def test_a_board_live_in_the_page_through_a_link_that_goes_and_comes_back(twin_f
     relay = Relay(board.port)
     try:
         url = f"socket://127.0.0.1:{relay.port}"
-        app = view_factory(DeviceSource(url))
+        app = view_factory(DeviceSource(url, timeout=60.0))   # a reply on a busy machine: a hang guard, not a timing
         page = open_browser(app.url)
         wait_until(lambda: app.clients >= 1, "the browser")
         wait_until(lambda: app.records > 150, "telemetry from the board")

@@ -27,7 +27,7 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 # Each wait here is on an event (a reply, a condition); the timeout only
 # keeps a broken run from hanging: a busy machine (SwiftShader's WebGL
 # beside two CPU burners) answers a screenshot in tens of seconds.
-HANG_GUARD_S = 120.0
+HANG_GUARD_S = 300.0
 FLAGS = ["--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
          "--disable-background-networking", "--disable-component-update", "--no-first-run",
          "--disable-background-timer-throttling", "--disable-renderer-backgrounding"]
