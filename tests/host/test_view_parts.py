@@ -182,31 +182,39 @@ def test_button_labels_come_from_the_firmwares_control_table():
     info = native.arm_info("lynx6")
     names = [j["name"] for j in info["joints"]]
     jm = [names[k] for k in info["defaults"]["joint_mode"]]
-    c = native.controls()
-    labels = remote_panel.action_labels(device_table(c, "wii_remote"), jm, c["needs"], "approach")
+    c = native.controls("lynx6")
+    labels = remote_panel.action_labels(device_table(c, "wii_remote"))
     assert labels["cartesian"]["up"] == "x: forward +" and labels["cartesian"]["down"] == "back -"
     assert labels["cartesian"]["right"] == "wrist rotate +" and labels["cartesian"]["left"] == "wrist rotate -"
     assert labels["cartesian"]["b"] == "gripper close"
     assert labels["cartesian"]["two"] == "orientation hold on / off"   # issue 10: the hold toggle
-    assert labels["joint"]["one"] == f"{jm[3]} -"
+    assert labels["joint"]["one"] == f"{jm[3]} -" == "wrist -"
     assert labels["spherical"]["minus"] == "next mode: joint"
     assert "c" not in labels["cartesian"]                                # the remote alone has no C
     # With the Nunchuk: C / Z lift and lower, A / B share a row, the d-pad
     # pitches the tool only while the orientation is held.
-    nun = remote_panel.action_labels(device_table(c, "wii_nunchuk"), jm, c["needs"], "approach")
+    nun = remote_panel.action_labels(device_table(c, "wii_nunchuk"))
     assert nun["cartesian"]["c"] == "z: up +" and nun["cartesian"]["z"] == "down -"
     assert nun["joint"]["c"] == f"{jm[1]} +" and nun["joint"]["z"] == f"{jm[1]} -"
     assert nun["cartesian"]["a"] == "gripper open" and nun["cartesian"]["b"] == "close"
     assert nun["cartesian"]["up"] == "tool pitch: up + (orientation hold on)"
     assert nun["joint"]["up"] == "" and nun["cartesian"]["right"] == "wrist rotate +"
-    # An arm without a wrist (the Kesla crane) says so instead of offering the hold.
+    # An arm without a wrist, gripper or wrist rotate (the Kesla crane) names its
+    # joints, says what it cannot do and offers nothing for what it has not.
     assert c["orientation_hold"]["kesla2024"] == "none" and c["orientation_hold"]["lynx6"] == "approach"
-    crane = remote_panel.action_labels(device_table(c, "wii_nunchuk"), jm, c["needs"], "none")
-    assert crane["cartesian"]["two"] == remote_panel.NOT_ON_THIS_ARM["wrist"]
-    assert crane["joint"]["two"] == f"{jm[3]} +"
+    k = native.controls("kesla2024")
+    crane = remote_panel.action_labels(device_table(k, "wii_nunchuk"))
+    assert crane["cartesian"]["two"] == "no wrist: no orientation hold on this arm"
+    assert crane["joint"]["two"] == "extension +" and crane["joint"]["c"] == "boom +"
+    assert all(not crane[m][b] for m in crane for b in ("a", "b", "left", "right")), crane
+    assert "no gripper" in k["arm_lacks"] and "no wrist rotate" in k["arm_lacks"] and c["arm_lacks"] != k["arm_lacks"]
     # The slider hints: the Nunchuk's table has no roll row (roll does nothing with it).
-    hints = remote_panel.analog_hints(device_table(c, "wii_nunchuk"), jm)
+    hints = remote_panel.analog_hints(device_table(c, "wii_nunchuk"))
     assert "roll" not in hints and "stick up" in hints["ly"] and "stick left" in hints["lx"]
+    pad = remote_panel.analog_hints(device_table(k, "gamepad"))
+    assert "rx" not in pad and "l2" not in pad and "joint: boom + / -" in pad["ry"], pad
+    with pytest.raises(ValueError, match="no arm 'nosuch'"):
+        native.controls("nosuch")
 
 
 def test_every_button_of_every_wii_table_is_a_button_of_the_virtual_remote():
@@ -302,6 +310,7 @@ def fed_view():
     native = extension()
     src = FedSource(native)
     app = ViewApp(src, native, port=0)    # not started: the test calls step() itself
+    app.panel_every_s = 0.0               # and reads the panel after each (not only every PANEL_S)
     yield app, src, native
     app.server.stop()
 
@@ -354,10 +363,10 @@ def test_states_colour_the_arm_and_the_target_shows_its_clamp(fed_view):
     app.step()
     assert s.target.color == TARGET and not s.clamp_line.visible
     assert all(link.color == LINK_LOST for link in s.links) and s.state_label.text == "INPUT LOST"
-    src.pending = [record(2, q, flags=f["hold"])]
+    src.pending = [record(2, q, flags=f["hold"], limit_mask=1)]
     app.step()
     assert all(link.color == LINK_HELD for link in s.links) and s.state_label.text == "EMERGENCY HOLD"
-    assert "#e03c3c" in app.joints_html.content        # waist's bar: on its limit
+    assert "#e03c3c" in app.joints_html.content        # waist's bar: on its limit (this record's mask)
 
 
 def test_the_tool_axis_is_always_drawn_and_highlighted_while_the_orientation_is_held(fed_view):
@@ -615,24 +624,26 @@ def test_a_slider_value_that_is_no_finite_number_changes_nothing(bad):
 
 def test_the_panels_sliders_refuse_nan_without_an_exception_in_visers_thread():
     """A client that sends NaN for a slider: the remote keeps its value,
-    the slider shows it again, the callback raises nothing."""
+    the slider shows it again, the callback raises nothing. (The callbacks
+    run on viser's event loop, in order: each value is waited for.)"""
     import viser
+    from view_fixtures import wait_until
     from wiiarm.view.remote_panel import RemotePanel
     native = extension()
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         remote = VirtualRemote(native.accel_for_tilt, CONTROLS)
-        panel = RemotePanel(server, remote, CONTROLS, native.arm_info("lynx6"))
-        panel.pitch.value = 20                                     # the callbacks run here
-        assert remote.tilt() == (20.0, 0.0)
+        panel = RemotePanel(server, remote, native.controls("lynx6"), native.arm_info("lynx6"))
+        panel.pitch.value = 20
+        wait_until(lambda: remote.tilt() == (20.0, 0.0), "the slider's tilt")
         for bad in (float("nan"), float("inf")):                   # float sliders pass them on
             panel.pitch.value = bad
             panel.roll.value = bad
+            wait_until(lambda: (panel.pitch.value, panel.roll.value) == (20.0, 0.0), "the sliders shown again")
             assert remote.tilt() == (20.0, 0.0)
-            assert (panel.pitch.value, panel.roll.value) == (20.0, 0.0)
         panel.choose("gamepad")
         panel.pad_sliders["lx"].value = 40                         # int sliders: viser casts (NaN never passes)
-        assert remote.analog["lx"] == pytest.approx(0.4)
+        wait_until(lambda: remote.analog["lx"] == pytest.approx(0.4), "the stick")
     finally:
         server.stop()
 
@@ -657,3 +668,43 @@ def test_a_key_held_through_a_device_switch_presses_nothing_on_the_new_device():
     t[0] += KEY_FIRST_S + 0.5                                       # let go ...
     r.key("Up", "up")                                              # ... and pressed again
     assert r.held() == ["up"] and r.sample(int(t[0] * 1000))["buttons"] != 0
+
+
+def _on_page(position, look_at, points, fov, aspect):
+    """How far out the points project, as a fraction of the half field of
+    view (vertical, horizontal): below 1 is on the page."""
+    from numpy.linalg import norm
+    pos = np.asarray(position)
+    f = np.asarray(look_at) - pos
+    f /= norm(f)
+    r = np.cross(f, (0.0, 0.0, 1.0))
+    r /= norm(r)
+    u = np.cross(r, f)
+    d = points - pos
+    z = d @ f
+    assert (z > 0).all(), "a point behind the camera"
+    t = np.tan(fov / 2)
+    return float(np.abs(d @ u / z).max() / t), float(np.abs(d @ r / z).max() / (t * aspect))
+
+
+@pytest.mark.parametrize("arm", extension().arm_names())
+def test_the_camera_frames_all_the_arm_can_reach(arm):
+    """Issue 16 §5: the 5 m Kesla crane ran off the page (the camera was
+    placed by a sum of DH lengths). Every point the arm reaches over its
+    joints' whole ranges (by its own FK, sampled independently here) is on
+    the page between the panels, and the arm at home is not a speck."""
+    from wiiarm.view import scene
+    native = extension()
+    info, solver = native.arm_info(arm), native.Solver(arm)
+    position, look_at = scene.framing(scene.workspace_points(solver, info["joints"]))
+    joints = info["joints"]
+    lo = np.array([j["min"] if j["limited"] else -np.pi for j in joints])
+    hi = np.array([j["max"] if j["limited"] else np.pi for j in joints])
+    rng = np.random.default_rng(1234)
+    reach = np.concatenate([np.asarray(solver.frames(q))[:, :3, 3]
+                            for q in rng.uniform(lo, hi, size=(500, len(joints)))])
+    reach[:, 2] = np.maximum(reach[:, 2], 0.0)
+    v, h = _on_page(position, look_at, reach, scene.CAMERA_FOV, scene.SCENE_ASPECT)
+    assert v < 1.0 and h < 1.0, f"{arm}: the arm reaches {v:.2f}, {h:.2f} of the half view: off the page"
+    home = np.asarray(solver.frames(np.array([j["home"] for j in joints])))[:, :3, 3]
+    assert max(_on_page(position, look_at, home, scene.CAMERA_FOV, scene.SCENE_ASPECT)) > 0.2, "a speck"
