@@ -29,6 +29,7 @@ import numpy as np
 from wiiarm import param_bounds as fw
 from wiiarm import paths
 from wiiarm.cli import UserError
+from wiiarm.safe_write import note_input
 
 # The firmware's bounds (param_defs.h / param_defs.cpp, via param_bounds.py);
 # DeviceLimits below holds the rest, so `wiiarm gen` can load arm files with
@@ -175,6 +176,7 @@ def load_arm(path: Path, bounds=None) -> Arm:
     """Loads and checks an arm file. `bounds`: the firmware's bounds (a
     module like wiiarm.param_bounds; default that module)."""
     path = Path(path)
+    note_input(path)
     try:
         data = path.read_bytes()
     except OSError as err:

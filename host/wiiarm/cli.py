@@ -31,6 +31,7 @@ COMMANDS = {
     "record": ("record", "record telemetry and events to a log"),
     "replay": ("replay", "replay a telemetry log through the firmware code, exactly"),
     "tune-offline": ("replay", "replay a log over a range of a parameter"),
+    "split": ("split", "cut a log where the device switched arms: one log per arm"),
     "save": ("save", "save the running settings on the device"),
     "load": ("save", "re-read the saved settings"),
     "defaults": ("save", "arm-file defaults (not saved)"),
@@ -41,6 +42,11 @@ COMMANDS = {
     "urdf": ("urdf", "write a URDF of an arm (from its arm file)"),
     "view": ("view", "the arm live in the browser: a board, the twin, or a log"),
 }
+
+
+# The command this process runs ("wiiarm record"), for messages that name it
+# to another process (a port's lock: wiiarm/port_lock.py).
+RUNNING = None
 
 
 class UserError(Exception):
@@ -100,8 +106,12 @@ def main(argv=None) -> int:
         args = build_parser(argv).parse_args(argv)
     except KeyboardInterrupt:  # Ctrl-C while the commands load: no traceback
         return 130
+    global RUNNING
     previous = warnings.showwarning
     warnings.showwarning = _show_warning(args)
+    RUNNING = f"wiiarm {args.command}"
+    from wiiarm import safe_write
+    safe_write.forget_inputs()   # what this command reads, it notes (no output over an input)
     try:
         return int(args.func(args) or 0)
     except UserError as err:
@@ -111,6 +121,8 @@ def main(argv=None) -> int:
         return 130
     finally:
         warnings.showwarning = previous
+        RUNNING = None
+        safe_write.forget_inputs()
 
 
 if __name__ == "__main__":

@@ -38,7 +38,9 @@ import time
 import serial
 
 from wiiarm import protocol
+from wiiarm.arg_types import MAX_TIMEOUT, timeout_seconds
 from wiiarm.cli import UserError
+from wiiarm.port_lock import PortBusy, PortLock, is_url
 
 BAUD = protocol.CONSOLE_BAUD           # the firmware's kConsoleBaud (its dictionary)
 DEFAULT_TIMEOUT = 2.0
@@ -127,33 +129,65 @@ class Device:
         self._cleared = False      # the console's line was cleared (first command)
         self._id = None
         self._params = None        # last `params` reply
+        self._ser = None
+        self._port_lock = None
+        try:
+            timeout_seconds(timeout)
+        except ValueError as err:
+            raise UserError(f"timeout {timeout!r}: {err}") from None
+        # One client per port (wiiarm/port_lock.py): a second one would take
+        # the first one's replies and telemetry.
+        self._port_lock = PortLock.acquire(port)
+        try:
+            self._ser = self._open(port, baudrate, timeout)
+            self._sync()
+        except BaseException:
+            self.close()
+            raise
+
+    def _open(self, port, baudrate, timeout):
         try:
             ser = serial.serial_for_url(port, baudrate=baudrate, timeout=READ_SLICE,
                                         write_timeout=timeout, do_not_open=True)
+            if not is_url(port):
+                ser.exclusive = True   # an flock on the device: other programs see it too
             # Do not pull DTR/RTS: on ESP32 boards they drive EN/GPIO0.
             ser.dtr = False
             ser.rts = False
             ser.open()
         except (serial.SerialException, OSError, ValueError) as err:
+            if "exclusively lock" in str(err):
+                raise PortBusy(f"port busy: another program has {port} open (exclusively)") from None
             raise UserError(f"cannot open {port}: {err}") from err
-        self._ser = ser
+        return ser
         self._sync()
 
     # --- connection -------------------------------------------------------
 
     def close(self):
         with self._lock:
-            if self._ser is not None:
-                try:
-                    self._ser.close()
-                finally:
-                    self._ser = None
+            try:
+                if self._ser is not None:
+                    try:
+                        self._ser.close()
+                    finally:
+                        self._ser = None
+            finally:
+                if self._port_lock is not None:
+                    self._port_lock.release()
+                    self._port_lock = None
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+    def __del__(self):  # a Device dropped unclosed lets go of its port
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001  (interpreter shutdown: nothing to report to)
+            pass
 
     def _sync(self):
         """Takes what is already waiting (a boot event, telemetry streaming
@@ -496,8 +530,9 @@ def port_options() -> argparse.ArgumentParser:
     g.add_argument("--port", "-p", default=os.environ.get(PORT_ENV),
                    help=f"serial port or pyserial URL (/dev/ttyUSB0, /dev/pts/N, socket://HOST:PORT); "
                         f"default ${PORT_ENV}")
-    g.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="S",
-                   help=f"seconds to wait for a reply (default {DEFAULT_TIMEOUT:g})")
+    g.add_argument("--timeout", type=timeout_seconds, default=DEFAULT_TIMEOUT, metavar="S",
+                   help=f"seconds to wait for a reply (default {DEFAULT_TIMEOUT:g}; at most "
+                        f"{MAX_TIMEOUT:g})")
     return p
 
 

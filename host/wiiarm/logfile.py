@@ -65,6 +65,7 @@ import numpy as np
 from wiiarm import telemetry
 from wiiarm.cli import UserError
 from wiiarm.paramtable import ParamTable, ParamValueError, compact_entries
+from wiiarm.safe_write import note_input, refuse_input
 from wiiarm.telemetry import FIELDS, MAX_JOINTS, MODE_NAMES
 
 FORMAT = "wiiarm-log"
@@ -267,6 +268,7 @@ class _Reader:
         raise LogError(f"{self.path}:{line}: {reason}" if line else f"{self.path}: {reason}")
 
     def read(self) -> Log:
+        note_input(self.path)
         try:
             with open(self.path, "rb") as f:
                 # The first line alone first: a file that is no log (a device,
@@ -552,7 +554,7 @@ class _Reader:
                 self.fail(line, problem)
         if kind in ("params", "settings") and "arm" in ev and ev["arm"] != self.header["arm"]:
             self.fail(line, f"the device switched to arm {json.dumps(ev['arm'])} here (the log is for "
-                            f"{self.header['arm']}): the tools read one arm per log; split the log here")
+                            f"{self.header['arm']}): the tools read one arm per log: `wiiarm split {self.path}` cuts it into one log per arm")
         self.events.append(ev)
         self.event_lines.append(line)
 
@@ -601,6 +603,7 @@ class LogWriter:
 
     def __init__(self, path, header: dict):
         self.path = path
+        refuse_input(path)
         try:
             self._f = open(path, "w", encoding="utf-8", newline="\n")
         except OSError as err:

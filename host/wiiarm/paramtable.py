@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 
 import numpy as np
 
@@ -32,6 +33,12 @@ from wiiarm import units
 
 TYPES = ("float", "int", "bool", "enum")
 _TRUE, _FALSE = ("true", "1", "on"), ("false", "0", "off")  # as the console's `set` reads them
+# Numbers as the console reads them (strtof / strtol on ASCII): Python's
+# float() and int() also take 1_0, full-width and other scripts' digits,
+# which the device refuses after the host has already set what came before.
+_FLOAT_TEXT = re.compile(r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|nan|inf|infinity)",
+                         re.IGNORECASE | re.ASCII)
+_INT_TEXT = re.compile(r"[+-]?[0-9]+", re.ASCII)
 
 
 class ParamValueError(ValueError):
@@ -184,12 +191,16 @@ class ParamTable:
             value = text
         elif kind == "int":
             try:
+                if not _INT_TEXT.fullmatch(number):
+                    raise ValueError(number)
                 value = int(number, 10)
             except ValueError:
                 raise ParamValueError(f"{name} = {text!r}: expects an integer"
                                       + self._units_hint(name)) from None
         else:
             try:
+                if not _FLOAT_TEXT.fullmatch(number):
+                    raise ValueError(number)
                 value = float(number)
             except ValueError:
                 raise ParamValueError(f"{name} = {text!r}: expects a number"

@@ -9,6 +9,13 @@ was and no temporary file behind.
 
 Targets that are not regular files (``/dev/null``, a FIFO, a terminal) are
 written in place: renaming over them would replace the device node.
+
+No command writes its output over its own input (`replay LOG --plot LOG`
+once replaced the log with a PNG): whatever reads a file for a command
+(logs, backups, arm files, scripts, the port a recording reads) notes it
+with :func:`note_input`, and every writer here refuses a target that is
+one of them -- the same file by any name: a relative path, a symlink or a
+hard link. `wiiarm` starts each command with none noted.
 """
 
 from __future__ import annotations
@@ -28,6 +35,36 @@ class WriteError(UserError):
     """An output file could not be written; the target is unchanged."""
 
 
+_INPUTS: dict = {}   # (st_dev, st_ino) -> the name the input was read by
+
+
+def note_input(path) -> None:
+    """`path` is read by the running command: no output may replace it."""
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return  # not there (yet): nothing to protect
+    if not stat.S_ISDIR(st.st_mode):
+        _INPUTS.setdefault((st.st_dev, st.st_ino), str(path))
+
+
+def forget_inputs() -> None:
+    _INPUTS.clear()
+
+
+def refuse_input(path) -> None:
+    """Raises WriteError when `path` is an input of the running command."""
+    try:
+        st = os.stat(path)  # follows symlinks: a link to the log is the log
+    except (OSError, ValueError):
+        return
+    source = _INPUTS.get((st.st_dev, st.st_ino))
+    if source is not None:
+        same = "" if os.path.abspath(source) == os.path.abspath(path) else f" (the same file as {source})"
+        raise WriteError(f"cannot write {path}: it is an input of this command{same}; refusing to "
+                         "write the output over it (choose another file)")
+
+
 def _reason(err: OSError) -> str:
     return err.strerror or str(err)
 
@@ -36,6 +73,7 @@ def check_writable(path) -> Path:
     """Fails early (before long work) when `path` cannot be written: its
     directory is missing or read-only, or it is a directory."""
     path = Path(path)
+    refuse_input(path)
     parent = path.parent if str(path.parent) else Path(".")
     if path.is_dir():
         raise WriteError(f"cannot write {path}: it is a directory")
@@ -88,6 +126,7 @@ def replace_atomically(path, mode: str = "w", encoding: str | None = "utf-8", ne
     Raises :class:`WriteError` (a UserError) naming `path` when it cannot be
     written; anything raised inside the block propagates after clean-up."""
     path = Path(path)
+    refuse_input(path)
     if path.is_symlink():  # write the file it points to, keep the link
         path = Path(os.path.realpath(path))
     binary = "b" in mode
@@ -148,6 +187,7 @@ def write_temp(directory, name: str, data: bytes) -> Path:
     `name`, never ending in its suffix), flushed to disk: to be renamed over
     directory/name by the caller. Removed again if anything fails."""
     directory = Path(directory)
+    refuse_input(directory / name)
     fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=TEMP_SUFFIX, dir=directory)
     try:
         _write_all(fd, data)

@@ -47,6 +47,13 @@ def split(text: str):
     return m.group(1), m.group(2)
 
 
+def is_unit_of(word: str, units_: list) -> bool:
+    """Whether `word` (a separate word: `set j0.max 80 deg`) is one of the
+    units a value of a parameter in one of `units_` may be typed in."""
+    wanted = {_normal(u) for unit in units_ for u in accepted(unit)}
+    return _normal(word) in wanted
+
+
 def _normal(unit: str) -> str:
     head, sep, tail = unit.partition("/")
     head = SPELLINGS.get(head.lower(), SPELLINGS.get(head, head))

@@ -34,6 +34,15 @@ SESSION_SCRIPT = """\
 """
 
 
+@pytest.fixture(autouse=True)
+def _own_port_locks(tmp_path_factory, monkeypatch):
+    """Each test has its own port locks (wiiarm/port_lock.py): a Device a
+    test leaves open (the fake-port unit tests) does not hold its port
+    for the next test. Inside a test, and for the processes it starts,
+    the locks are as in real use."""
+    monkeypatch.setenv("WIIARM_LOCK_DIR", str(tmp_path_factory.mktemp("port-locks")))
+
+
 @pytest.fixture
 def arms_dir(tmp_path):
     """A copy of arms/*.toml."""

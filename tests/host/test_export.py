@@ -37,7 +37,7 @@ def test_export_refuses_to_write_over_its_log(session_log, tmp_path, wiiarm):
     os.link(log, hard)
     for target in (log, tmp_path / "." / "run.ndjson", link, hard):
         r = wiiarm("export", log, "--csv", target)
-        assert r.code == 2 and "is the log itself" in r.err, r
+        assert r.code == 2 and "is an input of this command" in r.err, r
     assert log.read_bytes() == before
 
 

@@ -24,6 +24,7 @@ refuses it; an SI backup stays version 1.
 
 import datetime
 import json
+import os
 
 import numpy as np
 
@@ -32,7 +33,7 @@ from wiiarm.cli import UserError
 from wiiarm.device import DeviceError, port_options, open_device
 from wiiarm.logfile import version_problem
 from wiiarm.paramtable import ParamTable, format_value
-from wiiarm.safe_write import write_text_atomically
+from wiiarm.safe_write import note_input, write_text_atomically
 
 FORMAT = "wiiarm-backup"
 VERSION = 2          # this host writes 1 (SI) or 2 (another unit somewhere) and reads both
@@ -70,6 +71,7 @@ def make_backup(dev, deg=False) -> dict:
 
 
 def read_backup(path) -> dict:
+    note_input(path)
     try:
         with open(path, encoding="utf-8") as f:
             data = json.load(f)
@@ -226,10 +228,49 @@ def _undo(dev, done, original, cause):
         cause.args = (f"{cause}; the {len(done)} parameters already set were put back: nothing changed",)
 
 
+SAVED = ("ok", "migrated")   # `status` settings results that mean the device runs saved settings
+
+
+def _existing(path):
+    """What is at `path` now: None (nothing), or a description of the file."""
+    if not os.path.lexists(path) or (os.path.exists(path) and not os.path.isfile(path)):
+        return None   # nothing there, or /dev/null, a FIFO: nothing to lose
+    try:
+        old = read_backup(path)
+    except UserError:
+        return f"{path} exists and is not a wiiarm backup"
+    b = old["id"]
+    return f"{path} holds a backup of {b.get('arm')} made {old.get('created', '(no date)')}"
+
+
+def check_overwrite(path, settings, force=False) -> None:
+    """A backup never replaces an existing file unless --force; a device
+    that runs no saved settings (flashed anew, NVS erased: the arm file's
+    defaults) says so, as it would replace a good backup with defaults."""
+    existing = _existing(path)
+    if existing is None or force:
+        return
+    if settings is not None and settings not in SAVED:
+        raise UserError(f"the device reports no saved settings (settings: {settings}; it runs the arm "
+                        f"file's defaults), and {existing}: refusing to replace it with defaults "
+                        "(restore it instead: `wiiarm restore FILE --save`; --force replaces it)")
+    raise UserError(f"{existing}: refusing to overwrite it (give another name, or --force to replace it)")
+
+
+def write_backup(path, data, settings, force=False) -> None:
+    check_overwrite(path, settings, force)
+    write_text_atomically(path, json.dumps(data, indent=1) + "\n")  # never half a backup
+
+
 def _backup(args):
+    check_overwrite(args.file, None, args.force)   # before the device is asked anything
     with open_device(args) as dev:
         data = make_backup(dev, deg=args.deg)
-    write_text_atomically(args.file, json.dumps(data, indent=1) + "\n")  # never half a backup
+        settings = dev.status().get("settings")
+    write_backup(args.file, data, settings, args.force)
+    if settings is not None and settings not in SAVED:
+        print(f"note: the device reports no saved settings ({settings}): this backup holds what it runs "
+              "now, the arm file's defaults unless they were changed since")
     ident = data["id"]
     print(f"backed up {len(data['params'])} parameters of {ident['arm']} (DH {ident['dh_hash']}, "
           f"firmware {ident['firmware']}) to {args.file}"
@@ -259,6 +300,8 @@ def register(sub):
     p.add_argument("file", metavar="FILE")
     p.add_argument("--deg", action="store_true",
                    help="write angles in degrees (deg, deg/s), as the arm files; the file says so")
+    p.add_argument("--force", action="store_true",
+                   help="replace FILE if it exists (also with a device that has no saved settings)")
     p.set_defaults(func=_backup)
     p = sub.add_parser("restore", parents=[common], help="set all parameters from a backup",
                        description=__doc__)

@@ -10,6 +10,7 @@ from wiiarm import progress, ssc_decoder, twin
 from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
 from wiiarm.paths import ARMS_DIR, DATA_DIR
+from wiiarm.safe_write import note_input
 
 SCRIPT = DATA_DIR / "demo_lynx6.wiis"
 
@@ -36,6 +37,7 @@ def summarize(run, arm):
 def _run(args):
     arm = load_arm(ARMS_DIR / "lynx6.toml")
     script = Path(args.script) if args.script else SCRIPT
+    note_input(script)   # the plot never replaces the script (safe_write)
     out = Path(args.out)
     from wiiarm import plots  # matplotlib: only when the command runs
     plots.check_output(out)   # a missing directory is an error before the run, not after

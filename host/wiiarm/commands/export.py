@@ -9,27 +9,17 @@ The log is read and checked completely before anything is written, and OUT
 is replaced only when the whole CSV is on disk: a bad log, a full disk or
 Ctrl-C leave an existing OUT as it was."""
 
-import os
 import sys
 from pathlib import Path
 
-from wiiarm.cli import UserError
 from wiiarm.logfile import check_csv_params, read_log, write_csv
-from wiiarm.safe_write import check_writable, replace_atomically
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return a.resolve() == b.resolve()
+from wiiarm.safe_write import check_writable, note_input, replace_atomically
 
 
 def _run(args):
     out = None if args.csv == "-" else Path(args.csv)
+    note_input(args.log)   # the CSV never replaces the log (safe_write)
     if out is not None:
-        if _same_file(Path(args.log), out):
-            raise UserError(f"--csv {args.csv} is the log itself: refusing to overwrite it")
         check_writable(out)
     log = read_log(args.log)
     check_csv_params(log, args.param)

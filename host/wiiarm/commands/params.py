@@ -163,17 +163,37 @@ def _get(args):
     return 0
 
 
+def set_pairs(words, table) -> list:
+    """[(name, value text)] from `NAME VALUE [UNIT] ...`: a word after a
+    value that is no parameter name but a unit of the table (`80 deg`
+    unquoted) belongs to the value."""
+    known_units = sorted({table.unit(n) for n in table.names() if table.unit(n)})
+    pairs, i = [], 0
+    while i < len(words):
+        name = words[i]
+        if i + 1 >= len(words):
+            raise UserError(f"set {name}: no value (set takes NAME VALUE pairs: set ik.lambda 0.1 "
+                            "[NAME VALUE ...])")
+        text, i = words[i + 1], i + 2
+        if i < len(words) and words[i] not in table and units.split(text)[1] is None \
+                and units.is_unit_of(words[i], known_units):
+            text, i = f"{text} {words[i]}", i + 1
+        pairs.append((name, text))
+    return pairs
+
+
 def _set(args):
-    if len(args.pairs) % 2:
+    if len(args.pairs) < 2:
         raise UserError("set takes NAME VALUE pairs: set ik.lambda 0.1 [NAME VALUE ...]")
-    pairs = list(zip(args.pairs[::2], args.pairs[1::2]))
     with open_device(args) as dev:
         # Every pair is checked against the device's own table first (its
         # ranges and units: 80deg is converted, a plain 80 on an angle gets a
         # hint); several are set all or nothing: a pair the device still
         # refuses (a rule between parameters) puts back the ones already set.
+        # Nothing is printed before every value went in.
         entries = dev.param_entries(True)
         table = ParamTable(entries, "the device's parameter table")
+        pairs = set_pairs(args.pairs, table)
         problems, wire = [], []
         for name, text in pairs:
             try:
@@ -189,7 +209,7 @@ def _set(args):
             raise UserError(f"{len(problems)} of {len(pairs)} values refused, nothing set:\n  "
                             + "\n  ".join(problems))
         before = {e["name"]: e["value"] for e in entries}
-        done = []
+        done, lines = [], []
         for name, value, typed in wire:
             try:
                 stored = dev.set(name, value)
@@ -197,8 +217,9 @@ def _set(args):
                 if done:
                     _put_back(dev, done, before, err)
                 raise
-            print(_stored_line(table, name, stored, typed, args.deg))
+            lines.append(_stored_line(table, name, stored, typed, args.deg))
             done.append(name)
+        print("\n".join(lines))
         if args.save:
             print(f"saved ({dev.save()} bytes)")
         else:

@@ -21,9 +21,13 @@ import time
 
 from wiiarm import telemetry
 from wiiarm.cli import UserError
-from wiiarm.device import DeviceError, open_device, parse_value, port_options
+from wiiarm.device import DeviceError, DeviceTimeout, open_device, parse_value, port_options
 from wiiarm.logfile import LogWriter, make_header
-from wiiarm.safe_write import check_writable
+from wiiarm.paramtable import compact_entries
+from wiiarm.port_lock import is_url
+from wiiarm.safe_write import check_writable, note_input
+
+SILENCE_S = 1.0   # no telemetry line for this long: ask the device whether it still streams
 
 
 class Recorder:
@@ -68,6 +72,10 @@ class Recorder:
         self._thread = None
         self._stop = threading.Event()
         self._prev_callbacks = None
+        self.failure = None        # why the stream ended before it was asked to (str), or None
+        self._heard = False        # a telemetry line arrived since the last liveness check
+        self._silent_probes = 0    # liveness checks in a row the device did not answer
+        self._gone = False         # the device or its port stopped answering: finish() asks nothing
 
     # --- callbacks (run with the Device's lock held: never call it) -------
 
@@ -81,6 +89,7 @@ class Recorder:
                 self._resync = True  # an input record may be in it: a new starting point
             return
         with self._lock:
+            self._heard = True
             if kind in ("input", "input_axes"):
                 if self._last_tick is not None:
                     gap = (rec["tick"] - self._last_tick) & 0xFFFF
@@ -109,6 +118,10 @@ class Recorder:
                 self._refresh_at = (ev.get("t", 0), ev.get("source"))
             elif kind == "param" and ev.get("param") == "ctl.hz":
                 self._ctl_hz = int(ev.get("value") or 0)
+            elif kind == "telemetry" and ev.get("on") is False and self.failure is None:
+                # The device ended the stream (a Nunchuk or a gamepad whose
+                # longer input records no longer fit the link).
+                self.failure = f"the device stopped telemetry: {ev.get('error') or 'telemetry off'}"
 
     def _emit(self, item):
         if self._writer is None:
@@ -188,10 +201,10 @@ class Recorder:
         dev = self.dev
         if source != "arm" and self._types:
             values = {n: parse_value(dev.get(n), t) for n, t in self._types.items()}
-            return values, dev.id()
+            return values, dev.id(), None
         entries = dev.param_entries(True)
         self._types = {e["name"]: e["type"] for e in entries}
-        return {e["name"]: e["value"] for e in entries}, dev.id(refresh=True)
+        return {e["name"]: e["value"] for e in entries}, dev.id(refresh=True), entries
 
     def _service(self):
         """Work the callbacks deferred: a snapshot after lost or bad records
@@ -215,7 +228,7 @@ class Recorder:
             return
         t, source = pending
         try:
-            values, ident = self._reread(source)
+            values, ident, entries = self._reread(source)
         except UserError as err:
             with self._lock:
                 self._writer.event({"t_ms": t, "event": "params_unavailable", "host": True,
@@ -224,24 +237,67 @@ class Recorder:
         with self._lock:
             self._joints = int(ident.get("joints") or self._joints)
             self._ctl_hz = int(values.get("ctl.hz", self._ctl_hz) or 0)
-            self._writer.event({"t_ms": t, "event": "params", "host": True, "source": source,
-                                "params": values, "arm": ident.get("arm"),
-                                "dh_hash": ident.get("dh_hash"), "joints": ident.get("joints")})
+            ev = {"t_ms": t, "event": "params", "host": True, "source": source,
+                  "params": values, "arm": ident.get("arm"),
+                  "dh_hash": ident.get("dh_hash"), "joints": ident.get("joints")}
+            if entries is not None:  # another arm: what `wiiarm split` needs for the new part's header
+                ev["id"] = ident
+                ev["table"] = compact_entries(entries)
+            self._writer.event(ev)
+
+    def _check_alive(self):
+        """After SILENCE_S without a telemetry line: is the stream still on?
+        Asked of the device, never judged by the clock alone (a busy host
+        reads late, a test's virtual clock stands still): `status` says
+        whether telemetry is on; a device that stops answering twice in a
+        row is gone."""
+        with self._lock:
+            heard, self._heard = self._heard, False
+        if heard:
+            self._silent_probes = 0
+            return
+        try:
+            st = self.dev.status()
+        except DeviceTimeout:
+            self._silent_probes += 1
+            if self._silent_probes >= 2:
+                self._gone = True
+                self.failure = (f"no telemetry and no reply from {self.dev.port} (unplugged, reset or "
+                                "powered off?)")
+            return
+        except UserError as err:  # the port itself failed
+            self._gone = True
+            self.failure = str(err)
+            return
+        self._silent_probes = 0
+        if not st.get("telemetry") and self.failure is None:
+            self.failure = "the device's telemetry is off (its status says so): the stream stopped"
 
     def run(self, seconds=None, stop=None, progress_every=0.5):
-        """Pumps the port until `seconds` passed or `stop` (an Event) is set."""
+        """Pumps the port until `seconds` passed, `stop` (an Event) is set
+        or the stream ends (then `failure` says why)."""
         stop = stop or self._stop
         end = None if seconds is None else self._t0 + seconds
         next_progress = time.monotonic() + progress_every
         next_flush = time.monotonic() + 0.2
-        while not stop.is_set():
+        next_check = time.monotonic() + SILENCE_S
+        while not stop.is_set() and self.failure is None:
             now = time.monotonic()
             if end is not None and now >= end:
                 break
             wait = 0.05 if end is None else max(0.0, min(0.05, end - now))
-            self.dev.pump(wait)
+            try:
+                self.dev.pump(wait)
+            except UserError as err:   # the port went away (a USB cable pulled)
+                self._gone = True
+                self.failure = str(err)
+                break
             self._service()
             now = time.monotonic()
+            if now >= next_check:
+                self._check_alive()
+                now = time.monotonic()
+                next_check = now + SILENCE_S
             if now >= next_flush:
                 with self._lock:
                     self._writer.flush()
@@ -259,10 +315,11 @@ class Recorder:
         problems = []
         dev_dropped = None
         try:
-            if not self._was_on:
-                dev.telemetry_on(False)
-            dev.pump(0.05)
-            dev_dropped = int(dev.status().get("tlm_dropped", 0)) - self._dev_dropped0
+            if not self._gone:
+                if not self._was_on:
+                    dev.telemetry_on(False)
+                dev.pump(0.05)
+                dev_dropped = int(dev.status().get("tlm_dropped", 0)) - self._dev_dropped0
         except UserError as err:
             problems.append(str(err))
         finally:
@@ -276,6 +333,8 @@ class Recorder:
                 end["device_dropped"] = dev_dropped
             if problems:
                 end["error"] = problems[0]
+            if self.failure:
+                end["failure"] = self.failure
             self._writer.event(end)
             self._writer.flush()
             self._writer.close()
@@ -321,6 +380,8 @@ def _progress_printer():
 def _run(args):
     if args.seconds is not None and not (args.seconds > 0 and math.isfinite(args.seconds)):
         raise UserError("--seconds must be a number > 0")
+    if args.port and not is_url(args.port):
+        note_input(args.port)     # `record --port /dev/pts/3 /dev/pts/3` would write onto the console
     check_writable(args.log)  # before the device is touched
     show = _progress_printer()
     stop = threading.Event()
@@ -352,6 +413,10 @@ def _run(args):
         show(f"recorded {args.log}: {rec.summary()}", final=True)
         if rec.bad and rec.last_error:
             print(f"last bad record: {rec.last_error}", file=sys.stderr)
+    if rec.failure:
+        print(f"wiiarm record: error: the recording ended after {rec.elapsed():.1f} s: {rec.failure} "
+              f"({args.log} keeps everything recorded up to there)", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -14,6 +14,7 @@ the --plot file can be written."""
 
 import json
 import os
+import sys
 from concurrent.futures import ThreadPoolExecutor
 import shutil
 import textwrap
@@ -23,6 +24,7 @@ from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
 from wiiarm.logfile import params_over_time, read_log
 from wiiarm.paths import ARMS_DIR
+from wiiarm.safe_write import note_input
 
 # Replays per second of one core, for deciding whether a progress display is
 # worth it (anything over ~2 s shows one).
@@ -76,6 +78,7 @@ def _progress(description, work_ticks):
 def _replay(args):
     if args.tolerance is not None and not args.tolerance >= 0:
         raise UserError(f"--tolerance {args.tolerance}: expected a number >= 0")
+    note_input(args.log)   # --plot never replaces the log (safe_write)
     _check_plot(args.plot)
     log, arm, table = _prepare(args)
     header, ticks, events = log
@@ -90,8 +93,10 @@ def _replay(args):
     # has every tick, and speed, oscillation and error depend on the rate.
     m_rec, m_rep = replay.metrics(recorded), replay.metrics(result.at_recorded())
     bad_checks = [c for c in result.checkpoints if not c[1]]
+    cov = replay.coverage(log, result, diff)
     if args.json:
         print(json.dumps({"compare": diff, "recorded": vars(m_rec), "replayed": vars(m_rep),
+                          "coverage": cov,
                           "errors": result.errors, "free_from": 0, "ticks_replayed": len(replayed),
                           "checkpoints": [{"tick": t, "equal": e, "field": f} for t, e, f in result.checkpoints]}))
     else:
@@ -105,10 +110,7 @@ def _replay(args):
         print(f"{'recorded':24s}{m_rec.row()}")
         print(f"{label[:24]:24s}{m_rep.row()}")
         if not overrides:
-            verdict = "exact, bit for bit" if diff["exact"] else f"NOT exact from tick {diff['first_difference']}"
-            print(f"replayed {len(replayed)} ticks from the first record; {diff['ticks']} state records compared: "
-                  f"{verdict} (largest difference: q {diff['max_q_diff']:.3g}, end effector "
-                  f"{diff['max_ee_diff_m'] * 1000:.3g} mm)")
+            print(replay.verdict_text(cov, diff))
             if result.checkpoints:
                 print(f"{len(result.checkpoints) - len(bad_checks)} of {len(result.checkpoints)} later snapshots "
                       "match the replay's state" + (f"; tick {bad_checks[0][0]} differs in {bad_checks[0][2]}"
@@ -121,9 +123,17 @@ def _replay(args):
                            params=params_over_time(header, events),
                            unit_of={name: table.unit(name) for name in table.names()})
         print(f"wrote {args.plot}")
-    if not overrides and args.tolerance is not None and (diff["max_q_diff"] > args.tolerance or result.errors):
-        print(f"replay differs from the recording by more than {args.tolerance}" if not result.errors
-              else "the replay stopped early")
+    if overrides:
+        return 0   # another setting: a difference is the answer, not a failure
+    if args.tolerance is not None:
+        if diff["max_q_diff"] > args.tolerance or result.errors:
+            print(f"replay differs from the recording by more than {args.tolerance}" if not result.errors
+                  else "the replay stopped early")
+            return 1
+        return 0
+    if not cov["exact"] and not args.no_fail:
+        print("wiiarm replay: the replay is NOT exact (exit 1; --no-fail reports it and exits 0)",
+              file=sys.stderr)
         return 1
     return 0
 
@@ -140,6 +150,7 @@ def sweep(log, name, values, threads=None):
 
 def _tune_offline(args):
     from wiiarm import tuning
+    note_input(args.log)
     _check_plot(args.plot)
     log, arm, table = _prepare(args)
     header, ticks, events = log
@@ -215,7 +226,10 @@ def register(sub):
     p.add_argument("--plot", help="write a PNG: recorded vs replayed paths and joints")
     p.add_argument("--json", action="store_true")
     p.add_argument("--tolerance", type=float, default=None,
-                   help="exit 1 if a joint differs by more than this (rad/m), or the replay stopped early")
+                   help="exit 1 only if a joint differs by more than this (rad/m), or the replay stopped "
+                        "early (default: exit 1 unless the replay is exact)")
+    p.add_argument("--no-fail", action="store_true",
+                   help="exit 0 on a replay that is NOT exact (the verdict still says so)")
     p.set_defaults(func=_replay)
 
     t = sub.add_parser("tune-offline", help="replay a log over a range of a parameter",

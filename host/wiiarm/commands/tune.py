@@ -16,7 +16,7 @@ angles in degrees too. Shell commands on top:
   record FILE           record telemetry and events to FILE in the
                         background while you keep tuning; `stop` ends it
   stop                  stop the recording
-  backup FILE [--deg]   all parameters to a JSON file (see wiiarm backup)
+  backup FILE [--deg] [--force]  all parameters to a JSON file (see wiiarm backup)
   quit / exit / Ctrl-D  leave
 
 With stdin not a terminal (`wiiarm tune < session.txt`) each line is echoed
@@ -35,7 +35,6 @@ from wiiarm import units
 from wiiarm.cli import UserError
 from wiiarm.device import port_options, open_device
 from wiiarm.paramtable import ParamTable, ParamValueError, format_value
-from wiiarm.safe_write import write_text_atomically
 
 HISTORY = os.path.expanduser("~/.wiiarm_history")
 LOCAL = ("params", "deg", "status", "record", "stop", "backup", "quit", "exit", "help")
@@ -327,17 +326,17 @@ class TuneShell(cmd.Cmd):
         self.out(f"recorded {rec.path}: {rec.summary()}")
 
     def do_backup(self, arg):
-        from wiiarm.commands.backup import make_backup
-        path = arg.strip()
-        deg = path == "--deg" or path.endswith(" --deg")
-        if deg:
-            path = path[:-len("--deg")].strip()
-        if not path:
-            self.out("usage: backup FILE [--deg]")
+        from wiiarm.commands.backup import make_backup, write_backup
+        words = arg.split()
+        deg, force = "--deg" in words, "--force" in words
+        rest = [w for w in words if w not in ("--deg", "--force")]
+        if len(rest) != 1:
+            self.out("usage: backup FILE [--deg] [--force]")
             return
+        path = rest[0]
         try:
             data = make_backup(self.dev, deg=deg)
-            write_text_atomically(path, json.dumps(data, indent=1) + "\n")
+            write_backup(path, data, self.dev.status().get("settings"), force)
         except (UserError, OSError) as err:
             self.errors += 1
             self.out(f"error: {err}")
@@ -347,7 +346,7 @@ class TuneShell(cmd.Cmd):
     def do_help(self, arg):
         self.out("device: " + " ".join(self.device_commands()))
         self.out("shell:  params [GLOB], deg [on|off], status [--json], record FILE, stop, "
-                 "backup FILE [--deg], quit")
+                 "backup FILE [--deg] [--force], quit")
         self.out("units:  set j0.max 80deg (or 80 deg, 1.2rad, 90deg/s): converted to the device's unit")
 
     def do_quit(self, arg):

@@ -12,6 +12,7 @@ commands work on it (`wiiarm record --port /dev/pts/N`)."""
 import argparse
 import sys
 
+from wiiarm.arg_types import host_name, tcp_port, timeout_seconds
 from wiiarm.cli import UserError
 
 DEFAULT_HTTP = 8080
@@ -60,7 +61,9 @@ def _run(args):
         print(f"console: {console.path}  (e.g. wiiarm status --port {console.path})", flush=True)
     print(f"open {app.url}  (Ctrl-C to stop)", flush=True)
     if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"wiiarm view: warning: listening on {args.host}: anyone who can reach it can move the arm",
+        # A log moves nothing: say what is exposed, not more.
+        exposed = "see the recording" if args.log else "move the arm"
+        print(f"wiiarm view: warning: listening on {args.host}: anyone who can reach it can {exposed}",
               file=sys.stderr)
     try:
         app.wait()
@@ -82,9 +85,9 @@ def register(sub):
     p.add_argument("--settings", metavar="FILE",
                    help="with --twin: its flash (read at start, written by Save; default: in memory)")
     p.add_argument("--no-console", action="store_true", help="with --twin: no console pty")
-    p.add_argument("--timeout", type=float, default=2.0, metavar="S", help="with --port: reply timeout")
-    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine)")
-    p.add_argument("--http", type=int, default=DEFAULT_HTTP, metavar="PORT",
+    p.add_argument("--timeout", type=timeout_seconds, default=2.0, metavar="S", help="with --port: reply timeout")
+    p.add_argument("--host", type=host_name, default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine)")
+    p.add_argument("--http", type=tcp_port, default=DEFAULT_HTTP, metavar="PORT",
                    help=f"web port (default {DEFAULT_HTTP}; the next free one if taken; 0: any)")
     p.add_argument("--fps", type=float, default=30.0, help="frames drawn per second (default 30)")
     p.set_defaults(func=_run)
