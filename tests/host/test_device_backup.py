@@ -165,7 +165,8 @@ def test_a_failed_backup_keeps_the_previous_file(twin_factory, tmp_path, capsys)
     t = twin_factory(IDLE)
     path = tmp_path / "b.json"
     path.write_text("previous backup\n")
-    assert main(["backup", str(path), "--port", "loop://", "--timeout", "0.2"]) == 2
+    assert main(["backup", str(path), "--port", "loop://", "--timeout", "0.2", "--force"]) == 2
+    assert "no reply" in capsys.readouterr().err, "the device failed, not the overwrite rule"
     assert path.read_text() == "previous backup\n"
     assert main(["backup", str(tmp_path / "missing" / "b.json"), "--port", t.port]) == 2
     assert "directory" in capsys.readouterr().err

@@ -71,7 +71,12 @@ def make_backup(dev, deg=False) -> dict:
 
 
 def read_backup(path) -> dict:
+    """The backup at `path`, checked (an input of the running command)."""
     note_input(path)
+    return _load(path)
+
+
+def _load(path) -> dict:
     try:
         with open(path, encoding="utf-8") as f:
             data = json.load(f)
@@ -236,7 +241,7 @@ def _existing(path):
     if not os.path.lexists(path) or (os.path.exists(path) and not os.path.isfile(path)):
         return None   # nothing there, or /dev/null, a FIFO: nothing to lose
     try:
-        old = read_backup(path)
+        old = _load(path)   # looked at, not an input: the backup is about to replace it
     except UserError:
         return f"{path} exists and is not a wiiarm backup"
     b = old["id"]
@@ -263,10 +268,10 @@ def write_backup(path, data, settings, force=False) -> None:
 
 
 def _backup(args):
-    check_overwrite(args.file, None, args.force)   # before the device is asked anything
     with open_device(args) as dev:
-        data = make_backup(dev, deg=args.deg)
         settings = dev.status().get("settings")
+        check_overwrite(args.file, settings, args.force)   # before the long `params` reply
+        data = make_backup(dev, deg=args.deg)
     write_backup(args.file, data, settings, args.force)
     if settings is not None and settings not in SAVED:
         print(f"note: the device reports no saved settings ({settings}): this backup holds what it runs "
