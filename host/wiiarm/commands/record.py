@@ -206,6 +206,17 @@ class Recorder:
         self._types = {e["name"]: e["type"] for e in entries}
         return {e["name"]: e["value"] for e in entries}, dev.id(refresh=True), entries
 
+    def _snapshot_now(self):
+        """Asks for a snapshot, where a replay starts (again)."""
+        try:
+            tick = self.dev.snapshot()
+            with self._lock:
+                self._writer.event({"t_ms": self._last_full_t, "event": "resync", "host": True, "tick": tick,
+                                    "dropped": self.dropped, "bad_records": self.bad})
+        except UserError as err:
+            with self._lock:
+                self.last_error = f"snapshot: {err}"
+
     def _service(self):
         """Work the callbacks deferred: a snapshot after lost or bad records
         (where a replay starts again); re-read the parameters after a
@@ -216,14 +227,7 @@ class Recorder:
             resync = self._resync
             self._resync = False
         if resync:
-            try:
-                tick = self.dev.snapshot()
-                with self._lock:
-                    self._writer.event({"t_ms": self._last_full_t, "event": "resync", "host": True, "tick": tick,
-                                        "dropped": self.dropped, "bad_records": self.bad})
-            except UserError as err:
-                with self._lock:
-                    self.last_error = f"snapshot: {err}"
+            self._snapshot_now()
         if pending is None:
             return
         t, source = pending
@@ -244,6 +248,8 @@ class Recorder:
                 ev["id"] = ident
                 ev["table"] = compact_entries(entries)
             self._writer.event(ev)
+        if entries is not None:
+            self._snapshot_now()  # of the new arm: where its part of the log (`wiiarm split`) replays from
 
     def _check_alive(self):
         """After SILENCE_S without a telemetry line: is the stream still on?

@@ -6,8 +6,10 @@ complete log that `replay`, `tune-offline`, `export` and `view --log` read.
 A part starts at the switch (the `arm` console change, else the device's
 `settings` event naming the new arm). Its header is the recorder's
 re-read after the switch (the `params` event: the new arm's id, values and
-parameter table); the lines follow unchanged, so each part replays exactly
-from its first snapshot. Every part is checked as a log before any file is
+parameter table); the lines follow unchanged from the new arm's first
+snapshot (the recorder asks for one at the switch; the few records before
+it cannot be replayed and are left out, and split says how many), so each
+part replays exactly. Every part is checked as a log before any file is
 written; existing parts are only replaced with --force."""
 
 import json
@@ -63,10 +65,18 @@ def split_lines(path, lines):
     if header is None or header.get("type") != "header" or header.get("format") != FORMAT:
         raise UserError(f"{path}:1: not a wiiarm log (no {FORMAT} header on its first line)")
     header["split_from"] = str(path)
-    parts = [[header.get("arm"), 1, None, []]]   # arm, first line, header, body
+    codec = _codec(path, header)
+    parts = [[header.get("arm"), 1, None, [], 0]]   # arm, first line, header, body, records left out
+    waiting = False   # a new arm's records before its first snapshot: no replay can start there
     i = 1
     while i < len(lines):
         raw = lines[i]
+        if raw[:2] == b"T " and waiting:
+            if _kind(codec, raw) != "snapshot":
+                parts[-1][4] += 1
+                i += 1
+                continue
+            waiting = False
         rec = None if raw[:2] == b"T " else _parse(raw)
         arm = _arm_of_switch(rec)
         if arm is not None and arm != parts[-1][0]:
@@ -76,15 +86,34 @@ def split_lines(path, lines):
                 raise UserError(f"{path}:{i + 1}: the device switched to arm {arm} here, but the log has no "
                                 "`params` event of that arm after it (the recorder re-reads the parameters "
                                 "on a switch): no header can be made for the rest")
-            parts.append([arm, i + 1, _new_header(header, ev), []])
+            parts.append([arm, i + 1, _new_header(header, ev), [], 0])
+            waiting = codec is not None
         parts[-1][3].append(raw)
         i += 1
     out = []
-    for k, (arm, first, head, body) in enumerate(parts):
+    for k, (arm, first, head, body, left_out) in enumerate(parts):
         head = header if head is None else head
         head = dict(head, split_part=k + 1, split_first_line=first)
-        out.append((arm, first, [json.dumps(head, separators=(",", ":")).encode()] + body))
+        out.append((arm, first, [json.dumps(head, separators=(",", ":")).encode()] + body, left_out))
     return out
+
+
+def _codec(path, header):
+    from wiiarm import telemetry
+    if header.get("version", 1) < 2:
+        return None
+    try:
+        return telemetry.Codec(header.get("dictionary"))
+    except telemetry.TelemetryError as err:
+        raise UserError(f"{path}:1: header: the dictionary cannot decode records: {err}") from None
+
+
+def _kind(codec, raw):
+    from wiiarm import telemetry
+    try:
+        return codec.decode(raw)[0]
+    except telemetry.TelemetryError:
+        return None
 
 
 def part_path(log: Path, k: int) -> Path:
@@ -115,7 +144,7 @@ def _run(args):
     directory = log.parent if str(log.parent) else Path(".")
     temps = []
     try:
-        for target, (arm, first, part) in zip(targets, parts):
+        for target, (arm, first, part, _) in zip(targets, parts):
             tmp = write_temp(directory, target.name, b"\n".join(part) + b"\n")
             temps.append(tmp)
             try:
@@ -132,8 +161,10 @@ def _run(args):
     finally:
         for tmp in temps:
             tmp.unlink(missing_ok=True)
-    for target, (arm, first, part) in zip(targets, parts):
-        print(f"wrote {target}: arm {arm}, from line {first} ({len(part) - 1} lines)")
+    for target, (arm, first, part, left_out) in zip(targets, parts):
+        note = (f"; {left_out} records before its first snapshot left out (no replay starts before it)"
+                if left_out else "")
+        print(f"wrote {target}: arm {arm}, from line {first} ({len(part) - 1} lines{note})")
     return 0
 
 
