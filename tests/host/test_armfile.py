@@ -403,7 +403,8 @@ def test_the_three_arm_files_load():
 
 
 def tool_position(arm, q):
-    """Test oracle: FK straight from SPEC eq. A.5 (not the code under test)."""
+    """Test oracle: FK straight from the thesis' eq. A.5, the modified-DH link
+    transform (not the code under test)."""
     T = np.eye(4)
     for joint, value in zip(arm.joints, q):
         alpha, theta, d = math.radians(joint.dh.alpha), math.radians(joint.dh.theta), joint.dh.d

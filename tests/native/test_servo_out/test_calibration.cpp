@@ -1,5 +1,6 @@
 // Calibration math: joint value <-> Mini SSC II position and pulse width,
-// on the Lynx 6 table (SPEC section 1, table 3.4) and hand-made edge cases.
+// on the Lynx 6 table (the thesis' table 3.4: raw ends and angles per joint)
+// and hand-made edge cases.
 #include <gtest/gtest.h>
 
 #include <cmath>

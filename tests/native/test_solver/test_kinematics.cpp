@@ -1,4 +1,5 @@
-// Forward kinematics at poses derived by hand from the SPEC's DH tables, and
+// Forward kinematics at poses derived by hand from the thesis' modified-DH
+// tables (Craig's convention), and
 // the analytic Jacobian against finite differences of FK.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // One WDLS step against the closed form in double, and the behaviour the
-// SPEC demands over many steps: convergence, bounded steps at singularities,
+// solver must show over many steps: convergence, bounded steps at singularities,
 // limits never left, moving away from a limit not penalised, the Lynx 6
 // wrist rotate untouched, bad input rejected.
 #include <gtest/gtest.h>

@@ -19,7 +19,7 @@ static_assert(kServoSlots <= 8, "slot masks are uint8_t");
 
 // The calibration the outputs use: a copy of the arm's generated data that
 // the console may edit at run time (calibration must change without a
-// recompile, SPEC section 1).
+// recompile: a joint's raw <-> angle map and its direction are user data).
 struct ServoMap {
   uint8_t joints = 0;
   ServoCalibration joint[kMaxJoints] = {};

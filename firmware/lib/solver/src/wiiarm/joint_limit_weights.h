@@ -1,5 +1,6 @@
-// Direction-aware joint-limit weights of Chan & Dubey (1995), SPEC section 2
-// step 4 (with the erratum (qmax - qmin)^2 fixed).
+// Direction-aware joint-limit weights of Chan & Dubey (1995), the thesis'
+// eqs. 3.16-3.20 (with its erratum fixed: it prints (qmax - qmax)^2 for
+// (qmax - qmin)^2).
 //
 //   dH/dq_i = (qmax-qmin)^2 (2 q_i - qmax - qmin) / (4 (qmax-q_i)^2 (q_i-qmin)^2)
 //   w_i = 1 + |dH/dq_i|  if |dH/dq_i| grew since the last step, else 1.

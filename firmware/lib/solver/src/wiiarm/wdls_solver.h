@@ -1,4 +1,4 @@
-// One weighted damped least squares step (SPEC section 2, eqs. 3.14 and 3.24)
+// One weighted damped least squares step (the thesis' eqs. 3.14 and 3.24)
 // for a task of M rows, M a template parameter:
 //
 //   dq = W^-1 J^T (J W^-1 J^T + lambda^2 I_M)^-1 dX

@@ -1,5 +1,6 @@
-// How the operator's velocity commands move the target point (SPEC section
-// 3): pure functions on float[3], SI units, no state.
+// How the operator's velocity commands move the target point (the thesis'
+// chapter 5: the remote moves a target, the end effector follows it): pure
+// functions on float[3], SI units, no state.
 #pragma once
 
 namespace wiiarm {

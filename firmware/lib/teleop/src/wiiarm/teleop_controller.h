@@ -1,4 +1,4 @@
-// The teleoperation core (SPEC section 3, figure 5.1): once per control tick
+// The teleoperation core (the thesis' figure 5.1 loop): once per control tick
 // it turns the operator's intent into a new target, one IK step and the
 // joint values the servos get. The operator moves a *target*; the end
 // effector follows. Portable C++17, no heap, no Arduino; the app forwards
