@@ -102,3 +102,31 @@ def test_the_recorder_api_reports_the_stop(twin_factory, tmp_path):
         assert not rec.running
         rec.stop_background()
     assert rec.failure and "telemetry is off" in rec.failure
+
+
+def test_tune_recording_stops_cleanly_on_sigterm(twin_factory, tmp_path):
+    """`wiiarm tune` with a `record` running: SIGTERM finishes the log (its
+    record_end event, the summary) and exits 0, as `quit` does."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from wiiarm.paths import CHECKOUT
+    t = twin_factory(["0.0 paired operator", "0.2 connect", "600 end"])
+    log = tmp_path / "tune.ndjson"
+    proc = subprocess.Popen([sys.executable, "-m", "wiiarm", "tune", "--port", t.port], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONPATH": str(CHECKOUT / "host")})
+    try:
+        proc.stdin.write(f"record {log}\n")
+        proc.stdin.flush()
+        _wait_lines(log, 30, time.monotonic() + 60)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "terminated (SIGTERM)" in out and f"recorded {log}:" in out, out
+    assert read_log(log).events[-1]["event"] == "record_end"

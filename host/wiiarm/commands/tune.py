@@ -29,7 +29,9 @@ import cmd
 import fnmatch
 import json
 import os
+import signal
 import sys
+import threading
 
 from wiiarm import units
 from wiiarm.cli import UserError
@@ -405,7 +407,26 @@ class TuneShell(cmd.Cmd):
                 readline.set_completer(old_completer)
 
 
+class _Terminated(Exception):
+    """SIGTERM (a service manager's stop): leave as `quit` does."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
 def _run(args):
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return _session(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _session(args):
     with open_device(args) as dev:
         shell = TuneShell(dev, deg=args.deg)
         readline = None
@@ -431,6 +452,9 @@ def _run(args):
                 except KeyboardInterrupt:
                     shell.out("^C (quit or Ctrl-D to leave)")
                     shell.intro = None
+                except _Terminated:   # a recording in progress is finished below, with its summary
+                    shell.out("terminated (SIGTERM)")
+                    break
         finally:
             if shell.recorder is not None:
                 shell.do_stop("")
