@@ -7,9 +7,8 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
-from twin_fixtures import twin_factory  # noqa: F401  (fixture)
+from twin_fixtures import terminate, twin_factory, wait_for_lines  # noqa: F401  (fixture)
 
 from wiiarm.device import Device
 from wiiarm.logfile import read_log
@@ -53,24 +52,16 @@ def test_set_during_a_recording_is_port_busy_and_the_recording_loses_nothing(twi
                            stderr=subprocess.PIPE, text=True,
                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))  # a background job
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and (not log.exists() or log.read_text().count("\n") < 30):
-            assert rec.poll() is None, rec.stderr.read()
-            time.sleep(0.05)
+        wait_for_lines(log, 30)
         for _ in range(3):
             r = subprocess.run([sys.executable, "-m", "wiiarm", "set", "ik.lambda", "0.1"], env=env,
                                capture_output=True, text=True, timeout=120)
             assert r.returncode == 2, r
             assert f"port busy: wiiarm record (pid {rec.pid})" in r.stderr, r.stderr
             assert "Traceback" not in r.stderr and r.stdout == ""
-        lines = log.read_text().count("\n")
-        while time.monotonic() < deadline and log.read_text().count("\n") < lines + 30:
-            time.sleep(0.05)   # still recording after the refusals
-        rec.send_signal(signal.SIGTERM)
-        _, err = rec.communicate(timeout=60)
+        wait_for_lines(log, log.read_text().count("\n") + 30)   # still recording after the refusals
     finally:
-        if rec.poll() is None:
-            rec.kill()
+        _, err = terminate(rec)
     assert rec.returncode == 0, err
     assert "recorded " in err and " ticks, " in err, "the summary"
     full = read_log(log)

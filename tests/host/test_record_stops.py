@@ -9,20 +9,12 @@ still is not a stopped stream."""
 import threading
 import time
 
-from twin_fixtures import twin_factory  # noqa: F401  (fixture)
+from twin_fixtures import terminate, twin_factory, wait_for_lines  # noqa: F401  (fixture)
 
 from wiiarm.cli import main
 from wiiarm.commands.record import Recorder
 from wiiarm.device import Device
 from wiiarm.logfile import read_log
-
-
-def _wait_lines(path, n, deadline):
-    while time.monotonic() < deadline:
-        if path.exists() and path.read_text().count("\n") >= n:
-            return
-        time.sleep(0.02)
-    raise AssertionError(f"{path} did not reach {n} lines")
 
 
 def test_telemetry_turned_off_ends_the_recording_with_an_error(twin_factory, tmp_path, capsys):
@@ -38,8 +30,7 @@ def test_telemetry_turned_off_ends_the_recording_with_an_error(twin_factory, tmp
         "code", main(["record", str(log), "--port", t.port, "--seconds", "60"])))
     run.start()
     try:
-        deadline = time.monotonic() + 60
-        _wait_lines(log, 2, deadline)          # header and the snapshot: recording, clock still
+        wait_for_lines(log, 2)                 # header and the snapshot: recording, clock still
         time.sleep(2.5)                        # > 2 liveness checks with the clock standing still
         assert run.is_alive(), "a still clock is not a stopped stream"
         t.advance(900)
@@ -108,7 +99,6 @@ def test_tune_recording_stops_cleanly_on_sigterm(twin_factory, tmp_path):
     """`wiiarm tune` with a `record` running: SIGTERM finishes the log (its
     record_end event, the summary) and exits 0, as `quit` does."""
     import os
-    import signal
     import subprocess
     import sys
 
@@ -121,12 +111,9 @@ def test_tune_recording_stops_cleanly_on_sigterm(twin_factory, tmp_path):
     try:
         proc.stdin.write(f"record {log}\n")
         proc.stdin.flush()
-        _wait_lines(log, 30, time.monotonic() + 60)
-        proc.send_signal(signal.SIGTERM)
-        out, err = proc.communicate(timeout=60)
+        wait_for_lines(log, 30)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        out, err = terminate(proc)
     assert proc.returncode == 0, err
     assert "terminated (SIGTERM)" in out and f"recorded {log}:" in out, out
     assert read_log(log).events[-1]["event"] == "record_end"

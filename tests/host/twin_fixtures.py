@@ -204,3 +204,26 @@ def twin(twin_factory):
 def twin_port(twin):
     """The console path (/dev/pts/N) of the `twin` fixture."""
     return twin.port
+
+
+def wait_for_lines(path, n, timeout=60.0):
+    """Until the file at `path` holds `n` lines (a recording under way);
+    the timeout only ends a test that would otherwise hang."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if Path(path).exists() and Path(path).read_text().count("\n") >= n:
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"{path} did not reach {n} lines in {timeout:g} s")
+
+
+def terminate(proc, timeout=60.0):
+    """SIGTERM (as a service manager stops a command), then (stdout, stderr);
+    killed if it is still running after `timeout`."""
+    try:
+        proc.send_signal(signal.SIGTERM)
+        return proc.communicate(timeout=timeout)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
