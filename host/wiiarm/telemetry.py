@@ -35,7 +35,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from wiiarm import protocol
+from wiiarm import dictionary_check, protocol
 
 MAX_JOINTS = protocol.MAX_JOINTS
 MODE_NAMES = protocol.MODE_NAMES
@@ -104,80 +104,11 @@ def _padded(body: int) -> int:
     return n + (-n) % 3
 
 
-MAX_RECORD = 8192   # bytes: the largest record a dictionary may describe (a snapshot is ~1.4 kB)
-# What the host tools read of each record: a dictionary that lacks one of
-# these (or gives it another type) cannot be read by them, whatever else it has.
-_READ = {"input": None, "input_axes": None, "state": None, "snapshot": ("tick", "t_ms", "layout", "dh_hash")}
-
-
-def _spec_problem(name: str, spec) -> str | None:
-    """What is wrong with one record layout of a dictionary, or None."""
-    if not isinstance(spec, dict):
-        return "is not an object"
-    code = spec.get("code")
-    if type(code) is not int or not 0 <= code <= 255:
-        return f"code {code!r} is not a byte (0..255)"
-    fields = spec.get("fields")
-    if not isinstance(fields, list) or not fields:
-        return "has no list of fields"
-    seen, body = {}, 1
-    for k, f in enumerate(fields):
-        if not isinstance(f, dict) or not isinstance(f.get("name"), str) or not f["name"]:
-            return f"field {k} has no name"
-        where = f"field {f['name']}"
-        if f["name"] in seen:
-            return f"{where} appears twice"
-        t = f.get("type")
-        if t not in _SIZE and t != "bytes":
-            return f"{where}: type {t!r} is not one of {', '.join([*_SIZE, 'bytes'])}"
-        n = f.get("count")
-        if type(n) is not int or not 1 <= n <= MAX_RECORD:
-            return f"{where}: count {n!r} is not a count 1..{MAX_RECORD}"
-        if "count_from" in f:
-            src = seen.get(f["count_from"])
-            if src is None or src.get("type") not in ("u8", "u16") or src.get("count") != 1:
-                return f"{where}: count_from {f['count_from']!r} is not an earlier u8/u16 field"
-        body += (2 if t == "bytes" else _SIZE[t]) * n
-        if body > MAX_RECORD:
-            return f"is larger than {MAX_RECORD} bytes (at {where}, count {n})"
-        bits = f.get("bits")
-        if bits is not None:
-            width_of = 8 * _SIZE.get(t, 0)
-            if not isinstance(bits, dict) or t not in _SIZE or t == "f32" or n != 1:
-                return f"{where}: bits must be an object on one integer field"
-            for bname, b in bits.items():
-                if not (isinstance(b, list) and len(b) == 2 and all(type(x) is int for x in b)
-                        and b[0] >= 0 and b[1] >= 1 and b[0] + b[1] <= width_of):
-                    return f"{where}: bits {bname} {b!r} is not [shift, width] within its {width_of} bits"
-        seen[f["name"]] = f
-    return None
-
-
-def _reads_problem(name: str, spec: dict, mine: dict) -> str | None:
-    """A field (or named bit range) the host tools read, missing or of
-    another type in the dictionary's layout of the same record."""
-    wanted = _READ.get(name, ())
-    theirs = {f["name"]: f for f in spec["fields"]}
-    their_bits = {b for f in spec["fields"] for b in (f.get("bits") or {})}
-    for f in mine["fields"]:
-        if wanted is not None and f["name"] not in wanted:
-            continue
-        other = theirs.get(f["name"])
-        if other is None:
-            return f"has no field {f['name']} (the host tools read it)"
-        if other["type"] != f["type"]:
-            return f"field {f['name']} is {other['type']}, the host tools read a {f['type']}"
-        for b in f.get("bits") or {}:
-            if b not in their_bits:
-                return f"field {f['name']} has no bits {b} (the host tools read it)"
-    return None
-
-
 class Layout:
     """One record layout of a dictionary ("input", "state", ...)."""
 
     def __init__(self, name: str, spec: dict):
-        problem = _spec_problem(name, spec)
+        problem = dictionary_check.layout_problem(name, spec, _SIZE)
         if problem:
             raise TelemetryError(f"its {name} record {problem}")
         self.name = name
@@ -297,11 +228,11 @@ class Codec:
                                      f"{lay.code}")
             self.by_code[lay.code] = lay
         mine = protocol.DICTIONARY.get("records", {})
-        for name in _READ:
+        for name in dictionary_check.READ:
             if name in mine:
                 if name not in records:
                     raise TelemetryError(f"it has no {name} record (the host tools read it)")
-                problem = _reads_problem(name, records[name], mine[name])
+                problem = dictionary_check.reads_problem(name, records[name], mine[name])
                 if problem:
                     raise TelemetryError(f"its {name} record {problem}")
 
