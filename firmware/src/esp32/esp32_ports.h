@@ -15,6 +15,8 @@
 
 #include "board_pins.h"
 #include "line_budget.h"
+#include "log_lines.h"
+#include "uart_baud_switch.h"
 #include "wiiarm/hal.h"
 
 namespace wiiarm {
@@ -36,8 +38,9 @@ class EspClock final : public Clock {
 // uart_write_bytes() block once output outruns the line. Instead the port
 // keeps its own budget: every write costs its length plus kWriteOverhead,
 // the line drains baud/10 bytes per second, and writable() is what is left
-// of kBudget (half the ring buffer: room for the headers, wrap-around waste
-// and the odd ESP-IDF log line from another task). The model only ever
+// of kBudget (half the ring buffer: room for the headers and wrap-around
+// waste). Log lines of other tasks go through this port too
+// (pumpLogLines), so nothing else writes to the UART. The model only ever
 // over-estimates what is queued, so a write that fits never blocks.
 class SerialTextPort final : public TextPort {
  public:
@@ -51,9 +54,18 @@ class SerialTextPort final : public TextPort {
   void write(const char* data, size_t len) override;
   size_t writable() override;
   uint32_t droppedBytes() const override { return dropped_; }
+  // Sends queued log lines of other tasks (log_route.h), whole, only where
+  // the console's own output stands at a line start, and only while at
+  // least kLogReserve bytes of budget stay for the console. Called every
+  // loop, after the application's poll.
+  void pumpLogLines();
+
+  static constexpr size_t kLogReserve = 256;
+  static constexpr int kLogLinesPerLoop = 2;
 
  private:
   LineBudget budget_{kBudget, kWriteOverhead};
+  LineEdge edge_;  // the console's own output (protocol lines)
   uint32_t dropped_ = 0;
 };
 
@@ -64,19 +76,24 @@ class SerialTextPort final : public TextPort {
 // The application's per-tick byte budget uses the same baud figure, so the
 // FIFO never fills in normal operation; a frame that does not fit is
 // dropped whole (a partial Mini SSC frame would be worse) and counted.
+//
+// A baud change (setting "out.baud") never waits: the bytes in the FIFO
+// leave at the old rate first, and what is written meanwhile is held and
+// sent at the new rate once they have (uart_baud_switch.h). service(),
+// called every loop, makes the switch and sends held bytes even when the
+// application writes nothing.
 class UartServoSerial final : public ServoSerial {
  public:
   void begin(uint32_t baud, int8_t tx_pin, bool invert);
   void write(const uint8_t* data, size_t len) override;
-  // Changes the line speed (setting "out.baud"); first lets the bytes in the
-  // FIFO leave at the old rate (at most one tick's budget of bytes).
   void setBaud(uint32_t baud) override;
   uint32_t droppedBytes() const override { return dropped_; }
-  uint32_t baud() const { return baud_; }
+  uint32_t baud() const { return switch_.baud(); }
+  void service();
 
  private:
   bool started_ = false;
-  uint32_t baud_ = 0;
+  UartBaudSwitch switch_;
   uint32_t dropped_ = 0;
 };
 
