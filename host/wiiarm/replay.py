@@ -36,6 +36,7 @@ from wiiarm import protocol, twin
 from wiiarm.cli import UserError
 from wiiarm.metrics import Metrics, columns as _columns, lag_max, metrics  # noqa: F401  (their home; kept importable here)
 from wiiarm.paramtable import ParamTable, ParamValueError, format_value
+from wiiarm.replay_verdict import coverage, verdict_text  # noqa: F401  (their home; used as replay.*)
 from wiiarm.telemetry import TickTable
 
 # Parameters that describe the device, not the control: `--set` of one is
@@ -349,14 +350,16 @@ def compare(recorded, replayed):
     servo-ramping flag excepted: the servo outputs are not replayed)."""
     a, b = _columns(recorded), _columns(replayed)
     if not a or not b:
-        return {"ticks": 0, "max_q_diff": 0.0, "max_ee_diff_m": 0.0, "exact": True, "length_mismatch": bool(a) != bool(b),
+        return {"ticks": 0, "equal": 0, "max_q_diff": 0.0, "max_ee_diff_m": 0.0, "exact": True,
+                "length_mismatch": bool(a) != bool(b),
                 "first_difference": None}
     pos = np.searchsorted(b["tick"], a["tick"])
     ok = (pos < len(b["tick"])) & (b["tick"][np.clip(pos, 0, len(b["tick"]) - 1)] == a["tick"])
     ia, ib = np.nonzero(ok)[0], pos[ok]
     n = len(ia)
     if n == 0:
-        return {"ticks": 0, "max_q_diff": 0.0, "max_ee_diff_m": 0.0, "exact": True, "length_mismatch": True,
+        return {"ticks": 0, "equal": 0, "max_q_diff": 0.0, "max_ee_diff_m": 0.0, "exact": True,
+                "length_mismatch": True,
                 "first_difference": None}
     joints = a["q"].shape[1] if a["q"].ndim == 2 else 0
     qa, qb = a["q"][ia][:, :joints].astype(np.float64), b["q"][ib][:, :joints].astype(np.float64)
@@ -374,7 +377,7 @@ def compare(recorded, replayed):
         same &= a[k][ia].astype(np.int64) == b[k][ib].astype(np.int64)
     same &= (a["flags"][ia].astype(np.int64) & mask) == (b["flags"][ib].astype(np.int64) & mask)
     bad = np.nonzero(~same)[0]
-    return {"ticks": int(n), "max_q_diff": float(np.abs(qa - qb).max()) if joints else 0.0,
+    return {"ticks": int(n), "equal": int(n - len(bad)), "max_q_diff": float(np.abs(qa - qb).max()) if joints else 0.0,
             "max_ee_diff_m": float(np.linalg.norm(eea - eeb, axis=1).max()),
             "exact": bool(len(bad) == 0),
             "first_difference": int(a["tick"][ia[bad[0]]]) if len(bad) else None,

@@ -35,7 +35,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from wiiarm import protocol
+from wiiarm import dictionary_check, protocol
 
 MAX_JOINTS = protocol.MAX_JOINTS
 MODE_NAMES = protocol.MODE_NAMES
@@ -108,6 +108,9 @@ class Layout:
     """One record layout of a dictionary ("input", "state", ...)."""
 
     def __init__(self, name: str, spec: dict):
+        problem = dictionary_check.layout_problem(name, spec, _SIZE)
+        if problem:
+            raise TelemetryError(f"its {name} record {problem}")
         self.name = name
         self.code = spec["code"]
         self.fields = spec["fields"]
@@ -206,11 +209,32 @@ class Codec:
         # A device (or a log) whose dictionary is malformed is refused with
         # a reason, whatever part of it is wrong: never a traceback later.
         try:
-            self.layouts = {name: Layout(name, spec) for name, spec in dictionary["records"].items()}
-            self.by_code = {lay.code: lay for lay in self.layouts.values()}
+            self._layouts(dictionary)
+        except TelemetryError as err:
+            raise TelemetryError(f"the dictionary does not describe its records: {err}") from None
         except (KeyError, TypeError, AttributeError, ValueError, IndexError) as err:
             raise TelemetryError(f"the dictionary does not describe its records ({type(err).__name__}: "
                                  f"{err})") from err
+
+    def _layouts(self, dictionary):
+        records = dictionary.get("records")
+        if not isinstance(records, dict):
+            raise TelemetryError("it has no \"records\" object")
+        self.layouts = {name: Layout(name, spec) for name, spec in records.items()}
+        self.by_code = {}
+        for lay in self.layouts.values():
+            if lay.code in self.by_code:
+                raise TelemetryError(f"its {lay.name} and {self.by_code[lay.code].name} records share code "
+                                     f"{lay.code}")
+            self.by_code[lay.code] = lay
+        mine = protocol.DICTIONARY.get("records", {})
+        for name in dictionary_check.READ:
+            if name in mine:
+                if name not in records:
+                    raise TelemetryError(f"it has no {name} record (the host tools read it)")
+                problem = dictionary_check.reads_problem(name, records[name], mine[name])
+                if problem:
+                    raise TelemetryError(f"its {name} record {problem}")
 
     def decode_frame(self, frame: bytes):
         """(kind, dict) of one binary frame."""

@@ -120,8 +120,8 @@ def test_a_suite_started_with_sigint_ignored_starts_its_programs_with_it_restore
     (["--port", "/dev/no-such-port"], "cannot open /dev/no-such-port"),
     (["--twin", "--fps", "0"], "--fps 0"),
     (["--port", "loop://", "--arm", "lynx6"], "--arm is for --twin"),
-    (["--twin", "--http", "70000"], "--http 70000: a port is 0..65535"),
-    (["--twin", "--http", "-1"], "--http -1: a port is 0..65535"),
+    (["--twin", "--http", "70000"], "70000: a port number is 0..65535"),
+    (["--twin", "--http", "-1"], "-1: a port number is 0..65535"),
 ])
 def test_bad_arguments_are_one_line_and_exit_2(args, message, tmp_path):
     r = subprocess.run([sys.executable, "-m", "wiiarm", "view", *args], capture_output=True, text=True,

@@ -13,6 +13,7 @@ from wiiarm import progress, ssc_decoder, twin
 from wiiarm.armfile import load_arm
 from wiiarm.cli import UserError
 from wiiarm.paths import ARMS_DIR, DATA_DIR
+from wiiarm.safe_write import note_input
 
 SCRIPT = DATA_DIR / "demo_lynx6.wiis"
 
@@ -57,6 +58,7 @@ def _run(args):
         sessions = ", ".join(sorted(p.stem[5:] for p in DATA_DIR.glob("demo_*.wiis")))
         raise UserError(f"--arm {arm.name}: no bundled session (there are for: {sessions}); "
                         "give one with --script")
+    note_input(script)   # the plot never replaces the script (safe_write)
     out = Path(args.out)
     from wiiarm import plots  # matplotlib: only when the command runs
     plots.check_output(out)   # a missing directory is an error before the run, not after

@@ -22,6 +22,7 @@ import signal
 import sys
 import threading
 
+from wiiarm.arg_types import host_name, tcp_port, timeout_seconds
 from wiiarm.cli import UserError
 
 DEFAULT_HTTP = 8080
@@ -37,8 +38,6 @@ def _run(args):
         raise UserError("--arm is for --twin (a board and a log name their arm)")
     if args.settings and not args.twin:
         raise UserError("--settings is for --twin (a board keeps its own)")
-    if not 0 <= args.http <= 65535:
-        raise UserError(f"--http {args.http}: a port is 0..65535 (0: any free one)")
     try:
         native = extension()
     except NativeBuildError as err:
@@ -120,9 +119,9 @@ def register(sub):
     p.add_argument("--settings", metavar="FILE",
                    help="with --twin: its flash (read at start, written by Save; default: in memory)")
     p.add_argument("--no-console", action="store_true", help="with --twin: no console pty")
-    p.add_argument("--timeout", type=float, default=2.0, metavar="S", help="with --port: reply timeout")
-    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine)")
-    p.add_argument("--http", type=int, default=DEFAULT_HTTP, metavar="PORT",
+    p.add_argument("--timeout", type=timeout_seconds, default=2.0, metavar="S", help="with --port: reply timeout")
+    p.add_argument("--host", type=host_name, default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine)")
+    p.add_argument("--http", type=tcp_port, default=DEFAULT_HTTP, metavar="PORT",
                    help=f"web port (default {DEFAULT_HTTP}; the next free one if taken; 0: any)")
     p.add_argument("--fps", type=float, default=30.0, help="frames drawn per second (default 30)")
     p.set_defaults(func=_run)
