@@ -28,7 +28,10 @@ values); `changes` adds others (e.g. what a `load` brought in).
     report = check_servo_stream(run, arm)   # raises AssertionError on a violation
 """
 
+import copy
+import json
 import math
+import re
 from dataclasses import dataclass, field
 
 from wiiarm import ssc_decoder
@@ -219,3 +222,163 @@ def check_servo_stream(run, arm, *, max_gap_ms=30, changes=(), strict=True):
     if strict:
         assert not report.violations, f"{len(report.violations)} violations: " + "; ".join(report.violations[:5])
     return report
+
+
+# --- every output kind: the governor's rules (firmware/lib/governor) --------------
+#
+# The same step bound, judged on what left for every kind (Mini SSC II bytes,
+# SSC-32 text, PWM writes) in the units of the kind that sent it, and across
+# an out.kind change (the earlier command converted through the calibration
+# in force when it was sent), plus the hold rule: while a streaming device
+# with a control held is silent past in.timeout, no servo moves.
+
+UNIT_OF_KIND = {"mini_ssc": "raw", "ssc32": "us", "pwm": "us"}
+_SSC32 = re.compile(rb"#(\d+)P(\d+)")
+
+
+@dataclass
+class _Servo:
+    """One servo's calibration and speed in the settings model."""
+    q_a: float
+    q_b: float
+    raw_a: float
+    raw_b: float
+    us_a: float
+    us_b: float
+    speed: float
+
+    def units(self, unit, q):
+        a, b = (self.raw_a, self.raw_b) if unit == "raw" else (self.us_a, self.us_b)
+        return a + (q - self.q_a) * (b - a) / (self.q_b - self.q_a)
+
+    def value(self, unit, u):
+        a, b = (self.raw_a, self.raw_b) if unit == "raw" else (self.us_a, self.us_b)
+        return self.q_a + (u - a) * (self.q_b - self.q_a) / (b - a)
+
+    def per_unit(self, unit):
+        a, b = (self.raw_a, self.raw_b) if unit == "raw" else (self.us_a, self.us_b)
+        return abs((b - a) / (self.q_b - self.q_a))
+
+
+def _arm_model(arm):
+    servos = {}
+    for i, j in enumerate(arm.joints):
+        s = j.servo
+        servos[f"j{i}"] = _Servo(j.si(s.a.value), j.si(s.b.value), s.a.raw, s.b.raw, s.a.us, s.b.us,
+                                 j.si(j.max_speed))
+    if arm.gripper is not None:
+        g = arm.gripper
+        servos["grip"] = _Servo(0.0, 1.0, g.open.raw, g.closed.raw, g.open.us, g.closed.us, g.speed)
+    return {"servos": servos, "kind": "none", "dt": 0.01}
+
+
+_GRIP_FIELDS = {"raw_open": "raw_a", "raw_closed": "raw_b", "us_open": "us_a", "us_closed": "us_b"}
+
+
+def _apply_change(model, arm, name, value, saved):
+    if name in ("defaults", "arm"):
+        model.clear()
+        model.update(_arm_model(arm))
+    elif name == "load":
+        if saved is not None:
+            model.clear()
+            model.update(copy.deepcopy(saved))
+    elif name == "out.kind":
+        model["kind"] = value
+    elif name == "ctl.hz":
+        model["dt"] = 1.0 / float(value)
+    elif name == "speed.gripper" and "grip" in model["servos"]:
+        model["servos"]["grip"].speed = float(value)
+    else:
+        key, _, f = name.partition(".")
+        s = model["servos"].get(key)
+        if s is None:
+            return
+        f = _GRIP_FIELDS.get(f, f) if key == "grip" else f
+        if f == "vmax":
+            s.speed = float(value)
+        elif f in ("q_a", "q_b", "raw_a", "raw_b", "us_a", "us_b"):
+            setattr(s, f, float(value))
+
+
+def servo_commands(out, arm, saves=()):
+    """Every servo command of an in-process run (wiiarm._native.App output,
+    run with pwm=True), in time order: (t_ms, key, unit, units, model), the
+    settings model in force when it left (a deep copy). saves: the times of
+    `save` commands, whose settings a later `load` brings back."""
+    channel_key = {j.servo.channel: f"j{i}" for i, j in enumerate(arm.joints)}
+    if arm.gripper is not None:
+        channel_key[arm.gripper.channel] = "grip"
+    changes = []
+    for t, text in out["events"]:
+        e = json.loads(text)
+        if e.get("event") == "param":
+            changes.append((e["t"], e["param"], e["value"]))
+        elif e.get("event") == "settings" and e.get("source") in ("defaults", "arm", "load"):
+            changes.append((e["t"], e["source"], None))
+    changes += [(t, "save", None) for t in saves]
+    changes.sort(key=lambda c: (c[0], c[1] != "save"))  # a save sees the changes before it
+    writes = []
+    stream = bytes(out["serial"])
+    for t, off, length in out["serial_index"]:
+        writes.append((int(t), "serial", stream[int(off):int(off) + int(length)]))
+    for t, output, us in out["pwm"]:
+        writes.append((int(t), "pwm", (int(output), int(us))))
+    writes.sort(key=lambda w: w[0])
+    model, saved, k, cmds = _arm_model(arm), None, 0, []
+    for t, sink, data in writes:
+        while k < len(changes) and changes[k][0] <= t:
+            _, name, value = changes[k]
+            k += 1
+            if name == "save":
+                saved = copy.deepcopy(model)
+            else:
+                _apply_change(model, arm, name, value, saved)
+        kind = model["kind"]
+        if sink == "pwm":
+            found = [data]
+            kind = "pwm"
+        elif kind == "mini_ssc":
+            found = [(c.servo, c.position) for c in ssc_decoder.decode(data)[0]]
+        elif kind == "ssc32":
+            found = [(int(a), int(b)) for a, b in _SSC32.findall(data)]
+        else:
+            raise AssertionError(f"{t} ms: {len(data)} serial bytes while out.kind is {kind}")
+        snap = copy.deepcopy(model)
+        for ch, units in found:
+            if ch in channel_key:
+                cmds.append((t, channel_key[ch], UNIT_OF_KIND[kind], float(units), snap))
+    return cmds
+
+
+def check_every_kind(out, arm, *, saves=(), holds=()):
+    """Both governor rules on an in-process run; returns a list of
+    violations (empty: all good). holds: (from_ms, to_ms) windows in which
+    no servo may move (a streaming device silent with a control held)."""
+    violations, last = [], {}
+    for t, key, unit, units, model in servo_commands(out, arm, saves):
+        s = model["servos"][key]
+        if key in last:
+            t0, unit0, units0, model0 = last[key]
+            s0 = model0["servos"][key]
+            # Where the servo physically was, in this command's units: the
+            # same units, or (another kind) its units read through the
+            # calibration in force now, the latest word on what they mean.
+            was = units0 if unit0 == unit else s.units(unit, s.value(unit0, units0))
+            dt = max(model["dt"], model0["dt"])
+            gap = (t - t0) / 1000.0
+            speed = max(s.speed, s0.speed)
+            # Rounding to whole units; across kinds the earlier one's too
+            # (a Mini SSC count is about 8 us).
+            slack = 1.0 if unit0 == unit else 1.0 + 0.5 * s.per_unit(unit) / s.per_unit(unit0)
+            allowed = s.per_unit(unit) * speed * (min(gap, TICKS_OF_CREDIT * dt) + dt) * 1.001 + slack
+            step = abs(units - was)
+            if step > allowed:
+                violations.append(f"{key} at {t} ms ({unit}): {was:.1f} -> {units:.0f} after {t - t0} ms, "
+                                  f"bound {allowed:.2f}")
+            for lo, hi in holds:
+                if lo <= t <= hi and step > slack:
+                    violations.append(f"{key} at {t} ms: moved {was:.1f} -> {units:.0f} while the silent "
+                                      f"device's input was lost ({lo}..{hi} ms)")
+        last[key] = (t, unit, units, model)
+    return violations

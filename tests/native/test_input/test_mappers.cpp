@@ -1,7 +1,8 @@
 // Each device's raw sample -> operator intent (operator_intent.h): which
 // control drives which rate with which sign, actions once per press, dead
-// zones, the aim modifier, link loss, and a device change under a live
-// connection (a Nunchuk plugged in or out).
+// zones, the aim modifier, and a device change under a live
+// connection (a Nunchuk plugged in or out). Link loss: the governor's
+// silence rule, tests/native/test_governor.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -161,26 +162,6 @@ TEST(WiiRemoteMapping, HoldingOneWithOrientationHoldAimsTheToolWithoutAJump) {
   EXPECT_LT(plain.move[kMoveLeft], -0.3f);
 }
 
-TEST(WiiRemoteMapping, LinkStates) {
-  Feed f(InputDevice::kWiiRemote);
-  f.tick();
-  const uint32_t t = f.now;
-  EXPECT_EQ(f.m.link(f.s, t + 300), LinkState::kOk);
-  EXPECT_EQ(f.m.link(f.s, t + 301), LinkState::kInputLost);  // accelerometer mode reports continuously
-  InputSample buttons_only = f.s;
-  buttons_only.accel_valid = false;
-  buttons_only.buttons = kBtnUp;  // a held button is no loss: it reports on change only
-  EXPECT_EQ(f.m.link(buttons_only, t + 60000), LinkState::kOk);
-  InputSample gone = f.s;
-  gone.connected = false;
-  EXPECT_EQ(f.m.link(gone, t), LinkState::kDisconnected);
-  InputSample nameless = f.s;
-  nameless.device = InputDevice::kNone;  // connected but naming no device: nothing to map
-  EXPECT_EQ(f.m.link(nameless, t), LinkState::kDisconnected);
-  nameless.device = static_cast<InputDevice>(77);
-  EXPECT_EQ(f.m.link(nameless, t), LinkState::kDisconnected);
-}
-
 TEST(WiiRemoteMapping, NoAccelerometerIsReported) {
   Feed f(InputDevice::kWiiRemote);
   f.s.accel_valid = false;
@@ -234,18 +215,6 @@ TEST(NunchukMapping, DpadPitchesTheToolOnlyWithOrientationHold) {
   EXPECT_EQ(f.tick().tool_pitch, -1.f);
   f.ctx.mode = Mode::Joint;
   EXPECT_EQ(f.tick().tool_pitch, 0.f);
-}
-
-TEST(NunchukMapping, AHeldStickThatFallsSilentIsLostInput) {
-  Feed f(InputDevice::kWiiNunchuk);
-  f.s.accel_valid = false;  // Bluepad32's report 0x32: no accelerometer
-  f.tick();
-  const uint32_t t = f.now;
-  EXPECT_EQ(f.m.link(f.s, t + 5000), LinkState::kOk);  // at rest: a report comes on change
-  f.s.axes[kAxisLY] = axisAt(0.5f);
-  EXPECT_EQ(f.m.link(f.s, t + 300), LinkState::kOk);
-  EXPECT_EQ(f.m.link(f.s, t + 301), LinkState::kInputLost);  // would go on driving the arm
-  EXPECT_TRUE(f.tick().tilt_missing);
 }
 
 TEST(NunchukMapping, PluggingInOrOutIsAStillTickAndHeldButtonsAreNotPresses) {
@@ -345,29 +314,14 @@ TEST(GamepadMapping, DpadTurnsTheToolOnlyWithOrientationHold) {
   EXPECT_EQ(f.last->tool_yaw, -1.f);
 }
 
-TEST(GamepadMapping, DriftingSticksGiveNothingAndAreNoReasonToExpectReports) {
+TEST(GamepadMapping, DriftingSticksGiveNothing) {
   Feed f(InputDevice::kGamepad);
   for (int i = 0; i < 200; ++i) {
     // A worn pad: every axis wanders within 14 % of full scale.
     const float w = 0.14f * std::sin(0.37f * float(i));
     for (int a = 0; a < kInputAxes; ++a) f.s.axes[a] = axisAt(a >= kAxisL2 ? std::fabs(w) * 0.3f : w);
     expectStill(f.tick());
-    EXPECT_EQ(f.m.link(f.s, f.now + 10000), LinkState::kOk);
   }
-}
-
-TEST(GamepadMapping, AHeldStickThatFallsSilentIsLostInput) {
-  Feed f(InputDevice::kGamepad);
-  f.s.axes[kAxisRY] = axisAt(0.6f);
-  f.tick();
-  EXPECT_EQ(f.m.link(f.s, f.now + 300), LinkState::kOk);
-  EXPECT_EQ(f.m.link(f.s, f.now + 301), LinkState::kInputLost);
-  f.s.axes[kAxisRY] = 0;
-  f.s.axes[kAxisL2] = axisAt(0.5f);  // a pulled trigger too
-  EXPECT_EQ(f.m.link(f.s, f.now + 301), LinkState::kInputLost);
-  f.s.axes[kAxisL2] = 0;
-  f.s.buttons = kPadR1;  // a held button is not: its release will be reported
-  EXPECT_EQ(f.m.link(f.s, f.now + 60000), LinkState::kOk);
 }
 
 TEST(GamepadMapping, EverythingAtOnceStaysInRange) {

@@ -303,3 +303,15 @@ TEST(OutputKind, NamesRoundTrip) {
   EXPECT_FALSE(parseOutputKind(nullptr, &keep));
   EXPECT_STREQ(configErrorName(ConfigError::kDuplicateChannel), "duplicate_channel");
 }
+
+
+TEST(SendTracker, ForgetsOnlyTheLongestUnusedChannels) {
+  SendTracker t;
+  for (int ch = 0; ch < 40; ++ch) t.markSent(static_cast<uint8_t>(ch), 100);
+  EXPECT_FALSE(t.changed(39, 100));
+  EXPECT_TRUE(t.changed(0, 100)) << "the oldest is forgotten first";
+  uint8_t channels[kServoSlots] = {39, 38, 0, 0, 0, 0, 0};
+  uint8_t ord[kServoSlots];
+  EXPECT_EQ(t.order(0x03, channels, ord), 2);
+  EXPECT_EQ(ord[0], 1) << "channel 38 was sent before 39";
+}

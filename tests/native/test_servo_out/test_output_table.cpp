@@ -1,7 +1,8 @@
 // The output table (output_kinds.h): one row per kind, and every kind that
 // drives servos honours the same contract through ServoOutput -- the tests a
 // new board's row gets for free (its own golden bytes go next to
-// test_mini_ssc.cpp / test_ssc32_pwm.cpp).
+// test_mini_ssc.cpp / test_ssc32_pwm.cpp; the governor's rules for every
+// kind: tests/native/test_governor/test_every_kind.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,8 +46,6 @@ class EveryDrivenKind : public ::testing::TestWithParam<int> {
   void SetUp() override {
     enc = &kOutputEncoders[GetParam()];
     cfg = cfgOf(enc->kind, 115200);
-    for (int i = 0; i < kArmLynx6.joints; ++i) cfg.max_speed[i] = kArmLynx6.joint[i].max_speed;
-    cfg.gripper_speed = 1.f;
     ASSERT_EQ(out.configure(map, cfg), ConfigError::kNone) << enc->name;
   }
   uint8_t sentAfter(const JointArray& q, float grip = 0.f) {
@@ -86,36 +85,22 @@ TEST_P(EveryDrivenKind, RefusesRatherThanClamps) {
   EXPECT_EQ(sentAfter(q), 0) << enc->name << ": the good command still stands";
 }
 
-TEST_P(EveryDrivenKind, ReconfiguringOrSwitchingKindForgetsNothing) {
+TEST_P(EveryDrivenKind, ReconfiguringKeepsTheScheduleAndAnotherKindSendsEverything) {
   const JointArray q = lynxHome();
   sentAfter(q);
   ASSERT_EQ(out.configure(map, cfg), ConfigError::kNone);
   EXPECT_EQ(sentAfter(q), 0) << enc->name << ": same servos, same commands";
-  // To another kind and back: this kind's servos were told nothing new.
+  // To another kind and back: the servos may have been told anything in
+  // between (the governor keeps where), so the protocol tells them again.
   ServoOutputConfig other = cfg;
   other.kind = enc->kind == OutputKind::kPwm ? OutputKind::kMiniSsc : OutputKind::kPwm;
   ASSERT_EQ(out.configure(map, other), ConfigError::kNone);
-  sentAfter(q);
+  EXPECT_EQ(sentAfter(q), kAllSlots) << enc->name;
   ASSERT_EQ(out.configure(map, cfg), ConfigError::kNone);
+  EXPECT_EQ(sentAfter(q), kAllSlots) << enc->name;
   EXPECT_EQ(sentAfter(q), 0) << enc->name;
   out.resend();  // the board was power-cycled: everything again
   EXPECT_EQ(sentAfter(q), kAllSlots) << enc->name;
-}
-
-TEST_P(EveryDrivenKind, ACalibrationChangeRampsInsteadOfJumping) {
-  const JointArray q = lynxHome();
-  sentAfter(q);
-  ServoMap shifted = map;
-  shifted.joint[0].raw_a = static_cast<uint8_t>(shifted.joint[0].raw_a + 40);  // one end moves:
-  shifted.joint[0].us_a = static_cast<uint16_t>(shifted.joint[0].us_a + 300);  // home maps elsewhere
-  ASSERT_EQ(out.configure(shifted, cfg), ConfigError::kNone);
-  int ramping_ticks = 0;
-  for (int k = 0; k < 200 && (k == 0 || out.status().ramping_mask); ++k) {
-    out.update(q, 0.f);
-    if (out.status().ramping_mask & 1u) ++ramping_ticks;
-  }
-  EXPECT_GT(ramping_ticks, 0) << enc->name << ": a home pose that maps elsewhere is ramped to";
-  EXPECT_EQ(out.status().ramping_mask, 0) << enc->name;
 }
 
 TEST_P(EveryDrivenKind, ChannelsTheKindCannotAddressAreRefusedAtConfigure) {

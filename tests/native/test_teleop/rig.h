@@ -10,6 +10,7 @@
 #include "../test_input/input_rig.h"  // tiltCounts
 #include "wiiarm/arm_model.h"
 #include "wiiarm/generated/all_arms.h"
+#include "wiiarm/silence_rule.h"
 #include "wiiarm/teleop_controller.h"
 
 namespace wiiarm {
@@ -34,10 +35,12 @@ struct Rig {
       } else {
         in.fresh = false;
       }
-      out = &ctl.tick(in, now);
+      out = &ctl.tick(in, link());
     }
     return *out;
   }
+  // The link the application gives the controller: the governor's silence rule.
+  LinkState link() const { return inputLink(in, now, ctl.config().input_timeout_ms); }
   void tilt(float pitch_deg, float roll_deg) { tiltCounts(pitch_deg, roll_deg, in.accel); }
   // Press and release a button (two ticks).
   void press(uint16_t b) {

@@ -156,7 +156,7 @@ TEST(Session, NoHeapDuringTick) {
         r.in.connected = (step != 6);
         const long before = g_news.load();
         Eigen::internal::set_is_malloc_allowed(false);
-        const TeleopOutput& o = r.ctl.tick(r.in, r.now);
+        const TeleopOutput& o = r.ctl.tick(r.in, r.link());
         Eigen::internal::set_is_malloc_allowed(true);
         news += g_news.load() - before;
         (void)o;

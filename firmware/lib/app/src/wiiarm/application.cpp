@@ -58,7 +58,7 @@ JointArray homePose(const ArmDescriptor& arm) {
 Application::Application(const AppPorts& ports, const AppInfo& info)
     : ports_(ports), info_(info),
       console_(ports.console, ports.store, *this, consoleConfig(info), fallbackArm(info)),
-      servo_(ports.servo_serial, ports.servo_pwm) {}
+      governor_(ports.servo_serial, ports.servo_pwm) {}
 
 void Application::begin(bool pair_requested) {
   const uint32_t now = ports_.clock.millis();
@@ -66,6 +66,7 @@ void Application::begin(bool pair_requested) {
   // Servos have no position feedback: at power-up the best known pose is
   // the home pose, which the arm file chooses well inside the limits.
   buildArm(nullptr);
+  governor_.assume(teleop_->output().q, teleop_->output().gripper);
   pairing_.begin(console_.settings().paired, pair_requested, now);
   allow_new_ = pairing_.allowNewConnections(now);
   ports_.remote.allowNewConnections(allow_new_);
@@ -104,18 +105,17 @@ void Application::applySettings() {
   out.baud = s.servo_baud;
   out.period_us = period_us_;
   out.pwm_outputs = ports_.pwm_outputs;
-  // No servo command moves faster than its joint may (gripper: speed.gripper),
-  // whatever asks for more: a calibration change, a load, another arm.
-  for (int i = 0; i < arm.joints && i < kMaxJoints; ++i) out.max_speed[i] = s.joint[i].max_speed;
-  out.gripper_speed = cfg.gripper_speed;
+  // No servo command moves faster than its joint may, capped by the arm
+  // file (gripper: speed.gripper), whatever asks for more.
+  JointArray vmax{};
+  for (int i = 0; i < arm.joints && i < kMaxJoints; ++i) vmax[i] = s.joint[i].max_speed;
+  const MotionBounds bounds = motionBoundsFor(arm, vmax, cfg.gripper_speed, cfg.input_timeout_ms);
   const ServoMap map = servoMapFor(arm, s);
-  // Reconfigured only when something the outputs use changed: a `set` of a
-  // tuning value every tick must not disturb the send schedule.
-  if (servo_configured_ && map == servo_map_ && out == servo_cfg_) return;
-  servo_map_ = map;
-  servo_cfg_ = out;
-  servo_configured_ = true;
-  const ConfigError err = servo_.configure(map, out);
+  // The governor reconfigures the encoders only when something they use
+  // changed: a `set` of a tuning value every tick must not disturb the send schedule.
+  bool reconfigured = false;
+  const ConfigError err = governor_.configure(map, out, bounds, &reconfigured);
+  if (!reconfigured) return;
   servo_warning_ = nullptr;
   if (err != ConfigError::kNone) {
     // The outputs stay silent rather than drive a servo on a wrong channel.
@@ -178,7 +178,8 @@ void Application::controlTick(uint32_t now) {
   const uint32_t started_us = ports_.clock.micros();
   const InputSample sample = ports_.remote.poll(now);
   updatePairing(sample, now);
-  const TeleopOutput& out = teleop_->tick(sample, now);
+  // The governor's silence rule decides the link for teleop and servos alike.
+  const TeleopOutput& out = teleop_->tick(sample, governor_.observe(sample, now));
   if (sample.connected) {
     if (out.leds != leds_sent_) {
       ports_.remote.setLeds(out.leds);
@@ -188,9 +189,9 @@ void Application::controlTick(uint32_t now) {
   } else {
     leds_sent_ = -1;  // resend on the next connection
   }
-  // An emergency hold freezes the servos too: a calibration changed meanwhile
-  // ramps in after the release.
-  servo_.update(out.q, out.gripper, teleop_->held());
+  // An emergency hold freezes the servos too (as a lost input does): a
+  // calibration changed meanwhile ramps in after the release.
+  governor_.drive(out.q, out.gripper, teleop_->held());
   const uint16_t flags = flagsOf(out);
   announceChanges(out, flags, now);
   measureTick(started_us);  // before the telemetry, which reports it
@@ -200,7 +201,7 @@ void Application::controlTick(uint32_t now) {
 }
 
 uint16_t Application::flagsOf(const TeleopOutput& out) const {
-  return static_cast<uint16_t>(out.flags | (servo_.status().ramping_mask ? kFlagRamping | kFlagServoRamping : 0));
+  return static_cast<uint16_t>(out.flags | (governor_.status().ramping_mask ? kFlagRamping | kFlagServoRamping : 0));
 }
 
 // Mode, hold and ramp changes (from the remote or the console) as events, so
@@ -320,7 +321,7 @@ void Application::fillStatus(ConsoleStatus& st) {
   st.warning_count = 0;
   if (info_.platform_warning) st.warnings[st.warning_count++] = info_.platform_warning;
   if (servo_warning_ && st.warning_count < kStatusMaxWarnings) st.warnings[st.warning_count++] = servo_warning_;
-  if (servo_.status().refused_total > 0 && st.warning_count < kStatusMaxWarnings)
+  if (governor_.status().refused_total > 0 && st.warning_count < kStatusMaxWarnings)
     st.warnings[st.warning_count++] = "servo positions were refused (outside the raw range)";
 }
 
@@ -402,6 +403,8 @@ bool Application::restoreSnapshot(const uint8_t* frame, size_t len, char* why, s
   pairing_.restore(a.pairing_paired, a.pairing_window, a.pairing_window_start, a.pairing_window_len);
   console_.setNextTick(stats_.ticks);
   next_tick_us_ = ports_.clock.micros();
+  // The servos' positions are not in a snapshot: the best guess is its pose.
+  governor_.assume(teleop_->output().q, teleop_->output().gripper);
   return true;
 }
 

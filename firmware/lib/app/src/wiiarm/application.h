@@ -11,7 +11,7 @@
 #include "wiiarm/hal.h"
 #include "wiiarm/in_place.h"
 #include "wiiarm/pairing_policy.h"
-#include "wiiarm/servo_output.h"
+#include "wiiarm/safety_governor.h"
 #include "wiiarm/teleop_controller.h"
 
 namespace wiiarm {
@@ -85,7 +85,7 @@ class Application final : private ConsoleDelegate {
   // The state snapshot record of now (snapshot_record.h); bytes, 0 if cap is too small.
   size_t snapshot(uint8_t* buf, size_t cap) { return console_.encodeSnapshot(buf, cap); }
   const AppStats& stats() const { return stats_; }
-  const ServoOutputStatus& servoStatus() const { return servo_.status(); }
+  const ServoOutputStatus& servoStatus() const { return governor_.status(); }
 
  private:
   // ConsoleDelegate
@@ -113,7 +113,7 @@ class Application final : private ConsoleDelegate {
   InPlace<ArmSolver> solver_;
   InPlace<TeleopController> teleop_;
   PairingPolicy pairing_;
-  ServoOutput servo_;
+  SafetyGovernor governor_;  // every servo command goes through it
   AppStats stats_;
 
   uint32_t period_us_ = 10000;
@@ -128,9 +128,6 @@ class Application final : private ConsoleDelegate {
   int mode_sent_ = -1;  // last mode / hold / ramp state announced as an event
   int hold_sent_ = -1;
   int ramp_sent_ = -1;
-  bool servo_configured_ = false;  // servo_ holds servo_map_ / servo_cfg_
-  ServoMap servo_map_{};
-  ServoOutputConfig servo_cfg_{};
   uint32_t serial_baud_ = 0;  // last out.baud given to the serial port
   const char* servo_warning_ = nullptr;
 };

@@ -73,8 +73,8 @@ const Def kDefs[] = {
      "joint mode on prismatic joints (0 when the arm has none)"},
     {"speed.wrist", S::kGlobal, T::kFloat, D::kFixed, "rad/s", 0.f, 20.f, true, WA_FIELD(teleop.wrist_speed),
      "wrist rotate on d-pad left/right"},
-    {"speed.gripper", S::kGlobal, T::kFloat, D::kFixed, "1/s", 0.f, 100.f, true, WA_FIELD(teleop.gripper_speed),
-     "fraction of the gripper's travel per second"},
+    {"speed.gripper", S::kGlobal, T::kFloat, D::kGripperSpeed, "1/s", 0.f, 100.f, true, WA_FIELD(teleop.gripper_speed),
+     "fraction of the gripper's travel per second, at most the arm file's gripper speed"},
     {"speed.home", S::kGlobal, T::kFloat, D::kFixed, "rad/s", 0.f, 20.f, true, WA_FIELD(teleop.home_speed),
      "speed cap while going home (m/s on prismatic joints)"},
     {"rumble.ms", S::kGlobal, T::kInt, D::kFixed, "ms", 0.f, 5000.f, false, WA_FIELD(teleop.rumble_ms),
@@ -181,6 +181,7 @@ const char* dimName(Dim d) {
     case Dim::kJointValue: return "kJointValue";
     case Dim::kJointLimit: return "kJointLimit";
     case Dim::kJointSpeed: return "kJointSpeed";
+    case Dim::kGripperSpeed: return "kGripperSpeed";
   }
   return "?";
 }
@@ -270,11 +271,16 @@ void fillInfo(const ArmDescriptor& arm, const Slot& slot, ParamInfo& out) {
   out.enum_names = d.names;
   out.enum_count = d.name_count;
   out.device_state = d.scope == Scope::kDevice;
+  // The arm file is the mechanical truth for the gripper's speed too (the
+  // governor caps every servo by it again, motion_bounds.h).
+  if (d.dim == Dim::kGripperSpeed && arm.gripper.present && arm.gripper.speed > 0.f && arm.gripper.speed < out.max)
+    out.max = arm.gripper.speed;
   if (slot.joint < 0) return;
   const int j = slot.joint;
   const bool p = prismatic(arm, j);
   switch (d.dim) {
-    case Dim::kFixed: break;
+    case Dim::kFixed:
+    case Dim::kGripperSpeed: break;
     case Dim::kJointValue:
       out.unit = p ? "m" : "rad";
       out.min = p ? -kPrismaticBound : -kRevoluteBound;

@@ -16,8 +16,9 @@ namespace param_detail {
 // the settings record (the pairing flag has its own store key).
 enum class Scope : uint8_t { kGlobal, kJointLimit, kJoint, kGripper, kDevice };
 // Where unit and range come from: the entry itself, or the joint's type
-// (rad vs m) and, for limits, the arm's mechanical range.
-enum class Dim : uint8_t { kFixed, kJointValue, kJointLimit, kJointSpeed };
+// (rad vs m) and, for limits, the arm's mechanical range; a speed's top is
+// the arm file's (a joint's max_speed, the gripper's speed).
+enum class Dim : uint8_t { kFixed, kJointValue, kJointLimit, kJointSpeed, kGripperSpeed };
 enum class Storage : uint8_t { kF32, kU8, kU16, kU32, kBool, kEnum8 };
 
 struct Def {

@@ -56,6 +56,12 @@ struct DeviceMapping {
   void (*rates)(const DeviceInputs& in, const MapContext& ctx, OperatorIntent& out);
   const ControlRow* rows;
   size_t row_count;
+  // The device sends a report at a steady rate whatever is held (a Nunchuk's
+  // extension data, every gamepad), so a silence while any control is held
+  // is a lost link, not a control held still (the governor's silence rule,
+  // firmware/lib/governor/src/wiiarm/silence_rule.h). A Wii Remote alone
+  // streams only in accelerometer mode: uses_tilt with accel data says so.
+  bool streams = false;
 };
 
 // The mapping of a device; nullptr for kNone or an unknown value.

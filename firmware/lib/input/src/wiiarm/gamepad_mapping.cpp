@@ -66,7 +66,7 @@ void rates(const DeviceInputs& in, const MapContext& ctx, OperatorIntent& o) {
 
 extern const DeviceMapping kGamepadMapping = {
     InputDevice::kGamepad, "Gamepad", false, 0u, &actions, nullptr, &analogHeld, &rates,
-    kRows, sizeof(kRows) / sizeof(kRows[0]),
+    kRows, sizeof(kRows) / sizeof(kRows[0]), true,
 };
 
 }  // namespace wiiarm

@@ -13,21 +13,6 @@ void InputMapper::configure(const InputConfig& cfg) {
   derive();
 }
 
-LinkState InputMapper::link(const InputSample& s, uint32_t now_ms) const {
-  const DeviceMapping* m = s.connected ? deviceMapping(s.device) : nullptr;
-  if (m == nullptr) return LinkState::kDisconnected;
-  // A remote without the accelerometer reports only when a button changes,
-  // so a held button is no reason to stop: its link state decides. One that
-  // reports continuously (accelerometer mode) and falls silent, or whose
-  // stick or trigger is held away from rest (its last report would go on
-  // driving the arm), has lost its input.
-  const bool expect_reports = (m->uses_tilt && s.accel_valid) || (m->analog_held && m->analog_held(s));
-  if (!expect_reports) return LinkState::kOk;
-  // Wrap-safe age; a report stamped "in the future" (clock skew) is fresh.
-  const int32_t age = int32_t(now_ms - s.last_report_ms);
-  return age > int32_t(cfg_.input_timeout_ms) ? LinkState::kInputLost : LinkState::kOk;
-}
-
 void InputMapper::resume(const InputSample& s) {
   tilt_.reset();
   device_ = s.device;

@@ -1,8 +1,8 @@
 // A device's raw sample -> the operator's intent, once per control tick:
 // picks the device's mapping (device_mapping.h), keeps what a mapping needs
 // across ticks (the previous buttons, so an action fires once per press;
-// the Wii Remote's tilt filter and rest pose; the aim modifier), decides
-// whether the link still delivers input, and makes a device change under a
+// the Wii Remote's tilt filter and rest pose; the aim modifier), and makes
+// a device change under a
 // live connection (a Nunchuk plugged in or out) a still tick rather than a
 // jump or a fault.
 //
@@ -21,10 +21,6 @@ namespace wiiarm {
 
 struct InputConfig {
   TiltConfig tilt{};
-  // A device that should be reporting (the Wii Remote in accelerometer
-  // mode, or any device with a stick or trigger away from rest) and sends
-  // nothing for this long has lost its input.
-  uint16_t input_timeout_ms = 300;
 };
 
 // What the mapper carries from one tick to the next (plain data: part of
@@ -43,9 +39,6 @@ struct InputMapperState {
 class InputMapper {
  public:
   void configure(const InputConfig& cfg);
-
-  // Whether the sample's link delivers input now. Pure.
-  LinkState link(const InputSample& s, uint32_t now_ms) const;
 
   // The link is back (or the first good tick): the filter starts afresh from
   // this sample, and controls held now are not presses.

@@ -55,7 +55,7 @@ void rates(const DeviceInputs& in, const MapContext& ctx, OperatorIntent& o) {
 
 extern const DeviceMapping kNunchukMapping = {
     InputDevice::kWiiNunchuk, "Wii Remote + Nunchuk", true, kBtnA | kBtnB, &wiiActions, &wiiAiming,
-    &analogHeld, &rates, kRows, sizeof(kRows) / sizeof(kRows[0]),
+    &analogHeld, &rates, kRows, sizeof(kRows) / sizeof(kRows[0]), true,
 };
 
 }  // namespace wiiarm

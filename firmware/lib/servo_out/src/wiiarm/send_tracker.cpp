@@ -29,7 +29,7 @@ SendTracker::Entry& SendTracker::entry(uint8_t channel) {
     }
   }
   // A channel no servo map has used for the longest time is forgotten: its
-  // next command goes out unramped, as at start-up.
+  // next command goes out, as at start-up.
   *victim = Entry{};
   victim->used = true;
   victim->channel = channel;
@@ -48,19 +48,6 @@ void SendTracker::markSent(uint8_t channel, uint16_t value) {
   e.value = value;
   e.stamp = next_stamp_++;
   if (next_stamp_ == 0) restamp();
-}
-
-bool SendTracker::command(uint8_t channel, float* value) const {
-  const Entry* e = find(channel);
-  if (e == nullptr || !e->commanded) return false;
-  if (value) *value = e->command;
-  return true;
-}
-
-void SendTracker::setCommand(uint8_t channel, float value) {
-  Entry& e = entry(channel);
-  e.commanded = true;
-  e.command = value;
 }
 
 void SendTracker::restamp() {

@@ -1,7 +1,8 @@
-// What each servo *channel* was last sent, and when, and where its ramped
-// command stands -- kept per channel, not per slot, so that reconfiguring
-// the outputs (a calibration, a speed, another channel for a joint) never
-// forgets what a physical servo was told. The outputs send only the
+// What each servo *channel* was last sent, and when -- kept per channel, not
+// per slot, so that reconfiguring the outputs (a calibration, another
+// channel for a joint) never forgets what a physical servo was told. (Where
+// a servo's command stands and how fast it may move is the governor's,
+// firmware/lib/governor.) The outputs send only the
 // channels that changed and -- when the serial line cannot carry every
 // change in one tick -- the most stale ones first. A channel that has to
 // wait keeps its old send stamp and therefore moves to the front: round
@@ -21,15 +22,11 @@ class SendTracker {
   // keeps the old channels' state too) and room to spare.
   static constexpr int kChannels = 2 * kServoSlots + 2;
 
-  // Nothing sent yet (start-up, or the board was power-cycled): every valid
-  // slot counts as changed and its first command is not ramped.
+  // Nothing sent yet (start-up, another output kind, or the board was
+  // power-cycled): every valid slot counts as changed.
   void reset();
   bool changed(uint8_t channel, uint16_t value) const;
   void markSent(uint8_t channel, uint16_t value);
-  // The ramped command of the channel (ServoOutputCore's slew): `known`
-  // false when nothing was ever commanded there since reset().
-  bool command(uint8_t channel, float* value) const;
-  void setCommand(uint8_t channel, float value);
   // The slots of `candidates` (bit i = slot i, on channel channels[i]),
   // most stale first (never sent before anything sent; then oldest send
   // first; ties by slot index). Returns how many were written to out.
@@ -42,8 +39,6 @@ class SendTracker {
     bool sent = false;
     uint16_t value = 0;
     uint32_t stamp = 0;  // 0: never sent
-    bool commanded = false;
-    float command = 0.f;
     uint32_t touched = 0;  // for eviction: least recently used goes first
   };
   const Entry* find(uint8_t channel) const;

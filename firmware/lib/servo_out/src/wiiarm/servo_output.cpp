@@ -7,12 +7,6 @@ namespace wiiarm {
 
 namespace {
 
-// A command within this of the wanted one (relative, then absolute in servo
-// units) is not a ramp: float rounding of a joint moving exactly at its
-// speed, and control periods rounded to whole microseconds.
-constexpr float kRampSlackRel = 1e-3f;
-constexpr float kRampSlackAbs = 1e-3f;
-
 bool sameCal(const ServoCalibration& a, const ServoCalibration& b) {
   return a.channel == b.channel && a.q_a == b.q_a && a.q_b == b.q_b && a.raw_a == b.raw_a &&
          a.raw_b == b.raw_b && a.us_a == b.us_a && a.us_b == b.us_b;
@@ -31,8 +25,7 @@ bool operator==(const ServoMap& a, const ServoMap& b) {
 }
 
 bool operator==(const ServoOutputConfig& a, const ServoOutputConfig& b) {
-  return a.kind == b.kind && a.baud == b.baud && a.period_us == b.period_us && a.pwm_outputs == b.pwm_outputs &&
-         a.max_speed == b.max_speed && a.gripper_speed == b.gripper_speed;
+  return a.kind == b.kind && a.baud == b.baud && a.period_us == b.period_us && a.pwm_outputs == b.pwm_outputs;
 }
 
 const char* configErrorName(ConfigError e) {
@@ -87,6 +80,9 @@ ConfigError ServoOutputCore::configure(const ServoMap& map, const ServoOutputCon
   status_.config_error = err;
   status_.config_error_slot = bad_slot;
   status_.kind = err == ConfigError::kNone ? outputEncoder(cfg_.kind).kind : OutputKind::kNone;
+  // Another protocol has told the servos nothing yet: everything goes out.
+  if (status_.kind != sent_kind_) sent_.reset();
+  sent_kind_ = status_.kind;
   // Only a serial line has a byte budget; the credit it carried survives a
   // configure() of the same line (speed and period unchanged).
   const OutputEncoder& enc = outputEncoder(cfg_.kind);
@@ -95,7 +91,7 @@ ConfigError ServoOutputCore::configure(const ServoMap& map, const ServoOutputCon
 }
 
 void ServoOutputCore::resend() {
-  for (SendTracker& t : sent_) t.reset();
+  sent_.reset();
   budget_.reset();
 }
 
@@ -111,64 +107,12 @@ void ServoOutputCore::noteRefusals(uint8_t mask, bool use_raw) {
   }
 }
 
-float ServoOutputCore::rampPerTick(int slot, bool use_raw) const {
-  float span = 0.f, span_value = 1.f, speed = 0.f;
-  if (slot < map_.joints) {
-    const ServoCalibration& c = map_.joint[slot];
-    span = use_raw ? float(c.raw_b) - float(c.raw_a) : float(c.us_b) - float(c.us_a);
-    span_value = c.q_b - c.q_a;
-    speed = cfg_.max_speed[slot];
-  } else if (map_.gripper.present) {
-    const GripperSpec& g = map_.gripper;
-    span = use_raw ? float(g.raw_closed) - float(g.raw_open) : float(g.us_closed) - float(g.us_open);
-    speed = cfg_.gripper_speed;  // span_value 1: the whole travel
-  }
-  if (!(speed > 0.f) || !std::isfinite(speed) || span_value == 0.f || !std::isfinite(span_value)) return 0.f;
-  const float rate = std::fabs(span / span_value) * speed * (float(cfg_.period_us) * 1e-6f);
-  return std::isfinite(rate) ? rate : 0.f;
-}
-
-uint8_t ServoOutputCore::rampCommands(SendTracker& tracker, bool use_raw, bool hold) {
-  uint8_t ramping = 0;
-  for (int i = 0; i < frame_.count; ++i) {
-    ServoSlot& s = frame_.slot[i];
-    const CalStatus st = use_raw ? s.raw_status : s.pulse_status;
-    if (!s.present || st != CalStatus::kOk) continue;
-    const float want = use_raw ? s.raw_exact : s.pulse_exact;
-    float cmd = want;
-    const bool known = tracker.command(s.channel, &cmd);
-    const float rate = rampPerTick(i, use_raw);
-    if (known && hold) {
-      if (cmd != want) ramping |= static_cast<uint8_t>(1u << i);  // waits for the release
-    } else if (known && rate > 0.f) {
-      const float d = want - cmd;
-      if (std::fabs(d) <= rate * (1.f + kRampSlackRel) + kRampSlackAbs) {
-        cmd = want;
-      } else {
-        cmd += d > 0.f ? rate : -rate;
-        ramping |= static_cast<uint8_t>(1u << i);
-      }
-    } else {
-      cmd = want;  // first command since start-up / resend(), or no speed: as wanted
-    }
-    tracker.setCommand(s.channel, cmd);
-    if (cmd == want) continue;  // the frame's own rounding stands
-    // Between the last command and the wanted one, both valid: in range.
-    const long r = std::lround(cmd);
-    if (use_raw)
-      s.raw = static_cast<uint8_t>(r);
-    else
-      s.pulse_us = static_cast<uint16_t>(r);
-  }
-  return ramping;
-}
-
-void ServoOutputCore::step(const JointArray& q, float gripper_fraction, bool hold) {
-  frame_ = computeServoFrame(map_, q, gripper_fraction);
+void ServoOutputCore::step(const ServoFrame& commands, uint8_t ramping) {
+  frame_ = commands;
   status_.refused_mask = 0;
   status_.sent_mask = 0;
   status_.pending_mask = 0;
-  status_.ramping_mask = 0;
+  status_.ramping_mask = ramping;
   serial_len_ = 0;
   pwm_count_ = 0;
   ++status_.updates;
@@ -183,10 +127,8 @@ void ServoOutputCore::step(const JointArray& q, float gripper_fraction, bool hol
 
   EncodeResult r;
   if (enc.encode != nullptr) {
-    SendTracker& sent = sent_[static_cast<int>(enc.kind)];
-    status_.ramping_mask = rampCommands(sent, use_raw, hold);
     EncodeTarget target{buf_, sizeof(buf_), pwm_writes_, 0};
-    r = enc.encode(frame_, sent, enc.sink == OutputSink::kSerial ? budget_.refill() : 0, target);
+    r = enc.encode(frame_, sent_, enc.sink == OutputSink::kSerial ? budget_.refill() : 0, target);
     pwm_count_ = target.pwm_count;
   }
   refused |= r.refused_mask;
@@ -200,8 +142,8 @@ void ServoOutputCore::step(const JointArray& q, float gripper_fraction, bool hol
   noteRefusals(refused, use_raw);
 }
 
-void ServoOutput::update(const JointArray& q, float gripper_fraction, bool hold) {
-  step(q, gripper_fraction, hold);
+void ServoOutput::update(const ServoFrame& commands, uint8_t ramping) {
+  step(commands, ramping);
   if (serialLength() > 0 && serial_ != nullptr) serial_->write(serialBytes(), serialLength());
   if (pwm_ != nullptr)
     for (int i = 0; i < pwmWriteCount(); ++i) pwm_->writePulse(pwmWrites()[i].output, pwmWrites()[i].pulse_us);

@@ -10,14 +10,12 @@
 // serial output stays within the line's byte budget per tick (most stale
 // channels first). No heap.
 //
-// No servo jumps: with speeds configured (the app always gives them), every
-// channel's command moves by at most its joint's speed per tick in servo
-// units -- counts_per_unit x max_speed x period -- from what that channel
-// was last commanded, whatever asks for more: a calibration change with q
-// fixed, another arm, a reconfigured channel. Such a ramp shows in
-// status().ramping_mask. What each channel was sent survives configure():
-// reconfiguring never resets the send schedule or forgets a servo's
-// position; only resend() does (the board was power-cycled).
+// These are the encoders only: how fast a command may move, and that it
+// never jumps when the kind, a calibration or the arm changes, is the safety
+// governor's (firmware/lib/governor), which every command of the
+// application goes through before it gets here. What was sent survives
+// configure() of the same kind (the send schedule goes on); another kind
+// starts with everything to send, since its protocol has told nothing yet.
 #pragma once
 
 #include <cstddef>
@@ -37,10 +35,6 @@ struct ServoOutputConfig {
   uint32_t baud = 9600;        // serial boards: the UART's rate (Mini SSC II: 2400 or 9600 by jumper)
   uint32_t period_us = 10000;  // control tick (100 Hz)
   uint8_t pwm_outputs = 8;     // PWM: channels must be below this
-  // Fastest a servo's command may move: joint speed (rad/s or m/s, the
-  // joint's vmax) and gripper speed (travel fraction/s); 0 = no ramp.
-  JointArray max_speed{};
-  float gripper_speed = 0.f;
 };
 
 bool operator==(const ServoOutputConfig& a, const ServoOutputConfig& b);
@@ -64,7 +58,7 @@ struct ServoOutputStatus {
   uint8_t refused_mask = 0;  // slots refused (bit i = slot i, see servo_frame.h)
   uint8_t sent_mask = 0;     // slots sent
   uint8_t pending_mask = 0;  // changed slots waiting for budget
-  uint8_t ramping_mask = 0;  // slots whose command is still ramping toward the wanted one
+  uint8_t ramping_mask = 0;  // slots whose command still ramps toward the wanted one (the governor's)
   // Since configure():
   uint32_t updates = 0;
   uint32_t refused_total = 0;  // slot-ticks refused
@@ -78,16 +72,17 @@ class ServoOutputCore {
  public:
   static constexpr size_t kBufferBytes = maxSerialFrameBytes();
 
-  // Validates channels for the kind. What each channel was sent is kept (a
-  // channel whose command is unchanged is not sent again; a changed one
-  // ramps from where it was). On error the output is disabled (kNone).
+  // Validates channels for the kind. What each channel was sent is kept
+  // while the kind stays (a channel whose command is unchanged is not sent
+  // again). On error the output is disabled (kNone).
   ConfigError configure(const ServoMap& map, const ServoOutputConfig& cfg, bool have_serial, bool have_pwm);
-  // One tick: afterwards serialBytes()/pwmWrites() hold what to emit now.
-  // hold (an emergency hold): no command moves, a pending ramp waits (and
-  // shows in ramping_mask); a servo never commanded yet still gets its first.
-  void step(const JointArray& q, float gripper_fraction, bool hold = false);
+  // One tick of a frame as it is to go out: afterwards serialBytes() /
+  // pwmWrites() hold what to emit now. ramping: reported in status().
+  void step(const ServoFrame& commands, uint8_t ramping = 0);
+  // The frame of q and the gripper, as is (encoder tests, tools).
+  void step(const JointArray& q, float gripper_fraction) { step(computeServoFrame(map_, q, gripper_fraction)); }
   // Forget what was sent (e.g. the servo board was power-cycled): everything
-  // goes out again on the next update, unramped.
+  // goes out again on the next update.
   void resend();
 
   const uint8_t* serialBytes() const { return buf_; }
@@ -103,18 +98,14 @@ class ServoOutputCore {
  private:
   ConfigError validate(bool have_serial, bool have_pwm, int8_t* bad_slot) const;
   void noteRefusals(uint8_t mask, bool use_raw);
-  // Moves each slot's command toward the frame's at most one tick's ramp;
-  // returns the slots still ramping.
-  uint8_t rampCommands(SendTracker& tracker, bool use_raw, bool hold);
-  float rampPerTick(int slot, bool use_raw) const;  // servo units per tick, 0 = unlimited
 
   ServoMap map_{};
   ServoOutputConfig cfg_{};
   ServoOutputStatus status_{};
   ServoFrame frame_{};
-  // What each kind last sent per channel: one tracker per output kind, so
-  // switching kinds and back, or any reconfiguration, forgets nothing.
-  SendTracker sent_[kOutputKindCount];
+  // What the active kind last sent per channel (reset when the kind changes).
+  SendTracker sent_;
+  OutputKind sent_kind_ = OutputKind::kNone;
   SerialBudget budget_;
   uint8_t buf_[kBufferBytes] = {};
   size_t serial_len_ = 0;
@@ -132,8 +123,10 @@ class ServoOutput : public ServoOutputCore {
     return ServoOutputCore::configure(map, cfg, serial_ != nullptr, pwm_ != nullptr);
   }
 
-  // One control tick. q: the first map.joints entries; gripper: 0 open .. 1 closed.
-  void update(const JointArray& q, float gripper_fraction, bool hold = false);
+  // One control tick of a frame (the governor's commands).
+  void update(const ServoFrame& commands, uint8_t ramping = 0);
+  // One control tick of q as is. q: the first map.joints entries; gripper: 0 open .. 1 closed.
+  void update(const JointArray& q, float gripper_fraction) { update(computeServoFrame(map(), q, gripper_fraction)); }
 
  private:
   ServoSerial* serial_;

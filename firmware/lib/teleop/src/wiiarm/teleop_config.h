@@ -12,10 +12,9 @@ namespace wiiarm {
 
 struct TeleopConfig {
   uint16_t control_hz = 100;        // fixed control rate, independent of report arrival
-  // No report for this long from a remote that reports continuously
-  // (accelerometer mode): target stops, arm holds. Never off (at least
-  // kMinInputTimeoutMs). A remote without the accelerometer reports only on
-  // button changes; for it only the link state counts (teleop_controller.cpp).
+  // No report for this long from a device that should be reporting (the
+  // governor's silence rule, firmware/lib/governor/src/wiiarm/silence_rule.h):
+  // target stops, servos hold. Never off (at least kMinInputTimeoutMs).
   uint16_t input_timeout_ms = 300;
   float tilt_deadzone_deg = 6.f;    // tilt below this (from the rest pose) is ignored
   float tilt_full_deg = 35.f;       // tilt that gives full speed (> dead zone)

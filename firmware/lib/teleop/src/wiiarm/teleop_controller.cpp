@@ -19,7 +19,6 @@ InputConfig inputConfigOf(const TeleopConfig& c) {
   in.tilt.filter_hz = c.tilt_filter_hz;
   in.tilt.invert_pitch = c.invert_pitch;
   in.tilt.invert_roll = c.invert_roll;
-  in.input_timeout_ms = c.input_timeout_ms;
   return in;
 }
 
@@ -213,14 +212,13 @@ bool TeleopController::motionRequested(const OperatorIntent& it) const {
   return it.wrist != 0.f || it.tool_pitch != 0.f || it.tool_yaw != 0.f;
 }
 
-const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_ms) {
+const TeleopOutput& TeleopController::tick(const InputSample& in, LinkState link) {
   out_.flags = 0;
   out_.rumble_ms = 0;
   out_.ik = StepReport{};
   const JointArray q_before = q_;
 
   // 1. Link fault: no motion at all, the target comes to rest on the arm.
-  const LinkState link = input_.link(in, now_ms);
   if (link != LinkState::kOk) {
     out_.flags |= link == LinkState::kDisconnected ? kFlagDisconnected : kFlagInputLost;
     faulted_ = true;

@@ -103,8 +103,10 @@ class TeleopController {
   bool goHome();              // console "home", as the + button; false while held or faulted
   void setGripper(float closed_fraction);  // e.g. restore from settings, clamped to [0, 1]
 
-  // One control tick on the connected device's raw sample.
-  const TeleopOutput& tick(const InputSample& in, uint32_t now_ms);
+  // One control tick on the connected device's raw sample. link: whether it
+  // delivers input now -- the governor's silence rule decides, for every
+  // device (firmware/lib/governor/src/wiiarm/silence_rule.h).
+  const TeleopOutput& tick(const InputSample& in, LinkState link);
 
   // The whole internal state between two ticks, and putting it back
   // (teleop_snapshot.h; configure() with the same settings first). restore()

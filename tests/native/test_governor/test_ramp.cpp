@@ -1,7 +1,8 @@
-// No servo jumps and no servo freezes when the outputs are reconfigured:
-// the send schedule and every channel's last command survive configure(),
-// and a command that would jump (calibration changed with q fixed, another
-// arm, output switched off and on) ramps at the joint's speed.
+// No servo jumps and no servo freezes when the outputs are reconfigured
+// (the governor, safety_governor.h): the send schedule and every channel's
+// last command survive configure(), and a command that would jump
+// (calibration changed with q fixed, another arm, output switched off and
+// on) ramps at the joint's speed.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +10,7 @@
 #include <map>
 #include <vector>
 
-#include "servo_test_support.h"
+#include "governor_rig.h"
 #include "wiiarm/generated/arm_kesla2024.h"
 
 using namespace wiiarm;
@@ -17,45 +18,9 @@ using namespace wiiarm::testing;
 
 namespace {
 
-using Bytes = std::vector<uint8_t>;
-
-// Every Mini SSC command of one write: channel -> position.
-std::map<int, int> commandsOf(const Bytes& b) {
-  std::map<int, int> m;
-  for (size_t i = 0; i + 2 < b.size(); i += 3) m[b[i + 1]] = b[i + 2];
-  return m;
-}
-
-// The app's configuration: each joint's speed from the arm file.
-ServoOutputConfig withSpeeds(const ArmDescriptor& arm, OutputKind kind, uint32_t baud = 115200) {
-  ServoOutputConfig c = cfgOf(kind, baud);
-  for (int i = 0; i < arm.joints; ++i) c.max_speed[i] = arm.joint[i].max_speed;
-  c.gripper_speed = arm.gripper.present ? arm.gripper.speed : 0.f;
-  return c;
-}
-
 // Counts per tick the waist may move once raw_b is 100: 100 counts over
 // 180 deg (the calibration the ramp goes to) at 90 deg/s, 10 ms.
 constexpr float kWaistPerTick = 100.f / 180.f * 90.f * 0.01f;
-
-struct Rig {
-  RecordingSerial serial;
-  ServoOutput out{&serial, nullptr};
-  ServoMap map = servoMapOf(kArmLynx6);
-  ServoOutputConfig cfg;
-  std::map<int, int> pos;  // what the board holds
-  explicit Rig(uint32_t baud = 115200, OutputKind kind = OutputKind::kMiniSsc)
-      : cfg(withSpeeds(kArmLynx6, kind, baud)) {
-    EXPECT_EQ(out.configure(map, cfg), ConfigError::kNone);
-  }
-  std::map<int, int> tick(const JointArray& q, float g = 0.f) {
-    serial.clear();
-    out.update(q, g);
-    const auto sent = commandsOf(serial.bytes);
-    for (const auto& kv : sent) pos[kv.first] = kv.second;
-    return sent;
-  }
-};
 
 }  // namespace
 
@@ -71,7 +36,7 @@ TEST(Reconfigure, EveryTickKeepsTheRoundRobin) {
     // up to 0.75 deg per tick, inside every joint's range and speed
     for (int j = 0; j < 5; ++j) q[j] = lynxHome()[j] + 15.f * kDeg * std::sin(0.05f * float(t + 10 * j));
     const float g = 0.5f + 0.4f * std::sin(0.02f * float(t));
-    ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+    ASSERT_EQ(rig.configure(), ConfigError::kNone);
     sends += int(rig.tick(q, g).size());
     const ServoFrame want = computeServoFrame(rig.map, q, g);
     for (int i = 0; i < want.count; ++i) {
@@ -89,7 +54,7 @@ TEST(Reconfigure, UnchangedChannelsAreNotSentAgain) {
   rig.tick(lynxHome());
   ServoMap m = rig.map;
   m.joint[2].raw_b = 190;  // elbow recalibrated
-  ASSERT_EQ(rig.out.configure(m, rig.cfg), ConfigError::kNone);
+  ASSERT_EQ(rig.out.configure(m, rig.cfg, rig.bounds), ConfigError::kNone);
   const auto sent = rig.tick(lynxHome());
   ASSERT_EQ(sent.size(), 1u) << "only the recalibrated servo moves";
   EXPECT_EQ(sent.begin()->first, 2);
@@ -101,7 +66,7 @@ TEST(Ramp, CalibrationChangeWithQFixedRampsAtTheJointSpeed) {
   rig.tick(q);
   ASSERT_EQ(rig.pos[0], 127);
   rig.map.joint[0].raw_b = 100;  // 0 deg is now raw 50
-  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  ASSERT_EQ(rig.configure(), ConfigError::kNone);
   int prev = 127, ticks = 0;
   while (rig.pos[0] != 50 && ticks < 1000) {
     rig.tick(q);
@@ -123,7 +88,7 @@ TEST(Ramp, GripperCalibrationRampsAtTheGripperSpeed) {
   Rig rig;
   rig.tick(lynxHome(), 0.f);  // open: raw 60
   rig.map.gripper.raw_open = 100;
-  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  ASSERT_EQ(rig.configure(), ConfigError::kNone);
   // travel 100..120 = 20 counts per unit at 1/s: 0.2 counts per tick.
   rig.tick(lynxHome(), 0.f);
   EXPECT_TRUE(rig.out.status().ramping_mask & (1u << 5));
@@ -147,8 +112,8 @@ TEST(Ramp, NormalMotionAtFullSpeedIsNeverRamped) {
     g = std::fmin(1.f, g + kArmLynx6.gripper.speed * 0.01f);
     rig.tick(q, g);
     ASSERT_EQ(rig.out.status().ramping_mask, 0) << "tick " << t;
-    for (int i = 0; i < rig.out.frame().count; ++i)
-      ASSERT_EQ(rig.out.frame().slot[i].raw, computeServoFrame(rig.map, q, g).slot[i].raw);
+    for (int i = 0; i < rig.out.outputs().frame().count; ++i)
+      ASSERT_EQ(rig.out.outputs().frame().slot[i].raw, computeServoFrame(rig.map, q, g).slot[i].raw);
   }
 }
 
@@ -156,8 +121,7 @@ TEST(Ramp, AnotherArmRampsFromWhatEachChannelHolds) {
   Rig rig;
   rig.tick(lynxHome());
   const std::map<int, int> before = rig.pos;
-  ServoOutputConfig kc = withSpeeds(kArmKesla2024, OutputKind::kMiniSsc);
-  ASSERT_EQ(rig.out.configure(servoMapOf(kArmKesla2024), kc), ConfigError::kNone);
+  ASSERT_EQ(rig.out.configure(servoMapOf(kArmKesla2024), rig.cfg, boundsOf(kArmKesla2024)), ConfigError::kNone);
   JointArray kq{};
   for (int i = 0; i < kArmKesla2024.joints; ++i) kq[i] = kArmKesla2024.joint[i].home;
   const ServoFrame want = computeServoFrame(servoMapOf(kArmKesla2024), kq, 0.f);
@@ -182,12 +146,12 @@ TEST(Ramp, OutputOffAndOnAgainRampsFromTheLastCommand) {
   JointArray q = lynxHome();
   rig.tick(q);
   rig.cfg.kind = OutputKind::kNone;
-  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  ASSERT_EQ(rig.configure(), ConfigError::kNone);
   q[0] = 60.f * kDeg;  // the arm model moved while nothing was driven
   for (int t = 0; t < 10; ++t) rig.tick(q);
   EXPECT_EQ(rig.pos[0], 127);
   rig.cfg.kind = OutputKind::kMiniSsc;
-  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  ASSERT_EQ(rig.configure(), ConfigError::kNone);
   rig.tick(q);
   EXPECT_LE(std::abs(rig.pos[0] - 127), 2) << "no jump to the new pose";
   EXPECT_TRUE(rig.out.status().ramping_mask & 1u);
@@ -197,8 +161,8 @@ TEST(Ramp, ResendForgetsAndStartsUnramped) {
   Rig rig;
   rig.tick(lynxHome());
   rig.map.joint[0].raw_b = 100;
-  rig.out.configure(rig.map, rig.cfg);
-  rig.out.resend();  // the board was power-cycled: its servos are wherever it puts them
+  rig.configure();
+  rig.out.forget();  // the board was power-cycled: its servos are wherever it puts them
   const auto sent = rig.tick(lynxHome());
   EXPECT_EQ(sent.at(0), 50);
   EXPECT_EQ(sent.size(), 6u);
@@ -206,33 +170,33 @@ TEST(Ramp, ResendForgetsAndStartsUnramped) {
 
 TEST(Ramp, WithoutSpeedsCommandsAreImmediate) {
   RecordingSerial serial;
-  ServoOutput out(&serial, nullptr);
+  SafetyGovernor out(&serial, nullptr);
   ServoMap map = servoMapOf(kArmLynx6);
-  ASSERT_EQ(out.configure(map, cfgOf(OutputKind::kMiniSsc)), ConfigError::kNone);
-  out.update(lynxHome(), 0.f);
+  ASSERT_EQ(out.configure(map, cfgOf(OutputKind::kMiniSsc), MotionBounds{}), ConfigError::kNone);
+  out.drive(lynxHome(), 0.f, false);
   map.joint[0].raw_b = 100;
-  out.configure(map, cfgOf(OutputKind::kMiniSsc));
+  out.configure(map, cfgOf(OutputKind::kMiniSsc), MotionBounds{});
   serial.clear();
-  out.update(lynxHome(), 0.f);
+  out.drive(lynxHome(), 0.f, false);
   EXPECT_EQ(commandsOf(serial.bytes).at(0), 50);
 }
 
 TEST(Ramp, PulsesRampInMicroseconds) {
   RecordingPwm pwm;
-  ServoOutput out(nullptr, &pwm);
+  SafetyGovernor out(nullptr, &pwm);
   ServoMap map = servoMapOf(kArmLynx6);
-  ServoOutputConfig cfg = withSpeeds(kArmLynx6, OutputKind::kPwm);
-  ASSERT_EQ(out.configure(map, cfg), ConfigError::kNone);
-  out.update(lynxHome(), 0.f);
+  const ServoOutputConfig cfg = cfgOf(OutputKind::kPwm);
+  ASSERT_EQ(out.configure(map, cfg, boundsOf(kArmLynx6)), ConfigError::kNone);
+  out.drive(lynxHome(), 0.f, false);
   ASSERT_EQ(pwm.calls[0], (std::pair<uint8_t, uint16_t>(0, 1500)));
   map.joint[0].us_b = 2000;  // 0 deg is now 1250 us
-  out.configure(map, cfg);
+  out.configure(map, cfg, boundsOf(kArmLynx6));
   // 2000 us over 180 deg at 90 deg/s: 10 us per tick.
   const float per_tick = 2000.f / 180.f * 90.f * 0.01f;
   int prev = 1500, last = 1500;
   for (int t = 0; t < 100; ++t) {
     pwm.calls.clear();
-    out.update(lynxHome(), 0.f);
+    out.drive(lynxHome(), 0.f, false);
     for (const auto& c : pwm.calls)
       if (c.first == 0) last = c.second;
     ASSERT_LE(std::abs(last - prev), int(std::ceil(per_tick)) + 1);
@@ -247,21 +211,10 @@ TEST(Ramp, ChannelMovedToAFreeOutputStartsThereUnramped) {
   Rig rig;
   rig.tick(lynxHome());
   rig.map.joint[0].channel = 7;
-  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  ASSERT_EQ(rig.configure(), ConfigError::kNone);
   const auto sent = rig.tick(lynxHome());
   EXPECT_EQ(sent.at(7), 127);
   EXPECT_EQ(sent.count(0), 0u);
-}
-
-TEST(SendTracker, ForgetsOnlyTheLongestUnusedChannels) {
-  SendTracker t;
-  for (int ch = 0; ch < 40; ++ch) t.markSent(static_cast<uint8_t>(ch), 100);
-  EXPECT_FALSE(t.changed(39, 100));
-  EXPECT_TRUE(t.changed(0, 100)) << "the oldest is forgotten first";
-  uint8_t channels[kServoSlots] = {39, 38, 0, 0, 0, 0, 0};
-  uint8_t ord[kServoSlots];
-  EXPECT_EQ(t.order(0x03, channels, ord), 2);
-  EXPECT_EQ(ord[0], 1) << "channel 38 was sent before 39";
 }
 
 TEST(Ramp, AnEmergencyHoldFreezesACalibrationRampUntilReleased) {
@@ -269,10 +222,10 @@ TEST(Ramp, AnEmergencyHoldFreezesACalibrationRampUntilReleased) {
   const JointArray q = lynxHome();
   rig.tick(q);
   rig.map.joint[0].raw_b = 100;
-  ASSERT_EQ(rig.out.configure(rig.map, rig.cfg), ConfigError::kNone);
+  ASSERT_EQ(rig.configure(), ConfigError::kNone);
   for (int t = 0; t < 50; ++t) {
     rig.serial.clear();
-    rig.out.update(q, 0.f, true);
+    rig.out.drive(q, 0.f, true);
     ASSERT_TRUE(rig.serial.bytes.empty()) << "nothing moves while held";
     ASSERT_TRUE(rig.out.status().ramping_mask & 1u) << "the pending ramp shows";
   }

@@ -1,0 +1,194 @@
+#include "wiiarm/safety_governor.h"
+
+#include <cmath>
+
+#include "wiiarm/servo_units.h"
+#include "wiiarm/silence_rule.h"
+
+namespace wiiarm {
+
+namespace {
+
+// A command within this (relative) of the wanted one is the wanted one:
+// float rounding of a joint moving exactly at its speed, and control periods
+// rounded to whole microseconds.
+constexpr float kSlack = 1e-4f;
+constexpr uint16_t kSinceMax = 60000;
+
+bool sameLine(const SlotLine& a, const SlotLine& b) {
+  return a.ok == b.ok && a.value_a == b.value_a && a.value_b == b.value_b && a.units_a == b.units_a &&
+         a.units_b == b.units_b;
+}
+
+int slotCount(const ServoMap& m) { return m.joints + (m.gripper.present ? 1 : 0); }
+
+}  // namespace
+
+ConfigError SafetyGovernor::configure(const ServoMap& map, const ServoOutputConfig& cfg, const MotionBounds& bounds,
+                                      bool* reconfigured) {
+  bounds_ = bounds;
+  const bool same = configured_ && map == map_ && cfg == cfg_;
+  if (reconfigured) *reconfigured = !same;
+  if (same) return out_.status().config_error;
+  const ServoMap old_map = map_;
+  Channel old_ch[kServoSlots];
+  for (int i = 0; i < kServoSlots; ++i) old_ch[i] = ch_[i];
+  const ConfigError err = out_.configure(map, cfg);
+  map_ = out_.map();
+  cfg_ = cfg;
+  // A servo stays where it physically is: in the units of the kind that
+  // drove it last (a calibration changed while out.kind is none, or with
+  // the kind in one load, means the units that servo was sent).
+  const OutputKind unit_kind = outputEncoder(driven_kind_).encode != nullptr ? driven_kind_ : cfg.kind;
+  if (configured_) carryOver(old_map, old_ch, unit_kind);
+  if (outputEncoder(out_.status().kind).encode != nullptr) driven_kind_ = out_.status().kind;
+  configured_ = true;
+  return err;
+}
+
+void SafetyGovernor::carryOver(const ServoMap& old_map, const Channel (&old_ch)[kServoSlots], OutputKind unit_kind) {
+  for (int s = 0; s < kServoSlots; ++s) {
+    Channel next{};
+    const int c = slotChannel(map_, s);
+    for (int o = 0; c >= 0 && o < slotCount(old_map) && o < kServoSlots; ++o) {
+      if (slotChannel(old_map, o) != c || !old_ch[o].known) continue;
+      const SlotLine was = slotLine(old_map, o, unit_kind);
+      const SlotLine now = slotLine(map_, s, unit_kind);
+      next = old_ch[o];
+      next.channel = static_cast<uint8_t>(c);
+      if (!sameLine(was, now)) {
+        if (was.ok && now.ok) {
+          // Same servo units, read through the new calibration.
+          next.cmd = now.toValue(was.toUnits(old_ch[o].cmd));
+          next.sent = now.toValue(was.toUnits(old_ch[o].sent));
+        }
+        if (!std::isfinite(next.cmd) || !std::isfinite(next.sent)) next = Channel{};
+      }
+      break;
+    }
+    ch_[s] = next;
+  }
+}
+
+void SafetyGovernor::assume(const JointArray& q, float gripper) {
+  for (int s = 0; s < kServoSlots; ++s) {
+    Channel& c = ch_[s];
+    c = Channel{};
+    const int channel = slotChannel(map_, s);
+    const float v = s < map_.joints ? q[s] : gripper;
+    if (channel < 0 || !std::isfinite(v)) continue;
+    c.known = true;
+    c.channel = static_cast<uint8_t>(channel);
+    c.cmd = c.sent = v;
+  }
+}
+
+void SafetyGovernor::forget() {
+  for (Channel& c : ch_) c = Channel{};
+  out_.resend();
+}
+
+LinkState SafetyGovernor::observe(const InputSample& s, uint32_t now_ms) {
+  link_ = inputLink(s, now_ms, bounds_.input_timeout_ms);
+  return link_;
+}
+
+bool SafetyGovernor::command(int slot, float* value) const {
+  if (slot < 0 || slot >= kServoSlots || !ch_[slot].known) return false;
+  if (value) *value = ch_[slot].cmd;
+  return true;
+}
+
+float SafetyGovernor::ratePerTick(int slot) const {
+  const float speed = slot < map_.joints ? bounds_.max_speed[slot] : bounds_.gripper_speed;
+  const float rate = speed * (float(cfg_.period_us) * 1e-6f);
+  return std::isfinite(rate) && rate > 0.f ? rate : 0.f;
+}
+
+bool SafetyGovernor::govern(Channel& c, int slot, float want, bool move) {
+  if (!c.known) {
+    // Nothing known of this servo (a channel never used): as asked.
+    c.known = true;
+    c.cmd = c.sent = want;
+    return false;
+  }
+  if (!move) return c.cmd != want;
+  const float rate = ratePerTick(slot);
+  if (rate <= 0.f) {
+    c.cmd = want;
+    return false;
+  }
+  const float d = want - c.cmd;
+  float next = std::fabs(d) <= rate * (1.f + kSlack) ? want : c.cmd + (d > 0.f ? rate : -rate);
+  // What the line can carry: from the last command sent, the credit of the
+  // ticks since (at most kGovernorCreditTicks), never more.
+  const int ticks = c.since < kGovernorCreditTicks ? c.since : kGovernorCreditTicks;
+  const float reach = rate * float(ticks) * (1.f + kSlack);
+  if (next > c.sent + reach) next = c.sent + reach;
+  if (next < c.sent - reach) next = c.sent - reach;
+  c.cmd = next;
+  return next != want;
+}
+
+void SafetyGovernor::drive(const JointArray& q, float gripper, bool hold) {
+  const ServoFrame want = computeServoFrame(map_, q, gripper);
+  const OutputEncoder& enc = outputEncoder(out_.status().kind);
+  const bool driven = enc.encode != nullptr;
+  const bool move = driven && !hold && link_ != LinkState::kInputLost;
+  uint8_t ramping = 0, refused = 0;
+  JointArray cq = q;
+  float cg = gripper;
+  for (int i = 0; i < want.count && i < kServoSlots; ++i) {
+    Channel& c = ch_[i];
+    if (c.since < kSinceMax) ++c.since;
+    const ServoSlot& s = want.slot[i];
+    const CalStatus st = enc.raw ? s.raw_status : s.pulse_status;
+    // A refused value (NaN, beyond the calibration): that servo keeps its
+    // last command; the encoders skip the slot and the refusal shows.
+    if (!s.present || st != CalStatus::kOk) {
+      refused |= static_cast<uint8_t>(1u << i);
+      continue;
+    }
+    const float v = i < map_.joints ? q[i] : gripper;
+    if (govern(c, i, v, move)) ramping |= static_cast<uint8_t>(1u << i);
+    (i < map_.joints ? cq[i] : cg) = c.cmd;
+  }
+  // The commands through the same calibration code as any frame, so a held
+  // command is the very units sent before.
+  ServoFrame f = computeServoFrame(map_, cq, cg);
+  for (int i = 0; i < f.count && i < kServoSlots; ++i) {
+    ServoSlot& s = f.slot[i];
+    if (refused & (1u << i)) {
+      s = want.slot[i];
+      continue;
+    }
+    if ((enc.raw ? s.raw_status : s.pulse_status) == CalStatus::kOk) continue;
+    // Outside the calibration's range: a servo ramping in from where an
+    // older calibration left it. Its units, on the way to valid ones.
+    const SlotLine line = slotLine(map_, i, out_.status().kind);
+    const float u = line.ok ? line.toUnits(ch_[i].cmd) : NAN;
+    if (!std::isfinite(u)) {
+      s = want.slot[i];
+      continue;
+    }
+    const long r = std::lround(u);
+    if (enc.raw) {
+      s.raw_status = CalStatus::kOk;
+      s.raw_exact = u;
+      s.raw = static_cast<uint8_t>(r < 0 ? 0 : (r > 255 ? 255 : r));
+    } else {
+      s.pulse_status = CalStatus::kOk;
+      s.pulse_exact = u;
+      s.pulse_us = static_cast<uint16_t>(r < 0 ? 0 : (r > 65535 ? 65535 : r));
+    }
+  }
+  out_.update(f, ramping);
+  const uint8_t sent = out_.status().sent_mask;
+  for (int i = 0; i < f.count && i < kServoSlots; ++i) {
+    if (!(sent & (1u << i))) continue;
+    ch_[i].sent = ch_[i].cmd;
+    ch_[i].since = 0;
+  }
+}
+
+}  // namespace wiiarm

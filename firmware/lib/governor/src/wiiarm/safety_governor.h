@@ -1,0 +1,93 @@
+// The one place every servo command goes through: below teleop (which says
+// where the joints should be) and above the servo encoders (which turn a
+// frame into Mini SSC II bytes, SSC-32 text, PWM pulses or any other kind of
+// the output table, output_kinds.h). It owns, per physical servo channel,
+// where that servo was last commanded and sent, and holds three rules for
+// every device, every output kind and every client:
+//
+// 1. Hold on silence, whatever is held (silence_rule.h): observe() decides
+//    the link from the input sample; while its input is lost, and in an
+//    emergency hold, no servo command moves.
+// 2. No jump: a command moves from the channel's last command at most one
+//    tick of its speed; and each command sent differs from the one sent
+//    before on that channel by at most the speed times min(ticks since, 5)
+//    ticks, so a slow line (out.baud 1200) that reaches a servo only every
+//    few ticks never makes it jump. The last command survives an out.kind
+//    change (the new kind starts from it; nothing was sent while out.kind
+//    was none, so none -> move -> ssc32 ramps), a calibration change (the
+//    servo stays where it physically is and ramps from there), another arm
+//    or a channel moved to another joint.
+// 3. Every speed capped by the arm file (motion_bounds.h).
+//
+// Commands are kept in joint units (rad, m, gripper travel fraction), so a
+// new output kind gets all of it for free; units appear only where a
+// calibration or an output kind changes (servo_units.h). No heap.
+#pragma once
+
+#include <cstdint>
+
+#include "wiiarm/input_sample.h"
+#include "wiiarm/joint_types.h"
+#include "wiiarm/motion_bounds.h"
+#include "wiiarm/operator_intent.h"
+#include "wiiarm/servo_output.h"
+
+namespace wiiarm {
+
+// Ticks of motion credit a channel the line reached late may take at once.
+constexpr int kGovernorCreditTicks = 5;
+
+class SafetyGovernor {
+ public:
+  SafetyGovernor(ServoSerial* serial, ServoPwm* pwm) : out_(serial, pwm) {}
+
+  // The outputs (kind, line, channels, calibration) and the bounds in force.
+  // Reconfigures the encoders only when something they use changed
+  // (*reconfigured says whether); every channel's last command is carried
+  // over (see above).
+  ConfigError configure(const ServoMap& map, const ServoOutputConfig& cfg, const MotionBounds& bounds,
+                        bool* reconfigured = nullptr);
+  // Where the servos are believed to be when nothing was sent yet (power-up:
+  // the boot pose; a replay: the snapshot's pose). Sets every channel.
+  void assume(const JointArray& q, float gripper);
+  // The board was power-cycled: its servos are wherever it puts them; the
+  // next commands go out as asked.
+  void forget();
+
+  // Rule 1: the link of this tick's sample (the teleop core gets it too).
+  LinkState observe(const InputSample& s, uint32_t now_ms);
+  // One control tick: q and the gripper (0 open .. 1 closed) as teleop wants
+  // them, hold: an emergency hold. Emits through the sinks.
+  void drive(const JointArray& q, float gripper, bool hold);
+
+  LinkState link() const { return link_; }
+  const ServoOutputStatus& status() const { return out_.status(); }
+  const ServoOutput& outputs() const { return out_; }
+  const MotionBounds& bounds() const { return bounds_; }
+  // The command channel slot i holds now (joint units); false when unknown.
+  bool command(int slot, float* value) const;
+
+ private:
+  struct Channel {
+    bool known = false;
+    uint8_t channel = 0;
+    float cmd = 0.f;   // the command now (joint units)
+    float sent = 0.f;  // the last one the encoders emitted
+    uint16_t since = 0;  // ticks since `sent` went out (saturating)
+  };
+  void carryOver(const ServoMap& old_map, const Channel (&old_ch)[kServoSlots], OutputKind unit_kind);
+  float ratePerTick(int slot) const;
+  // The slot's command this tick toward want; true while it still ramps.
+  bool govern(Channel& c, int slot, float want, bool move);
+
+  ServoOutput out_;
+  ServoMap map_{};
+  ServoOutputConfig cfg_{};
+  MotionBounds bounds_{};
+  bool configured_ = false;
+  OutputKind driven_kind_ = OutputKind::kNone;  // the last kind that drove the servos
+  Channel ch_[kServoSlots] = {};
+  LinkState link_ = LinkState::kDisconnected;
+};
+
+}  // namespace wiiarm

@@ -1,0 +1,198 @@
+"""Random twin sessions for the governor's property test
+(test_governor_sessions.py): a seeded generator of .wiis scripts (device
+kinds, held controls, silences, reconnects, Nunchuk hot-plugs, mode and
+hold toggles, console changes of limits, calibrations, out.kind, ctl.hz,
+speeds, defaults / save / load / a restore's burst of sets), what the
+checker must know of each (save times, the hold windows), and a shrinker
+that cuts a failing script down to a minimal one.
+
+    s = generate(random.Random(seed))   # Session: lines, saves, holds
+    small = shrink(s.lines, fails)      # fails(lines) -> True while it still fails
+"""
+
+from dataclasses import dataclass, field
+
+TIMEOUT_MS = 300  # in.timeout (the sessions leave it at its default)
+
+WII_BUTTONS = ["UP", "DOWN", "LEFT", "RIGHT", "A", "B", "1", "2", "PLUS", "MINUS", "HOME"]
+NUNCHUK_BUTTONS = ["C", "Z"]
+PAD_BUTTONS = ["UP", "DOWN", "LEFT", "RIGHT", "SOUTH", "EAST", "WEST", "NORTH", "L1", "R1", "L3", "R3",
+               "SELECT", "START", "SYSTEM", "CAPTURE"]
+PAD_AXES = ["LX", "LY", "RX", "RY", "L2", "R2"]
+KINDS = ["mini_ssc", "ssc32", "pwm", "none"]
+
+
+@dataclass
+class Session:
+    lines: list                               # the script, "T COMMAND ..."
+    saves: list = field(default_factory=list)  # ms of each `console save`
+    holds: list = field(default_factory=list)  # (from_ms, to_ms): no servo may move
+
+
+class _State:
+    def __init__(self):
+        self.device = None      # "accel" | "buttons" | "gamepad" | None (disconnected)
+        self.nunchuk = False
+        self.held = set()       # buttons held
+        self.analog = {}        # axis / stick name -> value (away from rest)
+        self.tilted = False
+        self.silent_since = None
+
+    def streaming_held(self):
+        """The silence rule's case: a device that must keep reporting now."""
+        if self.device == "accel":
+            return True
+        if self.device == "gamepad" or (self.device == "buttons" and self.nunchuk):
+            return bool(self.held or self.analog)
+        return False
+
+
+def _console(rng, lines, t, st, session):
+    j = rng.randrange(6)
+    key = "grip" if j == 5 else f"j{j}"
+    pick = rng.random()
+    if pick < 0.18:
+        lines.append(f"{t:.2f} console set out.kind {rng.choice(KINDS)}")
+    elif pick < 0.28:
+        lines.append(f"{t:.2f} console set ctl.hz {rng.choice([50, 100, 150, 300])}")
+    elif pick < 0.40:
+        if j == 5:
+            lines.append(f"{t:.2f} console set speed.gripper {rng.choice([0.2, 0.5, 1.0, 100])}")
+        else:
+            lines.append(f"{t:.2f} console set j{j}.vmax {rng.choice([0.3, 0.8, 1.5, 3.0])}")
+    elif pick < 0.55:
+        if j == 5:
+            field_, value = rng.choice([("raw_open", rng.randrange(40, 100)), ("raw_closed", rng.randrange(110, 200)),
+                                        ("us_open", rng.randrange(800, 1100)), ("us_closed", rng.randrange(1300, 1700))])
+        else:
+            field_, value = rng.choice([("raw_a", rng.randrange(0, 40)), ("raw_b", rng.randrange(200, 255)),
+                                        ("us_a", rng.randrange(500, 700)), ("us_b", rng.randrange(2300, 2500))])
+        lines.append(f"{t:.2f} console set {key}.{field_} {value}")
+    elif pick < 0.65 and j < 4:
+        lines.append(f"{t:.2f} console set j{j}.{rng.choice(['min', 'max'])} {rng.uniform(-1.2, 1.2):.3f}")
+    elif pick < 0.72:
+        lines.append(f"{t:.2f} console defaults")
+    elif pick < 0.79:
+        lines.append(f"{t:.2f} console save")
+        session.saves.append(round(t * 1000))
+    elif pick < 0.86:
+        lines.append(f"{t:.2f} console load")
+    elif pick < 0.92:
+        # A restore: a series of sets in one go.
+        for k, v in ((0, rng.randrange(200, 255)), (2, rng.randrange(0, 40))):
+            lines.append(f"{t:.2f} console set j{k}.raw_{'b' if k == 0 else 'a'} {v}")
+        lines.append(f"{t:.2f} console set out.kind {rng.choice(KINDS)}")
+    elif pick < 0.96:
+        lines.append(f"{t:.2f} console hold {rng.choice(['on', 'off'])}")
+    else:
+        lines.append(f"{t:.2f} console {rng.choice(['home', 'mode joint', 'mode cartesian', 'mode spherical'])}")
+
+
+def _device(rng, lines, t, st):
+    if st.device is None:
+        st.device = rng.choice(["accel", "buttons", "gamepad"])
+        st.nunchuk = False
+        st.held.clear()
+        st.analog.clear()
+        st.tilted = False
+        lines.append(f"{t:.2f} connect operator {st.device}")
+        return
+    pick = rng.random()
+    pad = st.device == "gamepad"
+    buttons = PAD_BUTTONS if pad else WII_BUTTONS + (NUNCHUK_BUTTONS if st.nunchuk else [])
+    if pick < 0.35:
+        b = rng.choice(buttons)
+        if b in st.held:
+            lines.append(f"{t:.2f} release {b}")
+            st.held.discard(b)
+        elif rng.random() < 0.4:
+            lines.append(f"{t:.2f} tap {b}")
+        else:
+            lines.append(f"{t:.2f} press {b}")
+            st.held.add(b)
+    elif pick < 0.55:
+        if pad:
+            axis = rng.choice(PAD_AXES)
+            lo = 0.0 if axis in ("L2", "R2") else -1.0
+            v = 0.0 if rng.random() < 0.3 else rng.choice([lo, 0.5, 1.0, -0.6 if lo < 0 else 0.7])
+            lines.append(f"{t:.2f} axis {axis} {v}")
+            st.analog.pop(axis, None) if v == 0 else st.analog.__setitem__(axis, v)
+        elif st.nunchuk:
+            x, y = rng.choice([(0, 0), (0.8, 0), (0, -0.8), (0.6, 0.6)])
+            lines.append(f"{t:.2f} stick {x} {y}")
+            st.analog.pop("stick", None) if (x, y) == (0, 0) else st.analog.__setitem__("stick", (x, y))
+        else:
+            p, r = rng.choice([(0, 0), (25, 0), (0, -25), (-20, 20)])
+            lines.append(f"{t:.2f} tilt {p} {r} over 0.1")
+    elif pick < 0.75 and st.silent_since is None:
+        lines.append(f"{t:.2f} silence")
+        st.silent_since = t
+        st.silent_held = st.streaming_held()
+    elif pick < 0.85 and st.device != "gamepad":
+        st.nunchuk = not st.nunchuk
+        lines.append(f"{t:.2f} extension {'nunchuk' if st.nunchuk else 'none'}")
+        if not st.nunchuk:
+            st.held -= set(NUNCHUK_BUTTONS)
+            st.analog.pop("stick", None)
+    else:
+        lines.append(f"{t:.2f} disconnect")
+        st.device = None
+
+
+def _end_silence(lines, t, st, session, how):
+    if st.silent_since is None:
+        return
+    if st.silent_held:
+        session.holds.append((round(st.silent_since * 1000) + TIMEOUT_MS + 45, round(t * 1000) - 1))
+    if how:
+        lines.append(f"{t:.2f} {how}")
+    st.silent_since = None
+
+
+def generate(rng, events=None):
+    """One random session (about 3-6 s of twin time)."""
+    session = Session(lines=["0.00 paired operator"])
+    lines = session.lines
+    lines.append(f"0.00 console set out.kind {rng.choice(KINDS[:3])}")
+    st = _State()
+    t = 0.1
+    for _ in range(events or rng.randrange(8, 30)):
+        t += rng.choice([0.05, 0.1, 0.2, 0.4, 0.6])
+        if st.silent_since is not None and rng.random() < 0.4:
+            _end_silence(lines, t, st, session, "resume")
+            continue
+        if st.silent_since is not None and rng.random() < 0.7:
+            _console(rng, lines, t, st, session)  # changes while the device is silent
+            continue
+        if st.silent_since is not None:
+            continue
+        if rng.random() < 0.3:
+            _console(rng, lines, t, st, session)
+        else:
+            before = st.device
+            _device(rng, lines, t, st)
+            if before is not None and st.device is None:
+                _end_silence(lines, t, st, session, None)
+    t += 0.5
+    _end_silence(lines, t, st, session, None)
+    lines.append(f"{t:.2f} end")
+    return session
+
+
+def shrink(lines, fails, keep=2):
+    """A smaller script that still fails: drops chunks of lines (halves,
+    quarters, ... single lines) while fails(lines) stays true; the first
+    `keep` lines (pairing, the first out.kind) and the last (end) stay."""
+    head, body, tail = lines[:keep], lines[keep:-1], lines[-1:]
+    n = max(1, len(body) // 2)
+    while body and n >= 1:
+        i, changed = 0, False
+        while i < len(body):
+            trial = body[:i] + body[i + n:]
+            if fails(head + trial + tail):
+                body, changed = trial, True
+            else:
+                i += n
+        if not changed:
+            n //= 2
+    return head + body + tail
