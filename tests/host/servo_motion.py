@@ -355,7 +355,7 @@ def check_every_kind(out, arm, *, saves=(), holds=()):
     """Both governor rules on an in-process run; returns a list of
     violations (empty: all good). holds: (from_ms, to_ms) windows in which
     no servo may move (a streaming device silent with a control held)."""
-    violations, last = [], {}
+    violations, last, held_at = [], {}, {}
     for t, key, unit, units, model in servo_commands(out, arm, saves):
         s = model["servos"][key]
         if key in last:
@@ -376,9 +376,15 @@ def check_every_kind(out, arm, *, saves=(), holds=()):
             if step > allowed:
                 violations.append(f"{key} at {t} ms ({unit}): {was:.1f} -> {units:.0f} after {t - t0} ms, "
                                   f"bound {allowed:.2f}")
-            for lo, hi in holds:
-                if lo <= t <= hi and step > slack:
-                    violations.append(f"{key} at {t} ms: moved {was:.1f} -> {units:.0f} while the silent "
+            for w, (lo, hi) in enumerate(holds):
+                if not lo <= t <= hi:
+                    continue
+                # Judged against where the servo was when the hold began, so
+                # no creeping one count at a time either.
+                ref_unit, ref_units = held_at.setdefault((w, key), (unit0, units0))
+                ref = ref_units if ref_unit == unit else s.units(unit, s.value(ref_unit, ref_units))
+                if abs(units - ref) > slack:
+                    violations.append(f"{key} at {t} ms: moved {ref:.1f} -> {units:.0f} while the silent "
                                       f"device's input was lost ({lo}..{hi} ms)")
         last[key] = (t, unit, units, model)
     return violations

@@ -7,6 +7,7 @@ checker must know of each (save times, the hold windows), and a shrinker
 that cuts a failing script down to a minimal one.
 
     s = generate(random.Random(seed))   # Session: lines, saves, holds
+    saves, holds = annotate(lines)      # the same of any script (a shrunk one)
     small = shrink(s.lines, fails)      # fails(lines) -> True while it still fails
 """
 
@@ -35,7 +36,6 @@ class _State:
         self.nunchuk = False
         self.held = set()       # buttons held
         self.analog = {}        # axis / stick name -> value (away from rest)
-        self.tilted = False
         self.silent_since = None
 
     def streaming_held(self):
@@ -47,7 +47,7 @@ class _State:
         return False
 
 
-def _console(rng, lines, t, st, session):
+def _console(rng, lines, t):
     j = rng.randrange(6)
     key = "grip" if j == 5 else f"j{j}"
     pick = rng.random()
@@ -74,7 +74,6 @@ def _console(rng, lines, t, st, session):
         lines.append(f"{t:.2f} console defaults")
     elif pick < 0.79:
         lines.append(f"{t:.2f} console save")
-        session.saves.append(round(t * 1000))
     elif pick < 0.86:
         lines.append(f"{t:.2f} console load")
     elif pick < 0.92:
@@ -94,7 +93,6 @@ def _device(rng, lines, t, st):
         st.nunchuk = False
         st.held.clear()
         st.analog.clear()
-        st.tilted = False
         lines.append(f"{t:.2f} connect operator {st.device}")
         return
     pick = rng.random()
@@ -127,7 +125,6 @@ def _device(rng, lines, t, st):
     elif pick < 0.75 and st.silent_since is None:
         lines.append(f"{t:.2f} silence")
         st.silent_since = t
-        st.silent_held = st.streaming_held()
     elif pick < 0.85 and st.device != "gamepad":
         st.nunchuk = not st.nunchuk
         lines.append(f"{t:.2f} extension {'nunchuk' if st.nunchuk else 'none'}")
@@ -139,12 +136,8 @@ def _device(rng, lines, t, st):
         st.device = None
 
 
-def _end_silence(lines, t, st, session, how):
-    if st.silent_since is None:
-        return
-    if st.silent_held:
-        session.holds.append((round(st.silent_since * 1000) + TIMEOUT_MS + 45, round(t * 1000) - 1))
-    if how:
+def _end_silence(lines, t, st, how):
+    if st.silent_since is not None and how:
         lines.append(f"{t:.2f} {how}")
     st.silent_since = None
 
@@ -159,24 +152,68 @@ def generate(rng, events=None):
     for _ in range(events or rng.randrange(8, 30)):
         t += rng.choice([0.05, 0.1, 0.2, 0.4, 0.6])
         if st.silent_since is not None and rng.random() < 0.4:
-            _end_silence(lines, t, st, session, "resume")
+            _end_silence(lines, t, st, "resume")
             continue
         if st.silent_since is not None and rng.random() < 0.7:
-            _console(rng, lines, t, st, session)  # changes while the device is silent
+            _console(rng, lines, t)  # changes while the device is silent
             continue
         if st.silent_since is not None:
             continue
         if rng.random() < 0.3:
-            _console(rng, lines, t, st, session)
+            _console(rng, lines, t)
         else:
             before = st.device
             _device(rng, lines, t, st)
             if before is not None and st.device is None:
-                _end_silence(lines, t, st, session, None)
-    t += 0.5
-    _end_silence(lines, t, st, session, None)
-    lines.append(f"{t:.2f} end")
+                _end_silence(lines, t, st, None)
+    lines.append(f"{t + 0.5:.2f} end")
+    session.saves, session.holds = annotate(lines)
     return session
+
+
+def annotate(lines):
+    """(saves, holds) of a script: the ms of each `console save`, and the
+    windows in which a streaming device with a control held is silent past
+    in.timeout (from silence + timeout + two ticks at 50 Hz, to resume,
+    disconnect or the end)."""
+    saves, holds = [], []
+    st = _State()
+    silent = None  # (t, held) since the silence
+    end = None
+    for line in lines:
+        t_text, cmd, *args = line.split()
+        t = float(t_text)
+        if cmd == "console" and args[:1] == ["save"]:
+            saves.append(round(t * 1000))
+        elif cmd == "connect":
+            st.device, st.nunchuk = (args[1] if len(args) > 1 else "accel"), False
+            st.held.clear()
+            st.analog.clear()
+        elif cmd in ("disconnect", "resume", "end"):
+            if silent and silent[1]:
+                holds.append((round(silent[0] * 1000) + TIMEOUT_MS + 45, round(t * 1000) - 1))
+            silent = None
+            if cmd == "disconnect":
+                st.device = None
+            end = t if cmd == "end" else end
+        elif silent is not None:
+            continue  # nothing else is reported while silent
+        elif cmd == "silence":
+            silent = (t, st.streaming_held())
+        elif cmd == "press":
+            st.held.update(args)
+        elif cmd == "release":
+            st.held.difference_update(args)
+        elif cmd == "extension":
+            st.nunchuk = args[0] == "nunchuk"
+            if not st.nunchuk:
+                st.held -= set(NUNCHUK_BUTTONS)
+                st.analog.pop("stick", None)
+        elif cmd == "axis":
+            st.analog.pop(args[0], None) if float(args[1]) == 0 else st.analog.__setitem__(args[0], args[1])
+        elif cmd == "stick":
+            st.analog.pop("stick", None) if args == ["0", "0"] else st.analog.__setitem__("stick", args)
+    return saves, holds
 
 
 def shrink(lines, fails, keep=2):

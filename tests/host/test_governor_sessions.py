@@ -40,21 +40,23 @@ def _run(tmp_path, lines, arm):
     return out, None
 
 
-def _violations(tmp_path, session, arm, lines=None):
-    out, why = _run(tmp_path, lines or session.lines, arm)
+def _violations(tmp_path, lines, arm):
+    """The violations of a script; None when the twin refuses it."""
+    out, _ = _run(tmp_path, lines, arm)
     if out is None:
         return None
-    return check_every_kind(out, arm, saves=session.saves, holds=session.holds)
+    saves, holds = session_gen.annotate(lines)
+    return check_every_kind(out, arm, saves=saves, holds=holds)
 
 
 def _report(tmp_path, seed, session, arm, violations):
-    def fails(lines):
-        v = _violations(tmp_path, session, arm, lines)
-        return bool(v)
-    small = session_gen.shrink(session.lines, fails)
-    return (f"seed {seed}: {len(violations)} violation(s), first: {violations[0]}\n"
-            f"(hold windows {session.holds}, saves {session.saves})\n"
-            f"minimal script ({len(small)} of {len(session.lines)} lines):\n" + "\n".join(small))
+    small = session_gen.shrink(session.lines, lambda lines: bool(_violations(tmp_path, lines, arm)))
+    left = _violations(tmp_path, small, arm)
+    return (f"seed {seed} (WIIARM_GOVERNOR_SEED={seed} WIIARM_GOVERNOR_SESSIONS=1): {len(violations)} "
+            f"violation(s), first: {violations[0]}\n"
+            f"minimal script ({len(small)} of {len(session.lines)} lines; hold windows, saves: "
+            f"{session_gen.annotate(small)}; its first violation: {left[0] if left else None}):\n"
+            + "\n".join(small))
 
 
 @pytest.mark.parametrize("chunk", range(CHUNKS))
@@ -79,7 +81,7 @@ def test_the_checker_catches_a_jump_and_a_move_in_a_hold(tmp_path, lynx):
     """The property's checker fails on what the governor prevents: a command
     that jumps, and one that moves inside a hold window."""
     lines = ["0.00 paired operator", "0.00 console set out.kind mini_ssc", "0.20 connect operator gamepad",
-             "0.50 axis LX 1.0", "1.50 end"]
+             "0.30 tap SELECT", "0.45 tap SELECT", "0.60 axis LX 1.0", "1.50 end"]  # joint mode: the waist
     out, _ = _run(tmp_path, lines, lynx)
     assert not check_every_kind(out, lynx)
     # Every write of the waist 40 counts further than it went.
@@ -88,4 +90,12 @@ def test_the_checker_catches_a_jump_and_a_move_in_a_hold(tmp_path, lynx):
         if stream[i] == 255 and stream[i + 1] == 0 and i > 3 * 6:
             stream[i + 2] = min(254, stream[i + 2] + 40)
     assert check_every_kind(dict(out, serial=bytes(stream)), lynx)
-    assert check_every_kind(out, lynx, holds=[(600, 1400)]), "the waist moves in 0.6..1.4 s"
+    assert check_every_kind(out, lynx, holds=[(700, 1400)]), "the waist moves in 0.7..1.4 s"
+
+
+def test_shrinking_keeps_only_what_the_failure_needs():
+    session = session_gen.generate(random.Random(5))
+    assert any("silence" in line for line in session.lines)
+    small = session_gen.shrink(session.lines, lambda lines: any("silence" in line for line in lines))
+    assert small[:2] == session.lines[:2] and small[-1] == session.lines[-1]
+    assert len(small) == 4 and "silence" in small[2]
