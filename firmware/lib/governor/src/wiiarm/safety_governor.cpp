@@ -105,14 +105,16 @@ float SafetyGovernor::ratePerTick(int slot) const {
   return std::isfinite(rate) && rate > 0.f ? rate : 0.f;
 }
 
-bool SafetyGovernor::govern(Channel& c, int slot, float want, bool move) {
+bool SafetyGovernor::govern(Channel& c, int slot, float want, bool move, bool driven) {
   if (!c.known) {
     // Nothing known of this servo (a channel never used): as asked.
     c.known = true;
     c.cmd = c.sent = want;
     return false;
   }
-  if (!move) return c.cmd != want;
+  // Held (emergency hold, lost input): a pending ramp waits and shows. Not
+  // driven (out.kind none): nothing ramps; the next kind starts from cmd.
+  if (!move) return driven && c.cmd != want;
   const float rate = ratePerTick(slot);
   if (rate <= 0.f) {
     c.cmd = want;
@@ -150,7 +152,7 @@ void SafetyGovernor::drive(const JointArray& q, float gripper, bool hold) {
       continue;
     }
     const float v = i < map_.joints ? q[i] : gripper;
-    if (govern(c, i, v, move)) ramping |= static_cast<uint8_t>(1u << i);
+    if (govern(c, i, v, move, driven)) ramping |= static_cast<uint8_t>(1u << i);
     (i < map_.joints ? cq[i] : cg) = c.cmd;
   }
   // The commands through the same calibration code as any frame, so a held

@@ -77,8 +77,9 @@ class SafetyGovernor {
   };
   void carryOver(const ServoMap& old_map, const Channel (&old_ch)[kServoSlots], OutputKind unit_kind);
   float ratePerTick(int slot) const;
-  // The slot's command this tick toward want; true while it still ramps.
-  bool govern(Channel& c, int slot, float want, bool move);
+  // The slot's command this tick toward want (move: it may; driven: a kind
+  // sends it); true while it still ramps.
+  bool govern(Channel& c, int slot, float want, bool move, bool driven);
 
   ServoOutput out_;
   ServoMap map_{};
