@@ -176,14 +176,24 @@ def test_speed_and_rate_changes_mid_motion(tmp_path, lynx):
     assert rate <= 0.2 * 1.01, rate
 
 
-@pytest.mark.parametrize("fault", ["silence", "disconnect"])
-def test_limit_narrowed_while_the_remote_is_lost(tmp_path, lynx, fault):
+def test_limit_narrowed_while_the_remote_is_disconnected(tmp_path, lynx):
     """Nothing drives the arm, but narrowed limits still bring it in (at
     its speed): the limits are the user's word, the link is not."""
-    r = run(tmp_path, [f"0.5 {fault}", "1.0 console set j0.max -0.6", "3.0 end"])
+    r = run(tmp_path, ["0.5 disconnect", "1.0 console set j0.max -0.6", "3.0 end"])
     check_servo_stream(r, lynx)
     assert r.ticks[-1]["q"][0] <= -0.6 + 1e-6
     assert_ramped(r, 1.0)
+
+
+def test_limit_narrowed_while_the_remote_is_silent_waits_for_its_reports(tmp_path, lynx):
+    """A silent remote (its input lost) holds every servo, whatever asks
+    (the governor's hold on silence); the limit ramp goes on once it reports."""
+    r = run(tmp_path, ["0.5 silence", "1.0 console set j0.max -0.6", "2.0 resume", "4.0 end"])
+    assert not [t for t, _, _ in r.ssc_index if 500 + 330 <= t < 2000], "a servo moved while the input was lost"
+    assert r.ticks[-1]["q"][0] <= -0.6 + 1e-6
+    assert [t for t, _, _ in r.ssc_index if t >= 2000], "the ramp runs after the reports are back"
+    report = check_servo_stream(r, lynx, strict=False)
+    assert not [v for v in report.violations if "bound" in v], report.violations
 
 
 def test_calibration_changed_while_held_waits_for_the_release(tmp_path, lynx):

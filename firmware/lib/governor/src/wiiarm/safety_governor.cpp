@@ -105,7 +105,7 @@ float SafetyGovernor::ratePerTick(int slot) const {
   return std::isfinite(rate) && rate > 0.f ? rate : 0.f;
 }
 
-bool SafetyGovernor::govern(Channel& c, int slot, float want, bool move, bool driven) {
+bool SafetyGovernor::govern(Channel& c, int slot, float want, bool move, bool driven, float half_unit) {
   if (!c.known) {
     // Nothing known of this servo (a channel never used): as asked.
     c.known = true;
@@ -124,8 +124,11 @@ bool SafetyGovernor::govern(Channel& c, int slot, float want, bool move, bool dr
   float next = std::fabs(d) <= rate * (1.f + kSlack) ? want : c.cmd + (d > 0.f ? rate : -rate);
   // What the line can carry: from the last command sent, the credit of the
   // ticks since (at most kGovernorCreditTicks), never more.
+  // Around the whole units sent, half a unit more: the next unit is always
+  // in reach (a slow joint never sticks), and the rounded step stays within
+  // the bound's one unit of rounding.
   const int ticks = c.since < kGovernorCreditTicks ? c.since : kGovernorCreditTicks;
-  const float reach = rate * float(ticks) * (1.f + kSlack);
+  const float reach = rate * float(ticks) * (1.f + kSlack) + half_unit;
   if (next > c.sent + reach) next = c.sent + reach;
   if (next < c.sent - reach) next = c.sent - reach;
   c.cmd = next;
@@ -152,7 +155,9 @@ void SafetyGovernor::drive(const JointArray& q, float gripper, bool hold) {
       continue;
     }
     const float v = i < map_.joints ? q[i] : gripper;
-    if (govern(c, i, v, move, driven)) ramping |= static_cast<uint8_t>(1u << i);
+    const SlotLine line = slotLine(map_, i, out_.status().kind);
+    const float half_unit = line.ok ? 0.5f * std::fabs(line.toValue(1.f) - line.toValue(0.f)) : 0.f;
+    if (govern(c, i, v, move, driven, std::isfinite(half_unit) ? half_unit : 0.f)) ramping |= static_cast<uint8_t>(1u << i);
     (i < map_.joints ? cq[i] : cg) = c.cmd;
   }
   // The commands through the same calibration code as any frame, so a held
@@ -188,7 +193,10 @@ void SafetyGovernor::drive(const JointArray& q, float gripper, bool hold) {
   const uint8_t sent = out_.status().sent_mask;
   for (int i = 0; i < f.count && i < kServoSlots; ++i) {
     if (!(sent & (1u << i))) continue;
-    ch_[i].sent = ch_[i].cmd;
+    // Where the servo was told to go: the whole units that left.
+    const SlotLine line = slotLine(map_, i, out_.status().kind);
+    const float v = line.ok ? line.toValue(enc.raw ? float(f.slot[i].raw) : float(f.slot[i].pulse_us)) : ch_[i].cmd;
+    ch_[i].sent = std::isfinite(v) ? v : ch_[i].cmd;
     ch_[i].since = 0;
   }
 }

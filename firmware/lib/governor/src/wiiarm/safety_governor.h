@@ -72,14 +72,14 @@ class SafetyGovernor {
     bool known = false;
     uint8_t channel = 0;
     float cmd = 0.f;   // the command now (joint units)
-    float sent = 0.f;  // the last one the encoders emitted
+    float sent = 0.f;  // the last one the encoders emitted (its whole units, in joint units)
     uint16_t since = 0;  // ticks since `sent` went out (saturating)
   };
   void carryOver(const ServoMap& old_map, const Channel (&old_ch)[kServoSlots], OutputKind unit_kind);
   float ratePerTick(int slot) const;
   // The slot's command this tick toward want (move: it may; driven: a kind
   // sends it); true while it still ramps.
-  bool govern(Channel& c, int slot, float want, bool move, bool driven);
+  bool govern(Channel& c, int slot, float want, bool move, bool driven, float half_unit);
 
   ServoOutput out_;
   ServoMap map_{};
