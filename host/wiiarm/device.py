@@ -49,6 +49,10 @@ STREAMED = ("params", "dictionary")   # the commands whose reply is that long
 MAX_LINE = protocol.LINE_MAX           # longest line the console accepts
 READ_SLICE = 0.02       # s, longest single blocking read
 PORT_ENV = "WIIARM_PORT"
+# The reply timeout when none is given (--timeout): for a slow link or a
+# loaded host; the test suite sets it high, a hang guard only, so a machine
+# under load never turns a late reply into a failure.
+TIMEOUT_ENV = "WIIARM_TIMEOUT"
 # Ctrl-U (a control byte: the console discards the line) and LF: exactly one
 # reply, whatever was pending on the console's line.
 CLEAR_LINE = b"\x15\n"
@@ -109,13 +113,13 @@ class Device:
     ``telemetry``.
     """
 
-    def __init__(self, port: str, timeout: float = DEFAULT_TIMEOUT, on_event=None,
+    def __init__(self, port: str, timeout: float = None, on_event=None,
                  on_telemetry=None, baudrate: int = BAUD, queue_size: int = 10000):
         if not port:
             raise UserError(f"no port given: use --port PORT or set {PORT_ENV} "
                             "(see `wiiarm ports`; the twin prints its console: /dev/pts/N)")
         self.port = port
-        self.timeout = timeout
+        self.timeout = default_timeout() if timeout is None else timeout
         self.on_event = on_event
         self.on_telemetry = on_telemetry
         self.events = collections.deque(maxlen=queue_size)
@@ -523,6 +527,18 @@ class Device:
 
 # --- CLI helpers ----------------------------------------------------------
 
+def default_timeout() -> float:
+    """The reply timeout when none is given: $WIIARM_TIMEOUT, else
+    DEFAULT_TIMEOUT. A bad value is an error naming the variable."""
+    text = os.environ.get(TIMEOUT_ENV)
+    if not text:
+        return DEFAULT_TIMEOUT
+    try:
+        return timeout_seconds(text)
+    except argparse.ArgumentTypeError as err:
+        raise UserError(f"{TIMEOUT_ENV}={text}: {err}") from None
+
+
 def port_options() -> argparse.ArgumentParser:
     """Parent parser adding --port/--timeout to a device subcommand."""
     p = argparse.ArgumentParser(add_help=False)
@@ -530,9 +546,9 @@ def port_options() -> argparse.ArgumentParser:
     g.add_argument("--port", "-p", default=os.environ.get(PORT_ENV),
                    help=f"serial port or pyserial URL (/dev/ttyUSB0, /dev/pts/N, socket://HOST:PORT); "
                         f"default ${PORT_ENV}")
-    g.add_argument("--timeout", type=timeout_seconds, default=DEFAULT_TIMEOUT, metavar="S",
-                   help=f"seconds to wait for a reply (default {DEFAULT_TIMEOUT:g}; at most "
-                        f"{MAX_TIMEOUT:g})")
+    g.add_argument("--timeout", type=timeout_seconds, default=None, metavar="S",
+                   help=f"seconds to wait for a reply (default ${TIMEOUT_ENV} or {DEFAULT_TIMEOUT:g}; "
+                        f"at most {MAX_TIMEOUT:g})")
     return p
 
 

@@ -8,6 +8,7 @@ module (twin_fixtures.py); what is here runs the twin in fast mode only.
     session_log     one such log, shared: connect, tilt, a parameter change, d-pad
 """
 
+import os
 import shutil
 import signal
 from dataclasses import dataclass
@@ -41,6 +42,13 @@ SESSION_SCRIPT = """\
 5.5 tilt 0 0 over 0.3
 6.0 end
 """
+
+
+# A reply timeout is a hang guard in the tests, never a judgement: on a
+# loaded machine (two CPU burners beside the suite) a twin's reply can come
+# seconds late, and the default 2 s turned that into a failure (a late reply
+# then taken by the next command). Tests of the timeout give theirs.
+os.environ.setdefault("WIIARM_TIMEOUT", "60")
 
 
 @pytest.fixture(autouse=True)

@@ -119,7 +119,8 @@ def register(sub):
     p.add_argument("--settings", metavar="FILE",
                    help="with --twin: its flash (read at start, written by Save; default: in memory)")
     p.add_argument("--no-console", action="store_true", help="with --twin: no console pty")
-    p.add_argument("--timeout", type=timeout_seconds, default=2.0, metavar="S", help="with --port: reply timeout")
+    p.add_argument("--timeout", type=timeout_seconds, default=None, metavar="S",
+                   help="with --port: reply timeout (default $WIIARM_TIMEOUT or 2 s)")
     p.add_argument("--host", type=host_name, default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine)")
     p.add_argument("--http", type=tcp_port, default=DEFAULT_HTTP, metavar="PORT",
                    help=f"web port (default {DEFAULT_HTTP}; the next free one if taken; 0: any)")

@@ -31,7 +31,7 @@ class DeviceSource:
     kind = "device"
     writable = True
 
-    def __init__(self, port, timeout=2.0, device_class=Device):
+    def __init__(self, port, timeout=None, device_class=Device):  # None: default_timeout()
         self.port = port
         self.timeout = timeout
         self._device_class = device_class
