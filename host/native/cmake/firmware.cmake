@@ -10,7 +10,10 @@
 set(fw ${WIIARM_FIRMWARE_DIR})
 set(warnings -Wall -Wextra)
 
-file(GLOB lib_dirs LIST_DIRECTORIES true ${fw}/lib/*)
+# CONFIGURE_DEPENDS here too: a library added under firmware/lib (a branch
+# merged into a checkout built before) re-runs the configure step; without
+# it the old include list stayed and the build failed on the new header.
+file(GLOB lib_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${fw}/lib/*)
 set(fw_includes "")
 set(fw_sources "")
 foreach(dir ${lib_dirs})
