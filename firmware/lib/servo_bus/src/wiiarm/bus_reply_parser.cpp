@@ -22,6 +22,15 @@ void ReplyParser::feed(const uint8_t* data, size_t n, StatusSink& sink) {
   }
 }
 
+void ReplyParser::flush(StatusSink& sink) {
+  scan(sink);
+  while (len_ > 0) {  // what is left waits for bytes that will not come
+    ++counts_.dropped_bytes;
+    drop(1);
+    scan(sink);
+  }
+}
+
 void ReplyParser::drop(size_t n) {
   memmove(buf_, buf_ + n, len_ - n);
   len_ -= n;

@@ -55,6 +55,10 @@ class ReplyParser {
 
   void feed(const uint8_t* data, size_t n, StatusSink& sink);
   void skip(size_t n) { skip_ += n; }
+  // The line has gone quiet (once a tick, before the next request): a
+  // header that still waits for bytes is garbage or a cut packet, so
+  // whatever valid packets it held back are delivered and the rest dropped.
+  void flush(StatusSink& sink);
 
   // These ids must answer by tick `deadline` (replaces what was expected).
   void expect(const uint8_t* ids, uint8_t n, uint32_t deadline);

@@ -120,6 +120,7 @@ void SimBus::reply(SimServo& s, uint8_t error, const uint8_t* data, uint16_t n, 
     if (noise_ > 0 && random() % 1000u < noise_) c ^= static_cast<uint8_t>(1u << (random() % 8u));
     at += byteTime();
     if (out_len_ == kOutBytes) { ++counts_.overflow_bytes; continue; }
+    ++counts_.reply_bytes;
     const size_t slot = (out_head_ + out_len_) % kOutBytes;
     out_[slot] = c;
     out_time_[slot] = at;

@@ -24,6 +24,7 @@ struct SimBusCounts {
   uint32_t checksum_errors = 0;  // packets dropped for their checksum / CRC
   uint32_t dropped_bytes = 0;    // bytes skipped looking for a header
   uint32_t replies = 0;          // status packets sent
+  uint32_t reply_bytes = 0;      // their bytes (queued; read() hands them out)
   uint32_t overflow_bytes = 0;   // reply bytes lost to a full output queue
 };
 
@@ -78,7 +79,7 @@ class SimBus {
   SimBusCounts counts_;
 
   uint64_t tick(uint32_t now_us);  // the extended clock at now_us, 0.1 us
-  uint64_t byteTime() const { return baud_ ? (10000000ull + baud_ - 1) / baud_ : 0; }
+  uint64_t byteTime() const { return baud_ ? (100000000ull + baud_ - 1) / baud_ : 0; }
   // >0: an instruction of that many bytes at in_[0] (executed); 0: need more; -1: none here.
   int tryInstruction(uint64_t end);
   void execute(uint8_t id, uint8_t instruction, const uint8_t* params, size_t n, uint64_t end);

@@ -1,0 +1,164 @@
+"""The official servo SDKs from PyPI (feetech-servo-sdk's scservo_sdk,
+dynamixel-sdk) against firmware/lib/servo_bus: they ping, read and write
+the simulated servos (firmware/src/tools/servo_bus_sim on a pty), and
+their packet handlers decode our encoders' packets.
+
+Event-driven: the simulator reports after each chunk how many instructions
+it decoded and how many reply bytes it queued; the SDKs' port handler is
+given a packet timeout that fires only once every queued reply byte has
+been read (never a wall-clock judgement), so a busy machine only makes
+the tests slower."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+scservo_sdk = pytest.importorskip("scservo_sdk")
+dynamixel_sdk = pytest.importorskip("dynamixel_sdk")
+
+REPO = Path(__file__).resolve().parents[2]
+LIB = REPO / "firmware" / "lib" / "servo_bus" / "src"
+TOOL = REPO / "firmware" / "src" / "tools" / "servo_bus_sim" / "main.cpp"
+needs_compiler = pytest.mark.skipif(shutil.which("g++") is None, reason="g++ missing")
+
+
+@pytest.fixture(scope="module")
+def sim_binary(tmp_path_factory):
+    out = tmp_path_factory.mktemp("servo_bus_sim") / "servo_bus_sim"
+    sources = [str(TOOL), *map(str, sorted((LIB / "wiiarm").glob("*.cpp")))]
+    subprocess.run(["g++", "-std=gnu++17", "-O1", f"-I{LIB}", *sources, "-lutil", "-o", str(out)],
+                   check=True, timeout=600)
+    return out
+
+
+class Sim:
+    def __init__(self, binary, family, ids, positions):
+        self.proc = subprocess.Popen(
+            [str(binary), "--family", family, "--ids", ",".join(map(str, ids)),
+             "--positions", ",".join(map(str, positions))],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1)
+        first = self.proc.stdout.readline().split()
+        assert first[0] == "pty", first
+        self.path = first[1]
+        self.reply_bytes = 0
+        self.instructions = 0
+        self.checksum_errors = 0
+
+    def wait_rx(self, instructions):
+        """Blocks until the simulator has decoded that many instructions."""
+        while self.instructions < instructions:
+            words = self.proc.stdout.readline().split()
+            assert words, "the simulator exited"
+            if words[0] == "rx":
+                self.instructions, self.reply_bytes, self.checksum_errors = map(int, words[1:])
+
+    def command(self, text):
+        self.proc.stdin.write(text + "\n")
+        while True:
+            words = self.proc.stdout.readline().split()
+            assert words, "the simulator exited"
+            if words[0] == "ok":
+                return
+
+    def close(self):
+        self.proc.stdin.close()
+        self.proc.wait(timeout=60)
+
+
+def event_port(module, sim):
+    """The SDK's PortHandler whose packet timeout is an event: the
+    simulator has decoded every packet sent and every reply byte it queued
+    has been read."""
+    base = module.PortHandler
+
+    class EventPort(base):
+        sent = 0
+        read_bytes = 0
+
+        def writePort(self, packet):
+            n = super().writePort(packet)
+            self.ser.flush()
+            EventPort.sent += 1
+            return n
+
+        def readPort(self, length):
+            data = super().readPort(length)
+            EventPort.read_bytes += len(data)
+            return data
+
+        def isPacketTimeout(self):
+            sim.wait_rx(EventPort.sent)
+            if self.ser.in_waiting == 0 and EventPort.read_bytes >= sim.reply_bytes:
+                self.packet_timeout = 0
+                return True
+            return False
+
+    return EventPort(sim.path)
+
+
+@needs_compiler
+def test_scservo_sdk_pings_reads_and_writes_simulated_sts3215(sim_binary):
+    sim = Sim(sim_binary, "sts", [1, 2, 3], [100, 2000, 4000])
+    try:
+        port = event_port(scservo_sdk, sim)
+        assert port.openPort()
+        handler = scservo_sdk.PacketHandler(0)  # STS/SMS: little-endian
+        model, result, error = handler.ping(port, 2)
+        assert (model, result, error) == (777, scservo_sdk.COMM_SUCCESS, 0)
+        _, result, _ = handler.ping(port, 9)  # no such servo: a timeout
+        assert result == scservo_sdk.COMM_RX_TIMEOUT
+        pos, result, _ = handler.read2ByteTxRx(port, 3, 56)
+        assert (pos, result) == (4000, scservo_sdk.COMM_SUCCESS)
+        result, error = handler.write1ByteTxRx(port, 1, 40, 1)  # Torque_Enable
+        assert (result, error) == (scservo_sdk.COMM_SUCCESS, 0)
+        result, _ = handler.write2ByteTxRx(port, 1, 42, 1500)  # Goal_Position
+        assert result == scservo_sdk.COMM_SUCCESS
+        goal, result, _ = handler.read2ByteTxRx(port, 1, 42)
+        assert (goal, result) == (1500, scservo_sdk.COMM_SUCCESS)
+        # The SDK's group sync read of Present_Position.
+        group = scservo_sdk.GroupSyncRead(port, handler, 56, 2)
+        for i in (1, 2, 3):
+            assert group.addParam(i)
+        assert group.txRxPacket() == scservo_sdk.COMM_SUCCESS
+        assert group.getData(2, 56, 2) == 2000
+        assert group.getData(3, 56, 2) == 4000
+        # A corrupted checksum: the SDK sees it as such.
+        sim.command("corrupt 2 1")
+        _, result, _ = handler.read2ByteTxRx(port, 2, 56)
+        assert result == scservo_sdk.COMM_RX_CORRUPT
+        port.closePort()
+    finally:
+        sim.close()
+
+
+@needs_compiler
+def test_dynamixel_sdk_pings_reads_and_writes_simulated_x_series(sim_binary):
+    sim = Sim(sim_binary, "dxl2", [1, 5], [3000, -20])
+    try:
+        port = event_port(dynamixel_sdk, sim)
+        assert port.openPort()
+        handler = dynamixel_sdk.PacketHandler(2.0)
+        model, result, error = handler.ping(port, 5)
+        assert (model, result, error) == (1060, dynamixel_sdk.COMM_SUCCESS, 0)
+        pos, result, _ = handler.read4ByteTxRx(port, 1, 132)
+        assert (pos, result) == (3000, dynamixel_sdk.COMM_SUCCESS)
+        pos, result, _ = handler.read4ByteTxRx(port, 5, 132)
+        assert (pos - (1 << 32) if pos >= 1 << 31 else pos) == -20  # two's complement
+        # A value whose bytes need stuffing (FF FF FD in the payload).
+        result, error = handler.write4ByteTxRx(port, 1, 116, 0x01FDFFFF)
+        assert (result, error) == (dynamixel_sdk.COMM_SUCCESS, 0)
+        value, result, _ = handler.read4ByteTxRx(port, 1, 116)
+        assert (value, result) == (0x01FDFFFF, dynamixel_sdk.COMM_SUCCESS)
+        group = dynamixel_sdk.GroupSyncRead(port, handler, 132, 4)
+        assert group.addParam(1) and group.addParam(5)
+        assert group.txRxPacket() == dynamixel_sdk.COMM_SUCCESS
+        assert group.getData(1, 132, 4) == 3000
+        sim.command("missing 5 1")
+        _, result, _ = handler.ping(port, 5)
+        assert result == dynamixel_sdk.COMM_RX_TIMEOUT
+        port.closePort()
+    finally:
+        sim.close()
