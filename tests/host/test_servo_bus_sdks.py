@@ -147,11 +147,17 @@ def test_dynamixel_sdk_pings_reads_and_writes_simulated_x_series(sim_binary):
         assert (pos, result) == (3000, dynamixel_sdk.COMM_SUCCESS)
         pos, result, _ = handler.read4ByteTxRx(port, 5, 132)
         assert (pos - (1 << 32) if pos >= 1 << 31 else pos) == -20  # two's complement
-        # A value whose bytes need stuffing (FF FF FD in the payload).
-        result, error = handler.write4ByteTxRx(port, 1, 116, 0x01FDFFFF)
+        result, error = handler.write4ByteTxRx(port, 1, 116, 0x01FDFFFF)  # Goal_Position
         assert (result, error) == (dynamixel_sdk.COMM_SUCCESS, 0)
         value, result, _ = handler.read4ByteTxRx(port, 1, 116)
         assert (value, result) == (0x01FDFFFF, dynamixel_sdk.COMM_SUCCESS)
+        # A value whose reply needs stuffing: FF FF FD FD goes out FF FF FD FD FD
+        # and the SDK removes the extra FD. (Set through the simulator: the
+        # Python SDK 4.1.0's addStuffing rebinds its local list when stuffing
+        # lengthens a packet, so it sends such a write unstuffed.)
+        sim.command("goal 1 %d" % (0xFDFDFFFF - (1 << 32)))
+        value, result, _ = handler.read4ByteTxRx(port, 1, 116)
+        assert (value, result) == (0xFDFDFFFF, dynamixel_sdk.COMM_SUCCESS)
         group = dynamixel_sdk.GroupSyncRead(port, handler, 132, 4)
         assert group.addParam(1) and group.addParam(5)
         assert group.txRxPacket() == dynamixel_sdk.COMM_SUCCESS
