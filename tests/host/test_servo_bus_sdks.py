@@ -20,7 +20,7 @@ scservo_sdk = pytest.importorskip("scservo_sdk")
 dynamixel_sdk = pytest.importorskip("dynamixel_sdk")
 
 REPO = Path(__file__).resolve().parents[2]
-LIB = REPO / "firmware" / "lib" / "servo_bus" / "src"
+LIBS = [REPO / "firmware" / "lib" / name / "src" for name in ("servo_bus", "servo_bus_sim")]
 TOOL = REPO / "firmware" / "src" / "tools" / "servo_bus_sim" / "main.cpp"
 needs_compiler = pytest.mark.skipif(shutil.which("g++") is None, reason="g++ missing")
 
@@ -28,8 +28,8 @@ needs_compiler = pytest.mark.skipif(shutil.which("g++") is None, reason="g++ mis
 @pytest.fixture(scope="module")
 def sim_binary(tmp_path_factory):
     out = tmp_path_factory.mktemp("servo_bus_sim") / "servo_bus_sim"
-    sources = [str(TOOL), *map(str, sorted((LIB / "wiiarm").glob("*.cpp")))]
-    subprocess.run(["g++", "-std=gnu++17", "-O1", f"-I{LIB}", *sources, "-lutil", "-o", str(out)],
+    sources = [str(TOOL), *(str(p) for lib in LIBS for p in sorted((lib / "wiiarm").glob("*.cpp")))]
+    subprocess.run(["g++", "-std=gnu++17", "-O1", *(f"-I{lib}" for lib in LIBS), *sources, "-lutil", "-o", str(out)],
                    check=True, timeout=600)
     return out
 
@@ -62,6 +62,15 @@ class Sim:
             assert words, "the simulator exited"
             if words[0] == "ok":
                 return
+
+    def encode(self, text):
+        """Our encoder's packet for `encode TEXT` (see the program's comment)."""
+        self.proc.stdin.write("encode " + text + "\n")
+        while True:
+            words = self.proc.stdout.readline().split()
+            assert words, "the simulator exited"
+            if words[0] == "packet":
+                return bytes.fromhex(words[1]) if len(words) > 1 else b""
 
     def close(self):
         self.proc.stdin.close()
@@ -166,5 +175,97 @@ def test_dynamixel_sdk_pings_reads_and_writes_simulated_x_series(sim_binary):
         _, result, _ = handler.ping(port, 5)
         assert result == dynamixel_sdk.COMM_RX_TIMEOUT
         port.closePort()
+    finally:
+        sim.close()
+
+
+class CapturePort:
+    """Catches what an SDK's packet handler writes (no reply: a timeout)."""
+    is_using = False
+    baudrate = 1000000
+
+    def __init__(self):
+        self.packets = []
+
+    def clearPort(self):
+        pass
+
+    def writePort(self, packet):
+        self.packets.append(bytes(packet))
+        return len(packet)
+
+    def setPacketTimeout(self, *_):
+        pass
+
+    def setPacketTimeoutMillis(self, *_):
+        pass
+
+    def readPort(self, length):
+        return b""
+
+    def getBytesAvailable(self):
+        return 0
+
+    def isPacketTimeout(self):
+        return True
+
+    def getBaudRate(self):
+        return self.baudrate
+
+
+def sdk_packet(call):
+    port = CapturePort()
+    call(port)
+    assert len(port.packets) >= 1
+    return port.packets[0]
+
+
+def _sync_write(module, handler, address, length, values):
+    def call(port):
+        group = module.GroupSyncWrite(port, handler, address, length)
+        for servo_id, data in values:
+            assert group.addParam(servo_id, list(data))
+        group.txPacket()
+    return call
+
+
+def _sync_read(module, handler, address, length, ids):
+    def call(port):
+        group = module.GroupSyncRead(port, handler, address, length)
+        for servo_id in ids:
+            assert group.addParam(servo_id)
+        group.txPacket()
+    return call
+
+
+@needs_compiler
+@pytest.mark.parametrize("family", ["sts", "dxl2"])
+def test_our_packets_are_the_sdks_packets(sim_binary, family):
+    """Byte for byte what the official SDK's packet handler sends for the
+    same PING, READ, WRITE, SYNC_WRITE and SYNC_READ (values without an
+    FF FF FD run: the Python DXL SDK does not stuff)."""
+    module = scservo_sdk if family == "sts" else dynamixel_sdk
+    handler = module.PacketHandler(0) if family == "sts" else module.PacketHandler(2.0)
+    goal = 42 if family == "sts" else 116
+    present = 56 if family == "sts" else 132
+    sim = Sim(sim_binary, family, [1], [0])
+    try:
+        assert sim.encode("ping 7") == sdk_packet(lambda p: handler.ping(p, 7))
+        assert sim.encode(f"read 3 {present} 2") == sdk_packet(lambda p: handler.readTxRx(p, 3, present, 2))
+        assert sim.encode(f"write 2 {goal} 0,8") == sdk_packet(lambda p: handler.writeTxRx(p, 2, goal, 2, [0, 8]))
+        ids, data = [1, 2, 3], [[0x10, 0x02], [0xFF, 0x0F], [0x00, 0x80]]
+        ours = sim.encode(f"syncwrite {goal} 2 1,2,3 " + ",".join(str(b) for d in data for b in d))
+        assert ours == sdk_packet(_sync_write(module, handler, goal, 2, zip(ids, data)))
+        ours = sim.encode(f"syncread {present} 2 1,2,3")
+        assert ours == sdk_packet(_sync_read(module, handler, present, 2, ids))
+        # The per-tick goal write as the SDK would send those registers.
+        if family == "sts":  # ACC, position, time 0, speed from 41 (SMS_STS SyncWritePosEx)
+            ours = sim.encode("goal 1,2048,1000,5000,6,-5,30,100")
+            theirs = _sync_write(module, handler, 41, 7, [(1, [50, 0x00, 0x08, 0, 0, 0xE8, 0x03]),
+                                                           (6, [1, 5, 0x80, 0, 0, 30, 0])])
+        else:  # Profile_Acceleration, Profile_Velocity, Goal_Position from 108
+            ours = sim.encode("goal 1,2048,100,300")
+            theirs = _sync_write(module, handler, 108, 12, [(1, [2, 0, 0, 0, 7, 0, 0, 0, 0x00, 0x08, 0, 0])])
+        assert ours == sdk_packet(theirs)
     finally:
         sim.close()

@@ -56,7 +56,49 @@ int usage() {
   return 2;
 }
 
+// "encode KIND ...": our encoder's packet as hex ("packet HEX"), for the
+// tests that compare it with the SDKs' own packets:
+//   encode ping ID | encode read ID ADDR LEN | encode write ID ADDR B,B,..
+//   encode syncread ADDR LEN ID,ID,.. | encode syncwrite ADDR LEN ID,ID,.. B,B,..
+//   encode goal ID,POS,SPEED,ACC[,ID,POS,SPEED,ACC..]
+void encode(Family f, const char* args) {
+  char kind[16] = {}, a[512] = {}, b[512] = {}, c[512] = {}, d[512] = {};
+  const int n = sscanf(args, "%15s %511s %511s %511s %511s", kind, a, b, c, d);
+  uint8_t out[600];
+  size_t len = 0;
+  std::vector<uint8_t> ids, data;
+  auto bytes = [](const char* t) { std::vector<uint8_t> v; for (long x : numbers(t)) v.push_back(static_cast<uint8_t>(x)); return v; };
+  if (!strcmp(kind, "ping") && n >= 2) {
+    len = encodePing(f, static_cast<uint8_t>(atoi(a)), out, sizeof out);
+  } else if (!strcmp(kind, "read") && n >= 4) {
+    len = encodeRead(f, static_cast<uint8_t>(atoi(a)), static_cast<uint16_t>(atoi(b)), static_cast<uint16_t>(atoi(c)), out, sizeof out);
+  } else if (!strcmp(kind, "write") && n >= 4) {
+    data = bytes(c);
+    len = encodeWrite(f, static_cast<uint8_t>(atoi(a)), static_cast<uint16_t>(atoi(b)), data.data(), static_cast<uint16_t>(data.size()), out, sizeof out);
+  } else if (!strcmp(kind, "syncread") && n >= 4) {
+    ids = bytes(c);
+    len = encodeSyncRead(f, static_cast<uint16_t>(atoi(a)), static_cast<uint16_t>(atoi(b)), ids.data(), static_cast<uint8_t>(ids.size()), out, sizeof out);
+  } else if (!strcmp(kind, "syncwrite") && n >= 5) {
+    ids = bytes(c);
+    data = bytes(d);
+    if (data.size() == ids.size() * static_cast<size_t>(atoi(b)))
+      len = encodeSyncWrite(f, static_cast<uint16_t>(atoi(a)), static_cast<uint16_t>(atoi(b)), ids.data(), data.data(), static_cast<uint8_t>(ids.size()), out, sizeof out);
+  } else if (!strcmp(kind, "goal") && n >= 2) {
+    const std::vector<long> v = numbers(a);
+    GoalCommand g[32];
+    const size_t count = v.size() / 4;
+    for (size_t k = 0; k < count && k < 32; ++k)
+      g[k] = {static_cast<uint8_t>(v[4 * k]), static_cast<int32_t>(v[4 * k + 1]), static_cast<uint32_t>(v[4 * k + 2]), static_cast<uint32_t>(v[4 * k + 3])};
+    if (v.size() % 4 == 0 && count <= 32) len = encodeGoalSyncWrite(f, g, static_cast<uint8_t>(count), out, sizeof out);
+  }
+  printf("packet ");
+  for (size_t i = 0; i < len; ++i) printf("%02x", out[i]);
+  printf("\n");
+  fflush(stdout);
+}
+
 bool command(SimBus& bus, const char* line) {
+  if (strncmp(line, "encode ", 7) == 0) { encode(bus.family(), line + 7); return true; }
   char what[16] = {};
   int id = 0;
   double value = 0;

@@ -31,13 +31,14 @@ PacketBuilder::PacketBuilder(Family f, uint8_t id, uint8_t instruction, uint8_t*
   }
 }
 
-void PacketBuilder::put(uint8_t b) {
+// Out of line (noinline): inlined into every encoder it cost kilobytes of Xtensa flash.
+__attribute__((noinline)) void PacketBuilder::put(uint8_t b) {
   if (n_ < cap_) out_[n_] = b;
   else ok_ = false;
   ++n_;
 }
 
-void PacketBuilder::u8(uint8_t b) {
+__attribute__((noinline)) void PacketBuilder::u8(uint8_t b) {
   put(b);
   if (family_ != Family::kDxl2) return;
   // FF FF FD in the payload gets an extra FD (e-Manual "Byte Stuffing").
