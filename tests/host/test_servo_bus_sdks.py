@@ -46,14 +46,16 @@ class Sim:
         self.reply_bytes = 0
         self.instructions = 0
         self.checksum_errors = 0
+        self.received = 0
 
-    def wait_rx(self, instructions):
-        """Blocks until the simulator has decoded that many instructions."""
-        while self.instructions < instructions:
+    def wait_rx(self, sent_bytes):
+        """Blocks until the simulator has taken in that many bytes (and so
+        decoded, or refused, every packet in them)."""
+        while self.received < sent_bytes:
             words = self.proc.stdout.readline().split()
             assert words, "the simulator exited"
             if words[0] == "rx":
-                self.instructions, self.reply_bytes, self.checksum_errors = map(int, words[1:])
+                self.instructions, self.reply_bytes, self.checksum_errors, self.received = map(int, words[1:])
 
     def command(self, text):
         self.proc.stdin.write(text + "\n")
@@ -79,7 +81,7 @@ class Sim:
 
 def event_port(module, sim):
     """The SDK's PortHandler whose packet timeout is an event: the
-    simulator has decoded every packet sent and every reply byte it queued
+    simulator has taken in every byte sent and every reply byte it queued
     has been read."""
     base = module.PortHandler
 
@@ -90,7 +92,7 @@ def event_port(module, sim):
         def writePort(self, packet):
             n = super().writePort(packet)
             self.ser.flush()
-            EventPort.sent += 1
+            EventPort.sent += n
             return n
 
         def readPort(self, length):

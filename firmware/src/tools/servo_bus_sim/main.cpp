@@ -4,9 +4,9 @@
 //   servo_bus_sim --family sts|dxl2 --ids 1,2,3 [--positions 100,2000,3000] [--baud 1000000]
 //
 // Prints "pty PATH" once the pty is open, then after every chunk of bytes
-// it received "rx INSTRUCTIONS REPLY_BYTES CHECKSUM_ERRORS" (totals since
-// start), so a client can tell by events -- never by the wall clock --
-// when every reply to what it sent has been put on the line. Reads fault
+// it received "rx INSTRUCTIONS REPLY_BYTES CHECKSUM_ERRORS BYTES_RECEIVED"
+// (totals since start), so a client can tell by events -- never by the
+// wall clock -- when all it sent was decoded and every reply to it queued. Reads fault
 // commands on stdin, one a line: "missing ID 0|1", "corrupt ID N",
 // "stall ID 0|1", "temp ID DEGC", "torque ID 0|1", "goal ID STEPS",
 // "quit".
@@ -151,6 +151,7 @@ int main(int argc, char** argv) {
   fflush(stdout);
   std::string line;
   uint8_t buf[512];
+  uint64_t received = 0;
   for (;;) {
     const uint32_t now = nowMicros();
     bus.advance(now);
@@ -163,8 +164,10 @@ int main(int argc, char** argv) {
       const ssize_t n = read(master, buf, sizeof buf);
       if (n > 0) {
         bus.write(buf, static_cast<size_t>(n), nowMicros());
+        received += static_cast<uint64_t>(n);
         const SimBusCounts& c = bus.counts();
-        printf("rx %u %u %u\n", c.instructions, c.reply_bytes, c.checksum_errors);
+        printf("rx %u %u %u %llu\n", c.instructions, c.reply_bytes, c.checksum_errors,
+               static_cast<unsigned long long>(received));
         fflush(stdout);
       }
     }
