@@ -20,6 +20,21 @@ uint16_t dxlCrc(uint16_t crc, const uint8_t* data, size_t n) {
   return crc;
 }
 
+size_t dxlUnstuff(const uint8_t* in, size_t n, uint8_t* out, size_t cap) {
+  size_t k = 0;
+  uint8_t run = 0;  // how much of FF FF FD the last bytes match (3: all of it)
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t c = in[i];
+    if (run == 3 && c == 0xFD) { run = 0; continue; }  // the stuffed byte
+    if (c == 0xFF) run = run == 1 || run == 2 ? 2 : 1;
+    else if (c == 0xFD && run == 2) run = 3;
+    else run = 0;
+    if (k >= cap) return SIZE_MAX;
+    out[k++] = c;
+  }
+  return k;
+}
+
 PacketBuilder::PacketBuilder(Family f, uint8_t id, uint8_t instruction, uint8_t* out, size_t cap)
     : family_(f), out_(out), cap_(cap) {
   if (f == Family::kSts) {

@@ -33,6 +33,9 @@ constexpr uint8_t kMaxServoId = 0xFC;  // 253 is reserved by Dynamixel, 0xFD..0x
 
 uint8_t stsChecksum(const uint8_t* from_id, size_t n);  // over ID..last param
 uint16_t dxlCrc(uint16_t crc, const uint8_t* data, size_t n);
+// Dynamixel unstuffing of INST..last param (or INST, ERR, data): FF FF FD FD
+// becomes FF FF FD. Returns the bytes written, or SIZE_MAX past cap.
+size_t dxlUnstuff(const uint8_t* in, size_t n, uint8_t* out, size_t cap);
 
 // Builds one packet: header, then parameters appended one by one (Dynamixel
 // stuffing applied as they come), then finish() writes length and checksum.

@@ -90,23 +90,15 @@ int ReplyParser::tryPacket(StatusPacket& out) {
   if (len_ < total) return 0;
   const uint16_t crc = dxlCrc(0, b, total - 2);
   if ((crc & 0xFF) != b[total - 2] || (crc >> 8) != b[total - 1]) { ++counts_.checksum_errors; return -1; }
-  // Unstuff ERR..data: FF FF FD FD -> FF FF FD.
-  uint16_t n = 0;
-  uint8_t run = 0;
-  bool first = true;
-  for (size_t i = 8; i < total - 2; ++i) {
-    const uint8_t c = b[i];
-    if (run == 3 && c == 0xFD) { run = 0; continue; }  // the stuffed byte
-    if (c == 0xFF) run = run >= 1 && run < 3 ? 2 : 1;
-    else if (c == 0xFD && run == 2) run = 3;
-    else run = 0;
-    if (first) { out.error = c; first = false; continue; }
-    if (n >= kMaxStatusData) { ++counts_.oversize; return -1; }
-    out.data[n++] = c;
-  }
-  if (first) return -1;
+  // Unstuff INST, ERR, data (the instruction byte starts the pattern search).
+  uint8_t plain[kMaxStatusData + 2];
+  const size_t n = dxlUnstuff(b + 7, total - 9, plain, sizeof plain);
+  if (n == SIZE_MAX) { ++counts_.oversize; return -1; }
+  if (n < 2) return -1;
+  out.error = plain[1];
+  memcpy(out.data, plain + 2, n - 2);
+  out.length = static_cast<uint16_t>(n - 2);
   out.id = b[4];
-  out.length = n;
   return static_cast<int>(total);
 }
 

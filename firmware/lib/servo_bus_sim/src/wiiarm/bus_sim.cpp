@@ -91,19 +91,13 @@ int SimBus::tryInstruction(uint64_t end) {
   if (len < total) return 0;
   const uint16_t crc = dxlCrc(0, b, total - 2);
   if ((crc & 0xFF) != b[total - 2] || (crc >> 8) != b[total - 1]) { ++counts_.checksum_errors; return -1; }
-  // Unstuff the parameters (FF FF FD FD -> FF FF FD); the instruction byte starts the pattern search.
-  size_t n = 0;
-  uint8_t run = 0;
-  for (size_t i = 7; i < total - 2; ++i) {
-    const uint8_t c = b[i];
-    if (run == 3 && c == 0xFD) { run = 0; continue; }
-    if (c == 0xFF) run = run == 1 || run == 2 ? 2 : 1;
-    else if (c == 0xFD && run == 2) run = 3;
-    else run = 0;
-    if (i > 7) params[n++] = c;
-  }
+  // Unstuff INST and the parameters (the instruction byte starts the pattern search).
+  uint8_t plain[sizeof in_];
+  const size_t n = dxlUnstuff(b + 7, total - 9, plain, sizeof plain);
+  if (n == SIZE_MAX || n < 1) return -1;
+  memcpy(params, plain + 1, n - 1);
   ++counts_.instructions;
-  execute(b[4], b[7], params, n, end);
+  execute(b[4], b[7], params, n - 1, end);
   return static_cast<int>(total);
 }
 
