@@ -22,6 +22,7 @@ COMMANDS = {
     "demo": ("demo", "run the firmware twin on a scripted session and plot it"),
     "export": ("export", "convert a recorded log to CSV"),
     "gen": ("gen", "generate the C++ arm headers from the arm files"),
+    "import-urdf": ("import_urdf", "an arm file from a URDF's serial chain"),
     "fk": ("kin", "forward kinematics (tool frame, joint frames, Jacobian) of the compiled solver"),
     "ik": ("kin", "WDLS steps of the compiled solver toward a target point (and tool axis)"),
     "params": ("params", "list the device's parameters"),
@@ -31,6 +32,7 @@ COMMANDS = {
     "record": ("record", "record telemetry and events to a log"),
     "replay": ("replay", "replay a telemetry log through the firmware code, exactly"),
     "tune-offline": ("replay", "replay a log over a range of a parameter"),
+    "split": ("split", "cut a log where the device switched arms: one log per arm"),
     "save": ("save", "save the running settings on the device"),
     "load": ("save", "re-read the saved settings"),
     "defaults": ("save", "arm-file defaults (not saved)"),
@@ -41,6 +43,11 @@ COMMANDS = {
     "urdf": ("urdf", "write a URDF of an arm (from its arm file)"),
     "view": ("view", "the arm live in the browser: a board, the twin, or a log"),
 }
+
+
+# The command this process runs ("wiiarm record"), for messages that name it
+# to another process (a port's lock: wiiarm/port_lock.py).
+RUNNING = None
 
 
 class UserError(Exception):
@@ -100,8 +107,12 @@ def main(argv=None) -> int:
         args = build_parser(argv).parse_args(argv)
     except KeyboardInterrupt:  # Ctrl-C while the commands load: no traceback
         return 130
+    global RUNNING
     previous = warnings.showwarning
     warnings.showwarning = _show_warning(args)
+    RUNNING = f"wiiarm {args.command}"
+    from wiiarm import safe_write
+    safe_write.forget_inputs()   # what this command reads, it notes (no output over an input)
     try:
         return int(args.func(args) or 0)
     except UserError as err:
@@ -111,6 +122,8 @@ def main(argv=None) -> int:
         return 130
     finally:
         warnings.showwarning = previous
+        RUNNING = None
+        safe_write.forget_inputs()
 
 
 if __name__ == "__main__":

@@ -38,7 +38,9 @@ import time
 import serial
 
 from wiiarm import protocol
+from wiiarm.arg_types import MAX_TIMEOUT, timeout_seconds
 from wiiarm.cli import UserError
+from wiiarm.port_lock import PortBusy, PortLock, is_url
 
 BAUD = protocol.CONSOLE_BAUD           # the firmware's kConsoleBaud (its dictionary)
 DEFAULT_TIMEOUT = 2.0
@@ -47,6 +49,10 @@ STREAMED = ("params", "dictionary")   # the commands whose reply is that long
 MAX_LINE = protocol.LINE_MAX           # longest line the console accepts
 READ_SLICE = 0.02       # s, longest single blocking read
 PORT_ENV = "WIIARM_PORT"
+# The reply timeout when none is given (--timeout): for a slow link or a
+# loaded host; the test suite sets it high, a hang guard only, so a machine
+# under load never turns a late reply into a failure.
+TIMEOUT_ENV = "WIIARM_TIMEOUT"
 # Ctrl-U (a control byte: the console discards the line) and LF: exactly one
 # reply, whatever was pending on the console's line.
 CLEAR_LINE = b"\x15\n"
@@ -107,13 +113,13 @@ class Device:
     ``telemetry``.
     """
 
-    def __init__(self, port: str, timeout: float = DEFAULT_TIMEOUT, on_event=None,
+    def __init__(self, port: str, timeout: float = None, on_event=None,
                  on_telemetry=None, baudrate: int = BAUD, queue_size: int = 10000):
         if not port:
             raise UserError(f"no port given: use --port PORT or set {PORT_ENV} "
                             "(see `wiiarm ports`; the twin prints its console: /dev/pts/N)")
         self.port = port
-        self.timeout = timeout
+        self.timeout = default_timeout() if timeout is None else timeout
         self.on_event = on_event
         self.on_telemetry = on_telemetry
         self.events = collections.deque(maxlen=queue_size)
@@ -127,33 +133,65 @@ class Device:
         self._cleared = False      # the console's line was cleared (first command)
         self._id = None
         self._params = None        # last `params` reply
+        self._ser = None
+        self._port_lock = None
+        try:
+            timeout_seconds(timeout)
+        except ValueError as err:
+            raise UserError(f"timeout {timeout!r}: {err}") from None
+        # One client per port (wiiarm/port_lock.py): a second one would take
+        # the first one's replies and telemetry.
+        self._port_lock = PortLock.acquire(port)
+        try:
+            self._ser = self._open(port, baudrate, timeout)
+            self._sync()
+        except BaseException:
+            self.close()
+            raise
+
+    def _open(self, port, baudrate, timeout):
         try:
             ser = serial.serial_for_url(port, baudrate=baudrate, timeout=READ_SLICE,
                                         write_timeout=timeout, do_not_open=True)
+            if not is_url(port):
+                ser.exclusive = True   # an flock on the device: other programs see it too
             # Do not pull DTR/RTS: on ESP32 boards they drive EN/GPIO0.
             ser.dtr = False
             ser.rts = False
             ser.open()
         except (serial.SerialException, OSError, ValueError) as err:
+            if "exclusively lock" in str(err):
+                raise PortBusy(f"port busy: another program has {port} open (exclusively)") from None
             raise UserError(f"cannot open {port}: {err}") from err
-        self._ser = ser
+        return ser
         self._sync()
 
     # --- connection -------------------------------------------------------
 
     def close(self):
         with self._lock:
-            if self._ser is not None:
-                try:
-                    self._ser.close()
-                finally:
-                    self._ser = None
+            try:
+                if self._ser is not None:
+                    try:
+                        self._ser.close()
+                    finally:
+                        self._ser = None
+            finally:
+                if self._port_lock is not None:
+                    self._port_lock.release()
+                    self._port_lock = None
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+    def __del__(self):  # a Device dropped unclosed lets go of its port
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001  (interpreter shutdown: nothing to report to)
+            pass
 
     def _sync(self):
         """Takes what is already waiting (a boot event, telemetry streaming
@@ -489,6 +527,18 @@ class Device:
 
 # --- CLI helpers ----------------------------------------------------------
 
+def default_timeout() -> float:
+    """The reply timeout when none is given: $WIIARM_TIMEOUT, else
+    DEFAULT_TIMEOUT. A bad value is an error naming the variable."""
+    text = os.environ.get(TIMEOUT_ENV)
+    if not text:
+        return DEFAULT_TIMEOUT
+    try:
+        return timeout_seconds(text)
+    except argparse.ArgumentTypeError as err:
+        raise UserError(f"{TIMEOUT_ENV}={text}: {err}") from None
+
+
 def port_options() -> argparse.ArgumentParser:
     """Parent parser adding --port/--timeout to a device subcommand."""
     p = argparse.ArgumentParser(add_help=False)
@@ -496,8 +546,9 @@ def port_options() -> argparse.ArgumentParser:
     g.add_argument("--port", "-p", default=os.environ.get(PORT_ENV),
                    help=f"serial port or pyserial URL (/dev/ttyUSB0, /dev/pts/N, socket://HOST:PORT); "
                         f"default ${PORT_ENV}")
-    g.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="S",
-                   help=f"seconds to wait for a reply (default {DEFAULT_TIMEOUT:g})")
+    g.add_argument("--timeout", type=timeout_seconds, default=None, metavar="S",
+                   help=f"seconds to wait for a reply (default ${TIMEOUT_ENV} or {DEFAULT_TIMEOUT:g}; "
+                        f"at most {MAX_TIMEOUT:g})")
     return p
 
 

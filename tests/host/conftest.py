@@ -8,13 +8,23 @@ module (twin_fixtures.py); what is here runs the twin in fast mode only.
     session_log     one such log, shared: connect, tilt, a parameter change, d-pad
 """
 
+import os
 import shutil
+import signal
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
 from wiiarm import cli, paths, twin
+
+# A suite started from a background job (`pytest &`, `(trap '' INT; ...)`)
+# inherits SIGINT ignored, and so would every program a test starts: a test
+# that stops `wiiarm view` or `record` with Ctrl-C (SIGINT) would then wait
+# for nothing. Restored here, once, for every child of every test (an
+# ignored signal is inherited across exec, a handler is not).
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 # Connects after the recording starts, so the replay runs free from the
 # connection; tilts, changes a parameter and drives the target with the d-pad.
@@ -32,6 +42,22 @@ SESSION_SCRIPT = """\
 5.5 tilt 0 0 over 0.3
 6.0 end
 """
+
+
+# A reply timeout is a hang guard in the tests, never a judgement: on a
+# loaded machine (two CPU burners beside the suite) a twin's reply can come
+# seconds late, and the default 2 s turned that into a failure (a late reply
+# then taken by the next command). Tests of the timeout give theirs.
+os.environ.setdefault("WIIARM_TIMEOUT", "60")
+
+
+@pytest.fixture(autouse=True)
+def _own_port_locks(tmp_path_factory, monkeypatch):
+    """Each test has its own port locks (wiiarm/port_lock.py): a Device a
+    test leaves open (the fake-port unit tests) does not hold its port
+    for the next test. Inside a test, and for the processes it starts,
+    the locks are as in real use."""
+    monkeypatch.setenv("WIIARM_LOCK_DIR", str(tmp_path_factory.mktemp("port-locks")))
 
 
 @pytest.fixture

@@ -14,12 +14,16 @@
 
 namespace wiiarm {
 
-// What a row's Cartesian and spherical cells need of the arm (a table
-// printed for one arm says so instead of offering them).
+// What a row needs of the arm. Wrist and tool yaw are about its Cartesian and
+// spherical cells (a table for one arm says so instead of offering them);
+// gripper and wrist rotate about the whole row (a table for an arm without
+// them drops it: firmware/src/twin/controls_table.h).
 enum ControlNeeds : uint8_t {
   kNeedsNothing = 0,
-  kNeedsWrist = 1u << 0,    // orientation hold: a wrist that points the tool
-  kNeedsToolYaw = 1u << 1,  // a wrist that also turns the tool's yaw (not the waist)
+  kNeedsWrist = 1u << 0,        // orientation hold: a wrist that points the tool
+  kNeedsToolYaw = 1u << 1,      // a wrist that also turns the tool's yaw (not the waist)
+  kNeedsGripper = 1u << 2,      // the arm file's gripper
+  kNeedsWristRotate = 1u << 3,  // the arm file's wrist_rotate joint
 };
 
 // One row of a controls table: the control and what it does in each mode.
@@ -56,6 +60,12 @@ struct DeviceMapping {
   void (*rates)(const DeviceInputs& in, const MapContext& ctx, OperatorIntent& out);
   const ControlRow* rows;
   size_t row_count;
+  // The device sends a report at a steady rate whatever is held (a Nunchuk's
+  // extension data, every gamepad), so a silence while any control is held
+  // is a lost link, not a control held still (the governor's silence rule,
+  // firmware/lib/governor/src/wiiarm/silence_rule.h). A Wii Remote alone
+  // streams only in accelerometer mode: uses_tilt with accel data says so.
+  bool streams = false;
 };
 
 // The mapping of a device; nullptr for kNone or an unknown value.

@@ -13,9 +13,9 @@ const ControlRow kRows[] = {
     {"left stick up / down", "x: forward + / back -", "radius r: out + / in -", "joint_mode[2] + / -"},
     {"left stick left / right", "y: left + / right -", "theta: CCW from above + / CW -", "joint_mode[0] + / -"},
     {"right stick up / down", "z: up + / down -", "phi elevation: up + / down -", "joint_mode[1] + / -"},
-    {"right stick right / left", "wrist rotate + / -", "wrist rotate + / -", "wrist rotate + / -"},
+    {"right stick right / left", "wrist rotate + / -", "wrist rotate + / -", "wrist rotate + / -", kNeedsWristRotate},
     {"L2 / R2 (pull)", "gripper open / close, faster the further pulled", "gripper open / close, faster the further pulled",
-     "gripper open / close, faster the further pulled"},
+     "gripper open / close, faster the further pulled", kNeedsGripper},
     {"L1 / R1 (hold)", "-", "-", "joint_mode[3] - / +"},
     {"d-pad up / down, orientation hold on", "tool pitch: up + / down -", "tool pitch: up + / down -", "-", kNeedsWrist},
     {"d-pad left / right, orientation hold on", "tool yaw: left + / right -", "tool yaw: left + / right -", "-", kNeedsWrist | kNeedsToolYaw},
@@ -66,7 +66,7 @@ void rates(const DeviceInputs& in, const MapContext& ctx, OperatorIntent& o) {
 
 extern const DeviceMapping kGamepadMapping = {
     InputDevice::kGamepad, "Gamepad", false, 0u, &actions, nullptr, &analogHeld, &rates,
-    kRows, sizeof(kRows) / sizeof(kRows[0]),
+    kRows, sizeof(kRows) / sizeof(kRows[0]), true,
 };
 
 }  // namespace wiiarm

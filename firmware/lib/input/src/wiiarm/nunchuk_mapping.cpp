@@ -16,8 +16,8 @@ const ControlRow kRows[] = {
     {"C / Z (hold)", "z: up + / down -", "phi elevation: up + / down -", "joint_mode[1] + / -"},
     {"tilt pitch (nose up +; with the accelerometer)", "z: up +", "phi elevation: up +", "joint_mode[1] +"},
     {"d-pad up / down, orientation hold on", "tool pitch: up + / down -", "tool pitch: up + / down -", "-", kNeedsWrist},
-    {"d-pad right / left", "wrist rotate + / -", "wrist rotate + / -", "wrist rotate + / -"},
-    {"A / B (hold)", "gripper open / close", "gripper open / close", "gripper open / close"},
+    {"d-pad right / left", "wrist rotate + / -", "wrist rotate + / -", "wrist rotate + / -", kNeedsWristRotate},
+    {"A / B (hold)", "gripper open / close", "gripper open / close", "gripper open / close", kNeedsGripper},
     {"1", "re-center target on the end effector", "re-center target on the end effector", "joint_mode[3] -"},
     {"2", "orientation hold on / off", "orientation hold on / off", "joint_mode[3] +", kNeedsWrist},
     {"1 (held) + tilt, orientation hold on", kAimText, kAimText, "-", kNeedsWrist},
@@ -55,7 +55,7 @@ void rates(const DeviceInputs& in, const MapContext& ctx, OperatorIntent& o) {
 
 extern const DeviceMapping kNunchukMapping = {
     InputDevice::kWiiNunchuk, "Wii Remote + Nunchuk", true, kBtnA | kBtnB, &wiiActions, &wiiAiming,
-    &analogHeld, &rates, kRows, sizeof(kRows) / sizeof(kRows[0]),
+    &analogHeld, &rates, kRows, sizeof(kRows) / sizeof(kRows[0]), true,
 };
 
 }  // namespace wiiarm

@@ -1,4 +1,4 @@
-// One weighted damped least squares step (SPEC section 2, eqs. 3.14 and 3.24)
+// One weighted damped least squares step (the thesis' eqs. 3.14 and 3.24)
 // for a task of M rows, M a template parameter:
 //
 //   dq = W^-1 J^T (J W^-1 J^T + lambda^2 I_M)^-1 dX
@@ -289,9 +289,12 @@ class WdlsSolver final : public IkEngine {
     }
 
     // Per-joint speed limits: scale the whole step so its direction is kept.
+    // Only a joint over its limit can raise the scale (|dq| <= max gives a
+    // ratio <= 1), so only those pay for a division (a library call on the
+    // ESP32): the same scale, bit for bit, with none on most steps.
     float scale = 1.f;
     for (int i = 0; i < N; ++i) {
-      if (prm.max_step[i] > 0.f) {
+      if (prm.max_step[i] > 0.f && std::fabs(dq[i]) > prm.max_step[i]) {
         const float s = std::fabs(dq[i]) / prm.max_step[i];
         if (s > scale) scale = s;
       }
