@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app_session.h"
+#include "arm_ref.h"
 #include "array_io.h"
 #include "bindings.h"
 #include "wiiarm/dictionary.h"
@@ -24,6 +25,13 @@
 namespace wiiarm::host {
 
 namespace {
+
+// The session's arm from a binding's `arm` argument (a name or an ArmData).
+void setArm(SessionOptions& o, nb::handle arm) {
+  const ArmRef ref = armRef(arm);
+  o.arm = ref.arm->name;
+  o.runtime_arm = ref.runtime;
+}
 
 template <typename T>
 using In1 = nb::ndarray<const T, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
@@ -174,7 +182,7 @@ struct TickColumns {
 
 class PyApp {
  public:
-  PyApp(const std::string& arm, std::optional<nb::bytes> settings, bool pair, int64_t console_baud,
+  PyApp(nb::handle arm, std::optional<nb::bytes> settings, bool pair, int64_t console_baud,
         bool serial, bool pwm, int pwm_outputs, int64_t start_ms, std::optional<std::string> script,
         std::optional<nb::bytes> pairing, std::tuple<int64_t, int64_t> slow_ticks) {
     SessionOptions o;
@@ -183,7 +191,7 @@ class PyApp {
       throw nb::value_error("slow_ticks: (every, us) with every >= 0 ticks and 0 <= us <= 10 s");
     o.slow_tick_every = static_cast<uint32_t>(every);
     o.slow_tick_us = static_cast<uint32_t>(us);
-    o.arm = arm;
+    setArm(o, arm);
     if (settings) {
       o.has_settings = true;
       const auto* p = static_cast<const uint8_t*>(settings->data());
@@ -357,13 +365,13 @@ const T* column(const nb::dict& cols, const char* name, size_t n, size_t width =
   return a.data();
 }
 
-nb::dict replayRecording(const std::string& arm, nb::bytes snapshot, nb::dict inputs,
+nb::dict replayRecording(nb::handle arm, nb::bytes snapshot, nb::dict inputs,
                          const std::vector<std::tuple<uint32_t, uint32_t, std::string>>& commands,
                          const std::vector<std::string>& overrides, const std::vector<std::string>& overridden,
                          const std::vector<std::string>& skipped,
                          const std::vector<std::tuple<uint32_t, nb::bytes>>& checkpoints) {
   SessionOptions o;
-  o.arm = arm;
+  setArm(o, arm);
   o.console_baud = 0;
   o.serial = false;  // the servo outputs are not replayed (PROTOCOL.md section 7)
   o.pwm = false;
@@ -462,12 +470,14 @@ void bindApp(nb::module_& m) {
                     "run_ticks); with `script` (a .wiis file, docs/twin.md) run_script plays it\n"
                     "as the twin's fast mode does. Outputs accumulate until taken: every call\n"
                     "that runs the loop returns what it produced (see take()).")
-      .def(nb::init<const std::string&, std::optional<nb::bytes>, bool, int64_t, bool, bool, int, int64_t,
+      .def(nb::init<nb::handle, std::optional<nb::bytes>, bool, int64_t, bool, bool, int, int64_t,
                     std::optional<std::string>, std::optional<nb::bytes>, std::tuple<int64_t, int64_t>>(),
            "arm"_a = "lynx6", "settings"_a = nb::none(), "pair"_a = false, "console_baud"_a = int64_t(kConsoleBaud),
            "serial"_a = true, "pwm"_a = true, "pwm_outputs"_a = 16, "start_ms"_a = 0, "script"_a = nb::none(),
            "pairing"_a = nb::none(), "slow_ticks"_a = std::make_tuple(int64_t(0), int64_t(0)),
            "arm: used when `settings` (a stored settings record, bytes) is absent or unusable;\n"
+           "a compiled arm's name or an ArmData (an arm file read at run time, which the\n"
+           "settings may then name as well).\n"
            "pairing: the stored pairing record (bytes), kept apart from the settings.\n"
            "pair: the pairing button is held at boot. console_baud: the link the telemetry\n"
            "budget assumes (0: unlimited). serial/pwm: which servo outputs are attached.\n"

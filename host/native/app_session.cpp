@@ -27,10 +27,15 @@ AppSession::AppSession(const SessionOptions& options)
       fed_(clock_, capture_),
       port_(clock_, capture_),
       serial_(clock_, capture_),
-      pwm_(clock_, capture_) {
-  if (!findArm(opt_.arm.c_str())) {
+      pwm_(clock_, capture_),
+      arms_(compiledArms()) {
+  if (opt_.runtime_arm) {
+    if (!arms_.put(opt_.runtime_arm->arm)) throw std::invalid_argument("no room for another arm in the registry");
+    opt_.arm = opt_.runtime_arm->arm.name;
+  }
+  if (!arms_.find(opt_.arm.c_str())) {
     std::string known;
-    for (int i = 0; i < armCount(); ++i) known += std::string(i ? ", " : "") + armAt(i).name;
+    for (int i = 0; i < arms_.count(); ++i) known += std::string(i ? ", " : "") + arms_.at(i).name;
     throw std::invalid_argument("unknown arm '" + opt_.arm + "' (known: " + known + ")");
   }
   if (opt_.has_settings) {
@@ -57,6 +62,7 @@ AppSession::AppSession(const SessionOptions& options)
   AppPorts ports{clock_, *remote, port_, store_, opt_.serial ? &serial_ : nullptr,
                  opt_.pwm ? &pwm_ : nullptr, opt_.pwm_outputs};
   AppInfo info{kFirmwareVersion, opt_.arm.c_str(), opt_.console_baud};
+  info.arms = &arms_;
   app_ = std::make_unique<Application>(ports, info);
   app_->begin(opt_.pair);
 }

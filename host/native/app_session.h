@@ -21,11 +21,16 @@
 #include "memory_ports.h"
 #include "scripted_remote.h"
 #include "wiiarm/application.h"
+#include "wiiarm/arm_registry.h"
+#include "wiiarm/arm_text.h"
 
 namespace wiiarm::host {
 
 struct SessionOptions {
   std::string arm = "lynx6";        // used when the settings do not name a valid arm
+  // An arm read at run time (arm_text.h): the session's registry holds it
+  // beside the compiled ones (replacing one of its name); `arm` is its name.
+  std::shared_ptr<const RuntimeArm> runtime_arm;
   bool has_settings = false;        // false: nothing stored (defaults of `arm`)
   std::vector<uint8_t> settings;    // a stored settings record (as the device keeps it)
   bool has_pairing = false;         // the pairing record (StoreKey::kPairing), stored apart
@@ -172,6 +177,7 @@ class AppSession {
   size_t script_log_taken_ = 0;
   std::FILE* script_log_ = nullptr;
   std::unique_ptr<twin::ScriptedRemote> script_;
+  ArmRegistry arms_;  // the compiled arms and opt_.runtime_arm; outlives app_
   std::unique_ptr<Application> app_;
 };
 

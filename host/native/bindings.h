@@ -7,6 +7,7 @@
 
 namespace wiiarm::host {
 
+void bindArm(nanobind::module_& m);     // arm_bindings.cpp
 void bindSolver(nanobind::module_& m);  // solver_bindings.cpp
 void bindApp(nanobind::module_& m);     // app_bindings.cpp
 void bindLog(nanobind::module_& m);     // log_bindings.cpp

@@ -12,6 +12,7 @@ NB_MODULE(_native, m) {
   m.attr("__version__") = WIIARM_PACKAGE_VERSION;
   m.attr("MAX_JOINTS") = wiiarm::kMaxJoints;
   m.attr("CONSOLE_BAUD") = wiiarm::kConsoleBaud;
+  wiiarm::host::bindArm(m);
   wiiarm::host::bindSolver(m);
   wiiarm::host::bindApp(m);
   wiiarm::host::bindLog(m);

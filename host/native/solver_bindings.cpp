@@ -11,6 +11,7 @@
 #include <cmath>
 #include <string>
 
+#include "arm_ref.h"
 #include "array_io.h"
 #include "bindings.h"
 #include "wiiarm/arm_model.h"
@@ -19,14 +20,6 @@
 namespace wiiarm::host {
 
 namespace {
-
-const ArmDescriptor& armNamed(const std::string& name) {
-  const ArmDescriptor* arm = findArm(name.c_str());
-  if (arm) return *arm;
-  std::string known;
-  for (int i = 0; i < armCount(); ++i) known += std::string(i ? ", " : "") + armAt(i).name;
-  throw nb::value_error(("unknown arm '" + name + "' (known: " + known + ")").c_str());
-}
 
 nb::list floats(const float* v, int n) {
   nb::list out;
@@ -62,7 +55,7 @@ struct ArmIkParams {
 
 class Solver {
  public:
-  explicit Solver(const std::string& arm) : arm_(armNamed(arm)), solver_(arm_) {}
+  explicit Solver(const ArmRef& arm) : ref_(arm), arm_(*ref_.arm), solver_(arm_) {}
 
   const ArmDescriptor& arm() const { return arm_; }
   int joints() const { return arm_.joints; }
@@ -180,6 +173,7 @@ class Solver {
                              arm_.name + " has " + std::to_string(joints())).c_str());
   }
 
+  ArmRef ref_;  // keeps a run-time arm alive
   const ArmDescriptor& arm_;
   ArmSolver solver_;
 };
@@ -257,7 +251,7 @@ void bindSolver(nb::module_& m) {
     for (int i = 0; i < armCount(); ++i) out.append(armAt(i).name);
     return out;
   }, "Names of the arms compiled into this build (the generated descriptors).");
-  m.def("arm_info", [](const std::string& name) { return armInfo(armNamed(name)); }, "name"_a,
+  m.def("arm_info", [](nb::handle arm) { return armInfo(*armRef(arm).arm); }, "arm"_a,
         "The generated descriptor of an arm as a dict: joints (name, type, dh, limits, home,\n"
         "max_speed, servo calibration), tool, gripper, teleop defaults, dh_hash. SI units.");
 
@@ -321,7 +315,8 @@ void bindSolver(nb::module_& m) {
                      "The firmware's fixed-size float WDLS solver for one arm (firmware/lib/solver).\n"
                      "Joint values in rad (m for prismatic joints); results are float64 arrays\n"
                      "holding the solver's float32 values exactly.")
-      .def(nb::init<const std::string&>(), "arm"_a)
+      .def("__init__", [](Solver* self, nb::handle arm) { new (self) Solver(armRef(arm)); }, "arm"_a,
+           "arm: a compiled arm's name or an ArmData (an arm file read at run time).")
       .def_prop_ro("name", [](const Solver& s) { return std::string(s.arm().name); })
       .def_prop_ro("joints", &Solver::joints)
       .def_prop_ro("info", [](const Solver& s) { return armInfo(s.arm()); }, "arm_info() of this arm")
@@ -361,7 +356,7 @@ void bindSolver(nb::module_& m) {
   // Benchmark hook (docs/benchmarks.md): the same FK + Jacobian call from
   // C++, to tell the binding's overhead from the solver's own time.
   m.def("_bench_fk_jacobian_cpp", [](const std::string& arm, nb::handle q_in, int calls) {
-    Solver s(arm);
+    Solver s(compiledArm(arm.c_str()));
     JointArray q = jointArray(q_in, "q", s.joints());
     float p[3], jac[3 * kMaxJoints];
     volatile float sink = 0;

@@ -90,14 +90,14 @@ void fuzzConsole(const uint8_t* data, size_t size) {
 
 void checkAccepted(const uint8_t* buf, size_t len) {
   Settings s;
-  if (decodeSettings(buf, len, &findArm, s) != LoadResult::kOk) return;
+  if (decodeSettings(buf, len, &compiledArms(), s) != LoadResult::kOk) return;
   const ArmDescriptor* arm = findArm(s.arm);
   check(arm != nullptr, "accepted record names no arm");
   check(ParamTable(*arm).validate(s, nullptr) == ParamError::kOk, "accepted record invalid");
   uint8_t again[kSettingsMaxRecord];
   const size_t n = encodeSettings(s, again, sizeof again);
   Settings s2;
-  check(n > 0 && decodeSettings(again, n, &findArm, s2) == LoadResult::kOk, "re-encoding refused");
+  check(n > 0 && decodeSettings(again, n, &compiledArms(), s2) == LoadResult::kOk, "re-encoding refused");
   check(std::memcmp(again, buf, n) == 0, "re-encoding differs");
 }
 

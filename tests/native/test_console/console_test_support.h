@@ -151,9 +151,7 @@ inline ConsoleConfig registryConfig() {
   ConsoleConfig c;
   c.firmware_version = "0.1.0-test";
   c.baud = kConsoleBaud;
-  c.find_arm = &findArm;
-  c.arm_count = &armCount;
-  c.arm_at = &armAt;
+  c.arms = &compiledArms();
   return c;
 }
 

@@ -25,7 +25,7 @@ Blob encode(const Settings& s) {
   return b;
 }
 
-LoadResult decode(const Blob& b, Settings& out) { return decodeSettings(b.data(), b.size(), &findArm, out); }
+LoadResult decode(const Blob& b, Settings& out) { return decodeSettings(b.data(), b.size(), &compiledArms(), out); }
 
 uint32_t get32(const Blob& b, size_t at) {
   return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 | uint32_t(b[at + 3]) << 24;
@@ -115,7 +115,7 @@ TEST(SettingsRecord, CorruptRecordGivesDefaultsAndAWarning) {
   Settings out;
   const ArmDescriptor* arm = nullptr;
   const ArmDescriptor& fallback = *findArm("workpartner");
-  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &findArm, fallback, out, arm), LoadResult::kBadCrc);
+  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &compiledArms(), fallback, out, arm), LoadResult::kBadCrc);
   ASSERT_EQ(arm, &fallback);
   // By value: padding inside TeleopConfig is not part of the contract.
   expectSameValues(ParamTable(fallback), out, defaultSettings(fallback));
@@ -132,7 +132,7 @@ TEST(SettingsRecord, InvalidButReadableRecordKeepsItsArm) {
   reseal(b);
   Settings out;
   const ArmDescriptor* arm = nullptr;
-  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &findArm, test::lynx(), out, arm), LoadResult::kInvalidValue);
+  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &compiledArms(), test::lynx(), out, arm), LoadResult::kInvalidValue);
   EXPECT_STREQ(arm->name, "kesla2024");  // the servos wired are the Kesla's
   EXPECT_STREQ(out.arm, "kesla2024");
 }
@@ -140,9 +140,9 @@ TEST(SettingsRecord, InvalidButReadableRecordKeepsItsArm) {
 TEST(SettingsRecord, Truncated) {
   const Blob good = encode(defaultSettings(test::lynx()));
   Settings out;
-  EXPECT_EQ(decodeSettings(good.data(), 0, &findArm, out), LoadResult::kEmpty);
+  EXPECT_EQ(decodeSettings(good.data(), 0, &compiledArms(), out), LoadResult::kEmpty);
   for (size_t n = 1; n < good.size(); ++n)
-    EXPECT_EQ(decodeSettings(good.data(), n, &findArm, out), LoadResult::kTruncated) << n;
+    EXPECT_EQ(decodeSettings(good.data(), n, &compiledArms(), out), LoadResult::kTruncated) << n;
   // Trailing bytes (a store handing back its whole buffer) are ignored.
   Blob longer = good;
   longer.resize(good.size() + 17, 0xEE);

@@ -99,7 +99,7 @@ TEST(SettingsV1, EveryRecordOfThePreviousFirmwareLoadsWithEveryValue) {
     ASSERT_GT(expected.size(), 50u);
     Settings s;
     LoadDetail d;
-    ASSERT_EQ(decodeSettings(b.data(), b.size(), &findArm, s, &d), LoadResult::kMigrated);
+    ASSERT_EQ(decodeSettings(b.data(), b.size(), &compiledArms(), s, &d), LoadResult::kMigrated);
     EXPECT_EQ(d.version, 1);
     EXPECT_TRUE(d.has_paired);
     EXPECT_EQ(d.paired, v.paired);
@@ -150,7 +150,7 @@ TEST(SettingsV1, BootMigratesKeepsTheOldRecordUntilSaveAndMovesThePairingFlag) {
   EXPECT_NE(port.out.find("ok saved"), std::string::npos) << port.out;
   Settings s2;
   LoadDetail d2;
-  ASSERT_EQ(decodeSettings(r.store.blob.data(), r.store.blob.size(), &findArm, s2, &d2), LoadResult::kOk);
+  ASSERT_EQ(decodeSettings(r.store.blob.data(), r.store.blob.size(), &compiledArms(), s2, &d2), LoadResult::kOk);
   EXPECT_EQ(d2.version, kSettingsVersion);
   EXPECT_FLOAT_EQ(s2.lambda, 0.08f);
   // Reboot: the new record and the flag from its key.
@@ -173,7 +173,7 @@ TEST(SettingsV1, ACorruptedVersion1RecordIsStillRefused) {
   Blob b = readFile(vectorPath("workpartner_v1.bin"));
   b[40] ^= 0x10;
   Settings s;
-  EXPECT_EQ(decodeSettings(b.data(), b.size(), &findArm, s), LoadResult::kBadCrc);
+  EXPECT_EQ(decodeSettings(b.data(), b.size(), &compiledArms(), s), LoadResult::kBadCrc);
 }
 
 // --- a record this firmware cannot use is never overwritten --------------
@@ -394,19 +394,17 @@ TEST(Params, StatusAndTelemetryReportTheRateTheLoopRuns) {
 
 // --- a non-ASCII arm title in `arms` -------------------------------------
 
-ArmDescriptor g_titled;
-int oneArm() { return 1; }
-const ArmDescriptor& titledArm(int) { return g_titled; }
 
 TEST(Console, ArmsReplyCarriesANonAsciiTitleIntact) {
-  g_titled = test::lynx();
-  g_titled.title = "Ty\303\266kalu \342\200\223 Kesla";  // "Työkalu – Kesla", as the generator writes it
+  ArmDescriptor titled = test::lynx();
+  titled.title = "Ty\303\266kalu \342\200\223 Kesla";  // "Työkalu – Kesla", as the generator writes it
   test::FakePort port;
   test::FakeStore store;
   test::FakeDelegate del;
   ConsoleConfig cfg = test::registryConfig();
-  cfg.arm_count = &oneArm;
-  cfg.arm_at = &titledArm;
+  ArmRegistry one;
+  one.put(titled);
+  cfg.arms = &one;
   Console c(port, store, del, cfg, test::lynx());
   c.begin(0);
   port.clear();

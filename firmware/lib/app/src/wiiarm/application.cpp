@@ -4,24 +4,23 @@
 #include <cstdio>
 #include <cstring>
 
-#include "wiiarm/arm_registry.h"
 
 namespace wiiarm {
 
 namespace {
 
+const ArmRegistry& armsOf(const AppInfo& info) { return info.arms ? *info.arms : compiledArms(); }
+
 const ArmDescriptor& fallbackArm(const AppInfo& info) {
-  const ArmDescriptor* arm = findArm(info.default_arm);
-  return arm ? *arm : armAt(0);
+  const ArmDescriptor* arm = armsOf(info).find(info.default_arm);
+  return arm ? *arm : armsOf(info).at(0);
 }
 
 ConsoleConfig consoleConfig(const AppInfo& info) {
   ConsoleConfig c;
   c.firmware_version = info.firmware_version;
   c.baud = info.console_baud;
-  c.find_arm = &findArm;
-  c.arm_count = &armCount;
-  c.arm_at = &armAt;
+  c.arms = &armsOf(info);
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "wiiarm/arm_model.h"
+#include "wiiarm/arm_registry.h"
 #include "wiiarm/console.h"
 #include "wiiarm/hal.h"
 #include "wiiarm/in_place.h"
@@ -34,6 +35,10 @@ struct AppInfo {
   // was erased at boot, settings and pairings lost); listed in status
   // warnings. nullptr: nothing. A static string.
   const char* platform_warning = nullptr;
+  // The arms this application may run (default_arm is one of them, or the
+  // first); nullptr: the ones compiled in. Host tools pass a registry that
+  // holds an arm read from its file at run time. Must outlive the application.
+  const ArmRegistry* arms = nullptr;
 };
 
 // Counters for status, telemetry health records and benchmarks.

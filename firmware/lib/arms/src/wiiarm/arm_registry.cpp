@@ -2,19 +2,39 @@
 
 #include <cstring>
 
-#include "wiiarm/generated/all_arms.h"
-
 namespace wiiarm {
 
-int armCount() { return kArmCount; }
+namespace {
 
-const ArmDescriptor& armAt(int index) { return *kAllArms[index]; }
+constexpr ArmRegistry kCompiled(kAllArms, kArmCount);
 
-const ArmDescriptor* findArm(const char* name) {
+}  // namespace
+
+bool ArmRegistry::put(const ArmDescriptor& arm) {
+  for (int i = 0; i < count_; ++i) {
+    if (std::strcmp(arms_[i]->name, arm.name) == 0) {
+      arms_[i] = &arm;
+      return true;
+    }
+  }
+  if (count_ >= kCapacity) return false;
+  arms_[count_++] = &arm;
+  return true;
+}
+
+const ArmDescriptor* ArmRegistry::find(const char* name) const {
   if (name == nullptr) return nullptr;
-  for (int i = 0; i < kArmCount; ++i)
-    if (std::strcmp(kAllArms[i]->name, name) == 0) return kAllArms[i];
+  for (int i = 0; i < count_; ++i)
+    if (std::strcmp(arms_[i]->name, name) == 0) return arms_[i];
   return nullptr;
 }
+
+const ArmRegistry& compiledArms() { return kCompiled; }
+
+int armCount() { return kCompiled.count(); }
+
+const ArmDescriptor& armAt(int index) { return kCompiled.at(index); }
+
+const ArmDescriptor* findArm(const char* name) { return kCompiled.find(name); }
 
 }  // namespace wiiarm

@@ -33,7 +33,7 @@ LoadResult Console::begin(uint32_t now_ms) {
   const ArmDescriptor* arm = fallback_;
   Settings s;
   LoadDetail detail;
-  const LoadResult r = loadOrDefaults(buf, n, config_.find_arm, *fallback_, s, arm, &detail);
+  const LoadResult r = loadOrDefaults(buf, n, config_.arms, *fallback_, s, arm, &detail);
   arm_ = arm;
   std::memcpy(&settings_, &s, sizeof settings_);
   table_ = ParamTable(*arm_);
@@ -195,7 +195,7 @@ void Console::countChange(const char* line) {
 
 bool Console::restoreState(const WireBytes& record, bool paired, uint32_t changes, TextOut* why) {
   Settings s;
-  const LoadResult r = decodeSettings(record.data, record.len, config_.find_arm, s);
+  const LoadResult r = decodeSettings(record.data, record.len, config_.arms, s);
   if (!usable(r)) {
     if (why) {
       why->raw("its settings record does not load here (");
@@ -206,7 +206,7 @@ bool Console::restoreState(const WireBytes& record, bool paired, uint32_t change
     }
     return false;
   }
-  const ArmDescriptor* arm = config_.find_arm(s.arm);
+  const ArmDescriptor* arm = config_.arms->find(s.arm);
   applySettings(s, *arm);
   settings_.paired = paired;
   changes_ = changes;

@@ -81,10 +81,9 @@ class ConsoleDelegate {
 struct ConsoleConfig {
   const char* firmware_version = "";
   uint32_t baud = kConsoleBaud;  // link speed for the telemetry budget; 0 = unknown (no budget)
-  // Normally findArm, armCount and armAt of arm_registry.h.
-  ArmFinder find_arm = nullptr;
-  int (*arm_count)() = nullptr;
-  const ArmDescriptor& (*arm_at)(int) = nullptr;
+  // The arms `arm` may switch to and a stored record may name (normally
+  // compiledArms(); host tools add an arm read at run time).
+  const ArmRegistry* arms = nullptr;
 };
 
 class Console {

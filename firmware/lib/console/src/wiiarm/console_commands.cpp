@@ -148,7 +148,7 @@ void ConsoleCommands::load(Console& c, int, char**) {
   const size_t n = c.store_.load(StoreKey::kSettings, buf, sizeof buf);
   Settings s;
   LoadDetail detail;
-  const LoadResult r = decodeSettings(buf, n, c.config_.find_arm, s, &detail);
+  const LoadResult r = decodeSettings(buf, n, c.config_.arms, s, &detail);
   if (!usable(r)) {
     // Keep what is running: a bad record must not wipe live tuning.
     char msg[160];
@@ -160,7 +160,7 @@ void ConsoleCommands::load(Console& c, int, char**) {
     c.replyErr("load_failed", msg);
     return;
   }
-  const ArmDescriptor* arm = c.config_.find_arm(s.arm);
+  const ArmDescriptor* arm = c.config_.arms->find(s.arm);
   c.applySettings(s, *arm);
   c.stored_ = r;
   c.setWarning(r, detail);
@@ -188,7 +188,7 @@ void ConsoleCommands::defaults(Console& c, int, char**) {
 }
 
 void ConsoleCommands::arm(Console& c, int argc, char** argv) {
-  const ArmDescriptor* a = c.config_.find_arm ? c.config_.find_arm(argv[1]) : nullptr;
+  const ArmDescriptor* a = c.config_.arms ? c.config_.arms->find(argv[1]) : nullptr;
   if (a == nullptr) {
     c.replyErr("unknown_arm", "no such arm in this firmware (see arms)");
     return;
@@ -404,9 +404,9 @@ void ConsoleCommands::arms(Console& c, int, char**) {
   t.raw("{\"current\":");
   t.str(c.arm_->name);
   t.raw(",\"arms\":[");
-  const int n = c.config_.arm_count && c.config_.arm_at ? c.config_.arm_count() : 0;
+  const int n = c.config_.arms ? c.config_.arms->count() : 0;
   for (int i = 0; i < n; ++i) {
-    const ArmDescriptor& a = c.config_.arm_at(i);
+    const ArmDescriptor& a = c.config_.arms->at(i);
     if (i) t.ch(',');
     t.raw("{\"name\":");
     t.str(a.name);

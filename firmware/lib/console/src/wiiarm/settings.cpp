@@ -38,7 +38,7 @@ const ArmDescriptor* recordArm(const uint8_t* buf, size_t len, ArmFinder find) {
   record_frame::Frame f;
   if (read(buf, len, kSettingsMagic, f) != FrameResult::kOk || find == nullptr) return nullptr;
   char name[kArmNameSize];
-  return armName(f.payload, f.plen, name) ? find(name) : nullptr;
+  return armName(f.payload, f.plen, name) ? find->find(name) : nullptr;
 }
 
 LoadResult resultOf(FrameResult r) {
@@ -215,7 +215,7 @@ LoadResult decodeSettings(const uint8_t* buf, size_t len, ArmFinder find, Settin
   if (f.version == 0) return LoadResult::kOldVersion;
   char name[kArmNameSize];
   if (armName(f.payload, f.plen, name) == nullptr) return LoadResult::kInvalidValue;
-  const ArmDescriptor* arm = find ? find(name) : nullptr;
+  const ArmDescriptor* arm = find ? find->find(name) : nullptr;
   if (arm == nullptr) return LoadResult::kUnknownArm;
   if (f.version == 1) return settings_v1::decode(f.payload, f.plen, *arm, out, &d);
   return decodeCurrent(f.payload, f.plen, *arm, out);
@@ -225,7 +225,7 @@ LoadResult loadOrDefaults(const uint8_t* buf, size_t len, ArmFinder find, const 
                           Settings& out, const ArmDescriptor*& arm, LoadDetail* detail) {
   const LoadResult r = decodeSettings(buf, len, find, out, detail);
   if (usable(r)) {
-    arm = find(out.arm);
+    arm = find->find(out.arm);
     return r;
   }
   // A readable record names the arm the user chose: its defaults beat the

@@ -23,6 +23,7 @@
 #include <cstdint>
 
 #include "wiiarm/arm_descriptor.h"
+#include "wiiarm/arm_registry.h"
 #include "wiiarm/ik_engine.h"
 #include "wiiarm/output_kinds.h"  // OutputKind, kOutputKindCount, outputKindName
 #include "wiiarm/teleop_config.h"
@@ -113,7 +114,8 @@ struct LoadDetail {
   char adjusted[112] = "";  // values the migration had to change: "in.timeout 0 -> 300, ..."
 };
 
-using ArmFinder = const ArmDescriptor* (*)(const char* name);
+// The arms a record may name (arm_registry.h); nullptr: none.
+using ArmFinder = const ArmRegistry*;
 
 // Record size for these settings (kSettingsMaxRecord bounds it).
 size_t settingsRecordSize(const Settings& s);

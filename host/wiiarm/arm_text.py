@@ -1,0 +1,112 @@
+"""An arm file as the run-time descriptor text the firmware's code reads
+(firmware/lib/arm_text/src/wiiarm/arm_text.h, format "wiiarm-arm-v1"): the
+way host tools run an arm without rebuilding the package. The values are
+those the header generator compiles in (arm_si.py, the one conversion), every
+float as the bits of its float32, so a run-time arm and a compiled one are
+the same descriptor (tests/host/test_runtime_arm.py compares the text with
+what the extension writes of each compiled arm, and the bytes the loop sends).
+
+`resolve(spec)` is what every `--arm` option takes: a compiled arm's name
+(`lynx6`) or the path of an arm file (`arms/so101.toml`, anything with a
+slash or ending in .toml)."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+from wiiarm.arm_si import ArmSI, si_of
+from wiiarm.armfile import Arm, load_arm
+from wiiarm.cli import UserError
+
+MAGIC = "wiiarm-arm-v1"
+
+
+def f32_hex(x: float) -> str:
+    """The float32 of x as 8 hex digits of its bits (-0.0 as 0.0, as the
+    generated headers write it)."""
+    try:
+        return struct.pack(">f", x + 0.0).hex()
+    except OverflowError as err:
+        raise UserError(f"{x!r} does not fit a float32") from err
+
+
+def render(arm: Arm) -> str:
+    """The descriptor text of a validated arm file; the field order is
+    visitArm() of arm_text.cpp."""
+    return render_si(si_of(arm))
+
+
+def render_si(a: ArmSI) -> str:
+    def floats(values):
+        return " ".join(f32_hex(v) for v in values)
+
+    lines = [MAGIC, f"name {a.name}", f"title {a.title}", f"joints {len(a.joints)}"]
+    for j in a.joints:
+        lines.append(" ".join([
+            "joint", j.name, "P" if j.prismatic else "R", floats(j.dh), str(int(j.limited)),
+            floats((j.min, j.max, j.home, j.max_speed)), str(j.channel), floats((j.q_a, j.q_b)),
+            str(j.raw_a), str(j.raw_b), str(j.us_a), str(j.us_b)]))
+    lines.append(f"tool {floats(a.tool)}")
+    g = a.gripper
+    lines.append(f"gripper {int(g.present)} {g.channel} {g.raw_open} {g.raw_closed} {g.us_open} {g.us_closed} "
+                 f"{f32_hex(g.speed)}")
+    d = a.defaults
+    lines.append(" ".join(["defaults", floats((d.lambda_, d.max_target_distance, d.linear_speed,
+                                                d.angular_speed, d.prismatic_speed)),
+                           floats(d.sphere_center), str(d.wrist_rotate), *map(str, d.joint_mode)]))
+    lines += [f"dh_hash {a.dh_hash:08x}", f"source_sha256 {a.source_sha256}", "end"]
+    return "\n".join(lines) + "\n"
+
+
+def is_path(spec: str) -> bool:
+    """An --arm value names a file (not a compiled arm) when it has a path
+    separator or ends in .toml."""
+    return "/" in spec or "\\" in spec or spec.endswith(".toml")
+
+
+@dataclass(frozen=True)
+class ResolvedArm:
+    """What an --arm value names. `native` is what the extension's Solver,
+    App, replay and arm_info take: the compiled arm's name, or an ArmData of
+    the file. `file` is the arm file (the checkout's or the package's copy of
+    a compiled arm, or the one given)."""
+    name: str
+    file: Arm
+    native: object
+    text: str | None  # the descriptor text of a run-time arm (None: compiled in)
+
+    @property
+    def runtime(self) -> bool:
+        return self.text is not None
+
+
+def resolve(spec: str, native=None) -> ResolvedArm:
+    """A compiled arm's name or an arm file's path, loaded and checked
+    (ArmFileError naming the file and field; UserError for an unknown name)."""
+    from wiiarm.paths import ARMS_DIR
+    if is_path(spec):
+        arm = load_arm(Path(spec))
+        text = render(arm)
+        if native is None:
+            native = _extension()
+        try:
+            data = native.ArmData(text)
+        except ValueError as err:  # what the firmware's code refuses that the loader let pass
+            raise UserError(f"{spec}: {err}") from err
+        return ResolvedArm(arm.name, arm, data, text)
+    path = ARMS_DIR / f"{spec}.toml"
+    if not path.is_file():
+        known = ", ".join(sorted(p.stem for p in ARMS_DIR.glob("*.toml")))
+        raise UserError(f"unknown arm {spec!r} (known: {known}; or give the path of an arm file, "
+                        f"e.g. --arm ./{spec}.toml)")
+    return ResolvedArm(spec, load_arm(path), spec, None)
+
+
+def _extension():
+    from wiiarm.native import NativeBuildError, extension
+    try:
+        return extension()
+    except NativeBuildError as err:
+        raise UserError(str(err)) from err
