@@ -12,6 +12,7 @@
 #include "array_io.h"
 #include "bindings.h"
 #include "scripted_remote.h"
+#include "arm_ref.h"
 #include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
 #include "wiiarm/bluepad32_gamepad_map.h"
@@ -82,6 +83,11 @@ const char* holdKindName(AxisHoldKind k) {
   }
   return "none";
 }
+
+const char* holdKindOf(const ArmDescriptor& arm) {
+  ArmSolver solver(arm);
+  return holdKindName(axisHoldGeometry(arm, solver.engine(), ikActiveMask(arm)).kind);
+}
 }  // namespace
 
 void bindRemote(nb::module_& m) {
@@ -122,11 +128,7 @@ void bindRemote(nb::module_& m) {
     nb::dict axes;
     for (const NamedBit& a : kAxes) axes[a.name] = a.bit;
     nb::dict hold;
-    for (int i = 0; i < armCount(); ++i) {
-      const ArmDescriptor& arm = armAt(i);
-      ArmSolver solver(arm);
-      hold[arm.name] = holdKindName(axisHoldGeometry(arm, solver.engine(), ikActiveMask(arm)).kind);
-    }
+    for (int i = 0; i < armCount(); ++i) hold[armAt(i).name] = holdKindOf(armAt(i));
     nb::dict d;
     d["devices"] = devices;
     d["leds"] = led_rows;
@@ -145,6 +147,9 @@ void bindRemote(nb::module_& m) {
      "(r, g, b)} a light-bar pad shows for a row's mask, 'lightbar_other' for any other; 'axes': {name:\n"
      "index} of a sample's axes, full scale 'axis_full_scale'; 'orientation_hold': {arm: none |\n"
      "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis.");
+  m.def("orientation_hold", [](nb::handle arm) { return holdKindOf(*armRef(arm).arm); }, "arm"_a,
+        "What orientation hold does on an arm (a compiled arm's name or an ArmData): none,\n"
+        "approach or free (tool_axis_hold.h).");
   m.def("accel_for_tilt", [](float pitch_deg, float roll_deg, float g_counts) {
     if (!(std::isfinite(pitch_deg) && std::isfinite(roll_deg) && std::isfinite(g_counts)))
       throw nb::value_error("accel_for_tilt: pitch, roll and gravity must be finite");

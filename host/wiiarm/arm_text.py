@@ -21,6 +21,9 @@ from wiiarm.armfile import Arm, load_arm
 from wiiarm.cli import UserError
 
 MAGIC = "wiiarm-arm-v1"
+# The help of every --arm option that takes a name or a file.
+ARM_HELP = ("a compiled arm (lynx6, kesla2024, workpartner) or the path of an arm file "
+            "(arms/NAME.toml, loaded at run time: no rebuild)")
 
 
 def f32_hex(x: float) -> str:
@@ -102,6 +105,35 @@ def resolve(spec: str, native=None) -> ResolvedArm:
         raise UserError(f"unknown arm {spec!r} (known: {known}; or give the path of an arm file, "
                         f"e.g. --arm ./{spec}.toml)")
     return ResolvedArm(spec, load_arm(path), spec, None)
+
+
+def native_arm(arm, native=None):
+    """What the extension takes for `arm`: a compiled arm's name, an arm
+    file's path (read at run time), a ResolvedArm or an ArmData as is."""
+    if isinstance(arm, ResolvedArm):
+        return arm.native
+    if isinstance(arm, (str, Path)):
+        return resolve(str(arm), native).native if is_path(str(arm)) else str(arm)
+    return arm
+
+
+def program_argument(resolved: ResolvedArm) -> tuple[str, int | None]:
+    """The ARM argument of the twin and kin programs (firmware/src/twin/
+    arm_argument.h) and the file descriptor to pass them: a compiled arm's
+    name as is; a run-time arm as @/dev/fd/N, a pipe holding its descriptor
+    text (nothing is written to disk; the pipe outlives an exec). The caller
+    passes the fd on (pass_fds) and closes it after starting the program."""
+    if not resolved.runtime:
+        return resolved.name, None
+    import os
+    data = resolved.text.encode("ascii")
+    read_end, write_end = os.pipe()
+    try:
+        os.write(write_end, data)  # a few hundred bytes: far below any pipe's buffer
+    finally:
+        os.close(write_end)
+    os.set_inheritable(read_end, True)
+    return f"@/dev/fd/{read_end}", read_end
 
 
 def _extension():

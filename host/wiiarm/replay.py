@@ -265,15 +265,17 @@ def prepare(log, overrides=None):
     return parts, commands, lines, sorted(overrides)
 
 
-def run(log, prepared, checkpoints=True):
+def run(log, prepared, checkpoints=True, arm=None):
     """Runs a prepared replay (prepare()); returns a Replay. Safe to call
-    from several threads at once (the native replay releases the GIL)."""
+    from several threads at once (the native replay releases the GIL).
+    arm: what the extension takes (an ArmData of the log's arm file, see
+    wiiarm.arm_text); default the compiled arm the log names."""
     from wiiarm.native import extension
     native = extension()
     parts, commands, lines, overridden = prepared
     rec = log.records
     inp = rec.inputs
-    arm = log.header["arm"]
+    arm = log.header["arm"] if arm is None else arm
     cols, errors, checks = [], [], []
     snaps = rec.snapshots
     for part in parts:

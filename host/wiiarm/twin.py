@@ -25,6 +25,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from wiiarm.arm_text import ResolvedArm, is_path, native_arm, program_argument, resolve
 from wiiarm.cli import UserError
 from wiiarm.native import NativeBuildError, ensure_built, extension
 
@@ -88,7 +89,8 @@ def run_from_output(out):
 
 def run_script(arm, script, workdir=None, settings=None, pair=False, pwm=False):
     """Runs a scripted session in-process as fast as possible; returns a
-    TwinRun. settings: a file holding the stored settings record (read at
+    TwinRun. arm: a compiled arm's name, an arm file's path or a ResolvedArm
+    (wiiarm.arm_text). settings: a file holding the stored settings record (read at
     boot, written back if the session saved; the pairing record beside it in
     SETTINGS.pairing, as the twin program keeps them); workdir: unused (the run is in
     memory), kept for callers of the former subprocess version. pwm: attach
@@ -102,8 +104,8 @@ def run_script(arm, script, workdir=None, settings=None, pair=False, pwm=False):
     files = {} if settings is None else {"settings": Path(settings), "pairing": Path(f"{settings}.pairing")}
     stored = {key: path.read_bytes() for key, path in files.items() if path.exists()}
     try:
-        app = native.App(arm, settings=stored.get("settings"), pairing=stored.get("pairing"),
-                         pair=pair, pwm=pwm, script=str(script))
+        app = native.App(native_arm(arm, native), settings=stored.get("settings"),
+                         pairing=stored.get("pairing"), pair=pair, pwm=pwm, script=str(script))
     except ValueError as err:  # unknown arm, bad script (FILE:LINE: message)
         raise UserError(str(err)) from err
     run = run_from_output(app.run_script())
@@ -164,7 +166,9 @@ def run_script_program(arm, script, workdir, settings=None, pair=False, pwm=Fals
     more options of the program (--console-baud 115200, --slow-ticks ...)."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    argv = [str(program or twin_binary()), "--arm", arm, "--script", str(script),
+    resolved = arm if isinstance(arm, ResolvedArm) else resolve(str(arm)) if is_path(str(arm)) else None
+    arm_arg, fd = program_argument(resolved) if resolved else (arm, None)
+    argv = [str(program or twin_binary()), "--arm", arm_arg, "--script", str(script),
             "--console-out", str(workdir / "console.txt"), "--ssc-out", str(workdir / "ssc.bin"),
             "--remote-log", str(workdir / "remote.log")]
     if pwm:
@@ -174,7 +178,12 @@ def run_script_program(arm, script, workdir, settings=None, pair=False, pwm=Fals
     if pair:
         argv.append("--pair")
     argv += [str(a) for a in args]
-    proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
+    try:
+        proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout,
+                              pass_fds=() if fd is None else (fd,))
+    finally:
+        if fd is not None:
+            os.close(fd)
     return _collect(workdir, proc)
 
 
@@ -252,10 +261,27 @@ def _line_ticks(lines, recs):
 
 def program_main():
     """`wiiarm-twin ARGS`: the twin program the package ships (its options:
-    docs/twin.md, e.g. --arm lynx6 --script s.wiis --pty)."""
+    docs/twin.md, e.g. --arm lynx6 --script s.wiis --pty). `--arm` also
+    takes an arm file's path: it is checked here and handed to the program
+    as its descriptor text, through a pipe the program inherits."""
     try:
         binary = ensure_built("twin")
     except NativeBuildError as err:
         print(f"wiiarm-twin: error: {err}", file=sys.stderr)
         return 2
-    os.execv(str(binary), [str(binary), *sys.argv[1:]])
+    argv = sys.argv[1:]
+    try:
+        argv = _program_arm(argv)
+    except UserError as err:
+        print(f"wiiarm-twin: error: {err}", file=sys.stderr)
+        return 2
+    os.execv(str(binary), [str(binary), *argv])
+
+
+def _program_arm(argv):
+    """argv with an arm file's path after --arm replaced by @/dev/fd/N."""
+    out = list(argv)
+    for i, word in enumerate(out[:-1]):
+        if word == "--arm" and is_path(out[i + 1]):
+            out[i + 1], _ = program_argument(resolve(out[i + 1]))  # the fd stays open across exec
+    return out

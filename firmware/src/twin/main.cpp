@@ -3,6 +3,8 @@
 // in a file and servo output captured. See docs/twin.md.
 //
 //   program --arm lynx6 --script session.wiis [options]
+//     --arm NAME|@FILE     a compiled arm, or an arm descriptor text (arm_text.h)
+//                          that wiiarm-twin writes of an arm file
 //     --realtime           run on the wall clock (default: as fast as possible)
 //     --pty [LINK]         console on a pseudo-terminal (implies --realtime
 //                          unless --virtual-clock); prints "console: /dev/pts/N";
@@ -59,6 +61,7 @@
 #include "scripted_remote.h"
 #include "servo_capture.h"
 #include "twin_clock.h"
+#include "arm_argument.h"
 #include "wiiarm/application.h"
 #include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
@@ -72,6 +75,9 @@ using namespace wiiarm::twin;
 namespace {
 
 volatile sig_atomic_t g_stop = 0;
+// --arm: a compiled arm, or @FILE read into g_runtime_arm (arm_argument.h).
+RuntimeArm g_runtime_arm;
+const ArmDescriptor* g_arm = nullptr;
 void onSignal(int) { g_stop = 1; }
 
 struct Options {
@@ -87,7 +93,7 @@ struct Options {
 };
 
 int usage(const char* msg) {
-  std::fprintf(stderr, "twin: %s\nusage: program --arm NAME --script FILE [--realtime] [--pty [LINK]] "
+  std::fprintf(stderr, "twin: %s\nusage: program --arm NAME|@FILE --script FILE [--realtime] [--pty [LINK]] "
                "[--virtual-clock] [--console-out F] [--settings F] [--store-delay-ms N] [--store-fail] "
                "[--ssc-out F] [--pwm-out F] [--remote-log F] [--pair] [--console-baud N] [--duration S] "
                "[--boot-noise] [--platform-warning TEXT] [--slow-ticks N:US] [--lossy-console] "
@@ -224,7 +230,7 @@ bool parseArgs(int argc, char** argv, Options& o, std::string& err) {
   if (o.virtual_clock && !o.pty) return err = "--virtual-clock needs --pty", false;
   if (o.virtual_clock && o.realtime) return err = "--virtual-clock and --realtime exclude each other", false;
   if (o.pty && !o.virtual_clock) o.realtime = true;
-  if (!findArm(o.arm.c_str())) return err = "unknown arm '" + o.arm + "'", false;
+  if (!(g_arm = armArgument(o.arm, g_runtime_arm, err))) return false;
   // A settings path that cannot work is an error now, not "no saved settings".
   const std::string problem = FileStore::problemWith(o.settings);
   if (!problem.empty()) return err = "--settings " + problem, false;
@@ -397,8 +403,10 @@ void runVirtual(Application& app, TwinClock& clock, ScriptedRemote& remote, Inje
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "--print-controls") == 0) {
     if (argc == 2) return printControls(nullptr);
-    const ArmDescriptor* arm = argc == 4 && std::strcmp(argv[2], "--arm") == 0 ? findArm(argv[3]) : nullptr;
-    if (arm == nullptr) return usage("--print-controls [--arm NAME] (a known arm)");
+    std::string why = "--print-controls [--arm NAME|@FILE]";
+    const ArmDescriptor* arm =
+        argc == 4 && std::strcmp(argv[2], "--arm") == 0 ? armArgument(argv[3], g_runtime_arm, why) : nullptr;
+    if (arm == nullptr) return usage(why.c_str());
     return printControls(arm);
   }
   Options opt;
@@ -450,9 +458,10 @@ int main(int argc, char** argv) {
   AppPorts ports{clock, opt.slow_every ? static_cast<RemoteLink&>(slow) : remote, port, store,
                  opt.ssc_out.empty() ? nullptr : (opt.servo_drop_every ? static_cast<ServoSerial*>(&dropping) : &serial),
                  opt.pwm_out.empty() ? nullptr : &pwm, 16};
-  AppInfo info{"0.1.0+twin", opt.arm.c_str(),
+  static const ArmRegistry arms = registryWith(*g_arm);  // the compiled arms, and an @FILE one
+  AppInfo info{"0.1.0+twin", g_arm->name,
                opt.console_baud > 0 ? static_cast<uint32_t>(opt.console_baud) : kConsoleBaud,
-               opt.platform_warning.empty() ? nullptr : opt.platform_warning.c_str()};
+               opt.platform_warning.empty() ? nullptr : opt.platform_warning.c_str(), &arms};
   static Application app(ports, info);  // static: a few KiB, like on the device
   app.begin(opt.pair);
 

@@ -41,6 +41,9 @@ set_target_properties(wiiarm_twin PROPERTIES OUTPUT_NAME twin)
 
 file(GLOB kin_sources CONFIGURE_DEPENDS ${fw}/src/tools/kin/*.cpp)
 add_executable(wiiarm_kin ${kin_sources})
+# The arm argument (a name or @FILE) is the twin's (firmware/src/twin/arm_argument.h).
+target_sources(wiiarm_kin PRIVATE ${fw}/src/twin/arm_argument.cpp)
+target_include_directories(wiiarm_kin PRIVATE ${fw}/src/twin)
 target_link_libraries(wiiarm_kin PRIVATE wiiarm_firmware)
 target_compile_options(wiiarm_kin PRIVATE ${warnings})
 set_target_properties(wiiarm_kin PROPERTIES OUTPUT_NAME kin)

@@ -1,15 +1,17 @@
 """`wiiarm demo`: the main job without hardware. Runs the firmware's own
 application loop in this process (the native twin, wiiarm._native) on the
-Lynx 6 with a bundled scripted Wii Remote session, decodes the Mini SSC II
-byte stream it sent, and writes a plot of the target against the end-effector
-path and of the joints against their limits."""
+Lynx 6 (or --arm: a compiled arm or any arm file, loaded at run time) with a
+bundled scripted Wii Remote session (data/demo_<arm>.wiis where one is
+written for the arm, else the Lynx 6's), decodes the Mini SSC II byte stream
+it sent, and writes a plot of the target against the end-effector path and
+of the joints against their limits."""
 
 from pathlib import Path
 
 from wiiarm import progress, ssc_decoder, twin
-from wiiarm.armfile import load_arm
+from wiiarm.arm_text import ARM_HELP, resolve
 from wiiarm.cli import UserError
-from wiiarm.paths import ARMS_DIR, DATA_DIR
+from wiiarm.paths import DATA_DIR
 
 SCRIPT = DATA_DIR / "demo_lynx6.wiis"
 
@@ -34,19 +36,21 @@ def summarize(run, arm):
 
 
 def _run(args):
-    arm = load_arm(ARMS_DIR / "lynx6.toml")
-    script = Path(args.script) if args.script else SCRIPT
+    resolved = resolve(args.arm)
+    arm = resolved.file
+    bundled = DATA_DIR / f"demo_{arm.name}.wiis"
+    script = Path(args.script) if args.script else bundled if bundled.is_file() else SCRIPT
     out = Path(args.out)
     from wiiarm import plots  # matplotlib: only when the command runs
     plots.check_output(out)   # a missing directory is an error before the run, not after
     with progress.task(f"WiiArm demo: the firmware's loop on {script.name}, then the plot") as bar:
         bar.update(note="running the session")
-        run = twin.run_script("lynx6", script)
+        run = twin.run_script(resolved, script)
         if not run.ticks:
             raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
         bar.update(note="plotting")
         try:
-            plots.plot_session(run.ticks, arm, out, f"WiiArm demo: Lynx 6, scripted session {script.name}",
+            plots.plot_session(run.ticks, arm, out, f"WiiArm demo: {arm.title}, scripted session {script.name}",
                                events=run.events + plots.remote_log_events(run.remote_log))
         except OSError as err:  # the disk filled up meanwhile
             raise UserError(f"cannot write the plot {out}: {err.strerror or err}") from err
@@ -60,4 +64,5 @@ def register(sub):
                        description=__doc__)
     p.add_argument("--out", default="wiiarm-demo.png", help="plot file (default wiiarm-demo.png)")
     p.add_argument("--script", help="another scripted session (default: the bundled one)")
+    p.add_argument("--arm", default="lynx6", help=ARM_HELP + "; default lynx6")
     p.set_defaults(func=_run)

@@ -13,9 +13,11 @@ spin about that axis is left free)."""
 
 import json
 import math
+import os
 import re
 import subprocess
 
+from wiiarm.arm_text import ARM_HELP, program_argument, resolve
 from wiiarm.cli import UserError
 from wiiarm.native import NativeBuildError, ensure_built
 
@@ -25,12 +27,20 @@ from wiiarm.native import NativeBuildError, ensure_built
 _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
 
-def _run_kin(argv):
+def _run_kin(command, args, rest):
+    """The kin program's answer to `command ARM rest...` for args.arm (a
+    compiled arm, or an arm file passed as its descriptor text)."""
     try:
         binary = ensure_built("kin")
     except NativeBuildError as err:
         raise UserError(str(err)) from err
-    proc = subprocess.run([str(binary), *argv], capture_output=True, text=True)
+    arm_arg, fd = program_argument(args.resolved)
+    try:
+        proc = subprocess.run([str(binary), command, arm_arg, *rest], capture_output=True, text=True,
+                              pass_fds=() if fd is None else (fd,))
+    finally:
+        if fd is not None:
+            os.close(fd)
     try:
         reply = json.loads(proc.stdout.strip().splitlines()[-1], parse_constant=_no_constant)
     except (IndexError, ValueError) as err:
@@ -49,9 +59,7 @@ def _joint_args(args):
     if args.deg:
         # Degrees only make sense for revolute joints: prismatic values are
         # converted back by the arm-aware text output, so keep them in metres.
-        from wiiarm.armfile import load_arm
-        from wiiarm.paths import ARMS_DIR
-        arm = load_arm(ARMS_DIR / f"{args.arm}.toml")
+        arm = args.resolved.file
         if len(args.q) != len(arm.joints):
             raise UserError(f"{args.arm} has {len(arm.joints)} joints, got {len(args.q)} values")
         return [repr(math.radians(v)) if j.type == "revolute" else repr(v)
@@ -89,11 +97,13 @@ def _print(reply, args):
 
 
 def _fk(args):
-    _print(_run_kin(["fk", args.arm, *_joint_args(args)]), args)
+    args.resolved = resolve(args.arm)
+    _print(_run_kin("fk", args, _joint_args(args)), args)
     return 0
 
 
 def _ik(args):
+    args.resolved = resolve(args.arm)
     if args.steps < 1 or args.steps > 1_000_000:
         raise UserError("--steps must be 1..1000000")
     if args.lambda_ is not None and not (args.lambda_ > 0 and math.isfinite(args.lambda_)):
@@ -105,11 +115,10 @@ def _ik(args):
     # The program checks what float32 cannot hold (a lambda that underflows, a
     # coordinate that overflows) and that the axis is not the zero vector.
     if args.axis is None:
-        request = ["ik", args.arm, str(args.steps), lam, *map(repr, args.target)]
+        command, request = "ik", [str(args.steps), lam, *map(repr, args.target)]
     else:
-        request = ["ik-axis", args.arm, str(args.steps), lam, *map(repr, args.target),
-                   *map(repr, args.axis)]
-    _print(_run_kin([*request, *_joint_args(args)]), args)
+        command, request = "ik-axis", [str(args.steps), lam, *map(repr, args.target), *map(repr, args.axis)]
+    _print(_run_kin(command, args, [*request, *_joint_args(args)]), args)
     return 0
 
 
@@ -118,7 +127,7 @@ def register(sub):
                              ("ik", _ik, "WDLS steps of the compiled solver toward a target point (and tool axis)")):
         p = sub.add_parser(name, help=text, description=text)
         p._negative_number_matcher = _NEGATIVE_NUMBER
-        p.add_argument("--arm", required=True, help="arm file name in arms/ (lynx6, kesla2024, workpartner)")
+        p.add_argument("--arm", required=True, help=ARM_HELP)
         p.add_argument("--q", type=float, nargs="+", required=True, help="joint values (rad, m)")
         p.add_argument("--deg", action="store_true", help="revolute joint values in degrees")
         p.add_argument("--json", action="store_true",

@@ -19,7 +19,7 @@ import shutil
 import textwrap
 
 from wiiarm import replay
-from wiiarm.armfile import load_arm
+from wiiarm.arm_text import resolve
 from wiiarm.cli import UserError
 from wiiarm.logfile import params_over_time, read_log
 from wiiarm.paths import ARMS_DIR
@@ -27,35 +27,44 @@ from wiiarm.paths import ARMS_DIR
 # Replays per second of one core, for deciding whether a progress display is
 # worth it (anything over ~2 s shows one).
 TICKS_PER_S = 300_000
+ARM_REPLAY_HELP = ("the arm file the log was recorded with, when its arm is not compiled in (or to replay "
+                   "on an edited file): refused unless its name and DH table are the log's")
 
 
-def _check_arm(log):
-    """A log for an arm (or DH table) this checkout does not have is refused."""
+def _check_arm(log, spec=None):
+    """The arm to replay the log on: the compiled arm it names, or the arm
+    file --arm gives (`spec`); one of another name or DH table is refused."""
     header = log.header
     where = log.where(log.header_line)
     name = header["arm"]
-    path = ARMS_DIR / f"{name}.toml"
-    if not path.exists():
-        raise UserError(f"{where}: the log was recorded on arm {name!r}, which is not in {ARMS_DIR}")
-    arm = load_arm(path)
+    if spec is None:
+        if not (ARMS_DIR / f"{name}.toml").exists():
+            raise UserError(f"{where}: the log was recorded on arm {name!r}, which is not in {ARMS_DIR}: "
+                            f"give its arm file with --arm FILE")
+        spec = name
+    resolved = resolve(spec)
+    arm = resolved.file
+    shown = spec if resolved.runtime else f"arms/{name}.toml"
+    if resolved.name != name:
+        raise UserError(f"{where}: the log was recorded on arm {name!r}, --arm {spec} is arm {resolved.name!r}")
     if header["dh_hash"] != f"{arm.dh_hash:08x}":
         raise UserError(f"{where}: the log's DH table ({header['dh_hash']}) is not the one of "
-                        f"arms/{name}.toml ({arm.dh_hash:08x}): it was recorded with other kinematics")
+                        f"{shown} ({arm.dh_hash:08x}): it was recorded with other kinematics")
     if header["joints"] != len(arm.joints):
-        raise UserError(f"{where}: the log has {header['joints']} joints, arms/{name}.toml has "
+        raise UserError(f"{where}: the log has {header['joints']} joints, {shown} has "
                         f"{len(arm.joints)}")
-    return arm
+    return resolved
 
 
 def _prepare(args):
-    """The log, its arm and its parameter table, all checked."""
+    """The log, its arm (a ResolvedArm) and its parameter table, all checked."""
     log = read_log(args.log)
-    arm = _check_arm(log)
-    table = replay.table_for(log, log.header["arm"])
+    resolved = _check_arm(log, getattr(args, "arm", None))
+    table = replay.table_for(log, resolved.native)
     replay.check_log_values(log, table)
     replay.stretches(log)
     replay.check_snapshot_layout(log)
-    return log, arm, table
+    return log, resolved, table
 
 
 def _check_plot(path):
@@ -77,12 +86,13 @@ def _replay(args):
     if args.tolerance is not None and not args.tolerance >= 0:
         raise UserError(f"--tolerance {args.tolerance}: expected a number >= 0")
     _check_plot(args.plot)
-    log, arm, table = _prepare(args)
+    log, resolved, table = _prepare(args)
+    arm = resolved.file
     header, ticks, events = log
     overrides = replay.parse_sets(args.set, table)
     prepared = replay.prepare(log, overrides)
     with _progress(f"replaying {args.log}", len(log.records.inputs["tick"])):
-        result = replay.run(log, prepared)
+        result = replay.run(log, prepared, arm=resolved.native)
     recorded = result.recorded_part()
     replayed = result.free_part()
     diff = replay.compare(recorded, replayed)
@@ -128,20 +138,22 @@ def _replay(args):
     return 0
 
 
-def sweep(log, name, values, threads=None):
+def sweep(log, name, values, threads=None, arm=None):
     """One replay per value, in parallel threads (the native replay
-    releases the GIL): [(value, Replay)] in the order of values."""
+    releases the GIL): [(value, Replay)] in the order of values. arm: what
+    replay.run takes (default: the compiled arm the log names)."""
     prepared = [replay.prepare(log, {name: v}) for v in values]
     workers = threads or min(len(values), os.cpu_count() or 1)
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        results = list(pool.map(lambda p: replay.run(log, p, checkpoints=False), prepared))
+        results = list(pool.map(lambda p: replay.run(log, p, checkpoints=False, arm=arm), prepared))
     return list(zip(values, results))
 
 
 def _tune_offline(args):
     from wiiarm import tuning
     _check_plot(args.plot)
-    log, arm, table = _prepare(args)
+    log, resolved, table = _prepare(args)
+    arm = resolved.file
     header, ticks, events = log
     name, values = replay.parse_sweep(args.sweep, table)
     n = len(log.records.inputs["tick"])
@@ -159,7 +171,7 @@ def _tune_offline(args):
     say(f"{'':10s}{'whole log':^42s}   {'stress stretches':^16s}")
     say(f"{name:>10s}{replay.Metrics.HEADER}     rms mm   osc/s")
     with _progress(f"replaying {args.log} {len(values)} times", n * len(values) / (os.cpu_count() or 1)):
-        runs = sweep(log, name, values)
+        runs = sweep(log, name, values, arm=resolved.native)
     rows, stress_rows = [], []
     for v, result in runs:
         m = replay.metrics(result.free_part())
@@ -214,6 +226,7 @@ def register(sub):
                    help="replay with another parameter value (e.g. lambda=0.2); repeatable")
     p.add_argument("--plot", help="write a PNG: recorded vs replayed paths and joints")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--arm", help=ARM_REPLAY_HELP)
     p.add_argument("--tolerance", type=float, default=None,
                    help="exit 1 if a joint differs by more than this (rad/m), or the replay stopped early")
     p.set_defaults(func=_replay)
@@ -233,4 +246,5 @@ def register(sub):
     t.add_argument("--plot", help="write the trade-off: tracking error against oscillation per "
                                   "value (the suggestion marked), and the stress stretches used")
     t.add_argument("--json", action="store_true", help="only a JSON object: values, stress, suggestion")
+    t.add_argument("--arm", help=ARM_REPLAY_HELP)
     t.set_defaults(func=_tune_offline)

@@ -1,10 +1,11 @@
-"""`wiiarm urdf --arm NAME [-o FILE]`: a URDF generated from the arm file,
+"""`wiiarm urdf --arm NAME|FILE [-o FILE]`: a URDF generated from the arm file,
 with joint limits, simple link geometry and the tool frame, for RViz,
 Foxglove, MeshCat or any URDF library."""
 
 import sys
 from pathlib import Path
 
+from wiiarm.arm_text import ARM_HELP
 from wiiarm.cli import UserError
 
 
@@ -18,18 +19,13 @@ def _write_atomically(path: Path, text: str) -> None:
 
 
 def _run(args):
-    from wiiarm.armfile import ArmFileError, load_arm
-    from wiiarm.paths import ARMS_DIR
+    from wiiarm.arm_text import is_path, resolve
+    from wiiarm.armfile import load_arm
     from wiiarm.urdf import to_urdf
 
-    path = ARMS_DIR / f"{args.arm}.toml"
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in ARMS_DIR.glob("*.toml")))
-        raise UserError(f"--arm {args.arm}: no such arm (known: {known})")
-    try:
-        text = to_urdf(load_arm(path))
-    except ArmFileError:
-        raise
+    # A URDF needs the arm file only, not the extension.
+    arm = load_arm(Path(args.arm)) if is_path(args.arm) else resolve(args.arm).file
+    text = to_urdf(arm)
     if args.output in (None, "-"):
         sys.stdout.write(text)
     else:
@@ -43,6 +39,6 @@ def _run(args):
 
 def register(sub):
     p = sub.add_parser("urdf", help="write a URDF of an arm (from its arm file)", description=__doc__)
-    p.add_argument("--arm", required=True, help="arm file name (lynx6, kesla2024, workpartner)")
+    p.add_argument("--arm", required=True, help=ARM_HELP)
     p.add_argument("-o", "--output", metavar="FILE", help="output file (default: stdout)")
     p.set_defaults(func=_run)

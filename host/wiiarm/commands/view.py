@@ -12,6 +12,7 @@ commands work on it (`wiiarm record --port /dev/pts/N`)."""
 import argparse
 import sys
 
+from wiiarm.arm_text import ARM_HELP, resolve
 from wiiarm.cli import UserError
 
 DEFAULT_HTTP = 8080
@@ -23,8 +24,6 @@ def _run(args):
     if len(chosen) != 1:
         raise UserError("give one source: --twin, --port DEV or --log FILE"
                         + (f" (not {' and '.join(chosen)})" if chosen else ""))
-    if args.arm and not args.twin:
-        raise UserError("--arm is for --twin (a board and a log name their arm)")
     if args.settings and not args.twin:
         raise UserError("--settings is for --twin (a board keeps its own)")
     try:
@@ -38,7 +37,8 @@ def _run(args):
         from wiiarm.view.twin_source import TwinSource
         remote = VirtualRemote(native.accel_for_tilt, native.controls())
         console = None if args.no_console else PtyConsole()
-        source = TwinSource(native, args.arm or "lynx6", remote, settings=args.settings, pty=console)
+        source = TwinSource(native, resolve(args.arm or "lynx6", native), remote, settings=args.settings,
+                            pty=console)
     elif args.port:
         from wiiarm.view.device_source import DeviceSource
         source = DeviceSource(args.port, timeout=args.timeout)
@@ -47,6 +47,10 @@ def _run(args):
         source = LogSource(args.log)
     from wiiarm.view.app import ViewApp
     try:
+        if args.arm and not args.twin:
+            # A board or a log names its arm: the file is for one not compiled
+            # in here (ViewApp checks its name and DH table against theirs).
+            source.resolved = resolve(args.arm, native)
         app = ViewApp(source, native, host=args.host, port=args.http, fps=args.fps,
                       console_path=console.path if console else None,
                       say=lambda text: print(f"wiiarm view: {text}", flush=True))
@@ -78,7 +82,8 @@ def register(sub):
                      help="the firmware's loop in this process, driven by the virtual remote in the page")
     src.add_argument("--port", "-p", metavar="DEV", help="a board (serial port or pyserial URL)")
     src.add_argument("--log", metavar="FILE", help="a recorded session (wiiarm record)")
-    p.add_argument("--arm", help="with --twin: the arm (default lynx6)")
+    p.add_argument("--arm", help="with --twin: the arm, " + ARM_HELP + " (default lynx6); with --port or "
+                   "--log: the arm file of an arm not compiled in (its name and DH table must match)")
     p.add_argument("--settings", metavar="FILE",
                    help="with --twin: its flash (read at start, written by Save; default: in memory)")
     p.add_argument("--no-console", action="store_true", help="with --twin: no console pty")

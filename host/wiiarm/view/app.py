@@ -37,11 +37,17 @@ class ViewApp:
         self.native = native
         self.fps = fps
         self.remote = getattr(source, "remote", None)   # the twin's virtual remote
+        resolved = getattr(source, "resolved", None)   # the twin's arm, or the file --arm gave
+        if resolved is not None and resolved.name != source.arm:
+            raise UserError(f"{source.describe()} has arm {source.arm}, --arm {resolved.file.path} is "
+                            f"arm {resolved.name}")
         try:
-            self.info = native.arm_info(source.arm)
+            arm_ref = resolved.native if resolved is not None else source.arm
+            self.info = native.arm_info(arm_ref)
         except (ValueError, KeyError) as err:
-            raise UserError(f"this host's native core has no arm {source.arm!r} ({err}): "
-                            f"it knows {', '.join(native.arm_names())}") from err
+            raise UserError(f"this host's native core has no arm {source.arm!r} ({err}): it knows "
+                            f"{', '.join(native.arm_names())}; give its arm file with --arm FILE") from err
+        self.info["orientation_hold"] = native.orientation_hold(arm_ref)
         theirs = getattr(source, "dh_hash", None)
         if theirs and theirs != self.info["dh_hash"]:
             raise UserError(f"{source.describe()} has arm {source.arm} with DH hash {theirs}, this host's "
@@ -50,7 +56,7 @@ class ViewApp:
         if len(self.info["joints"]) != source.joints:
             raise UserError(f"{source.describe()} reports {source.joints} joints, arm {source.arm} has "
                             f"{len(self.info['joints'])}")
-        self.arm = load_arm(ARMS_DIR / f"{source.arm}.toml")
+        self.arm = resolved.file if resolved is not None else load_arm(ARMS_DIR / f"{source.arm}.toml")
         self.controls = native.controls()
         panels.ORIENTATION_FLAG = self.controls["orientation_hold_flag"]
         panels.LIGHTBAR = self.controls["lightbar"]
@@ -58,7 +64,7 @@ class ViewApp:
         with contextlib.redirect_stdout(io.StringIO()):   # viser's banner: this command prints the address
             self.server = viser.ViserServer(host=host, port=port, label="WiiArm", verbose=False)
         self.url = f"http://{host}:{self.server.get_port()}"
-        self.scene = ArmScene(self.server, native.Solver(source.arm), self.arm, self.info)
+        self.scene = ArmScene(self.server, native.Solver(arm_ref), self.arm, self.info)
         self.scene.set_camera()
         self._stop = threading.Event()
         self._thread = None

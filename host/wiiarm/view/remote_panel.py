@@ -192,7 +192,7 @@ class RemotePanel:
         self.remote = remote
         names = [j["name"] for j in info["joints"]]
         joint_names = [names[k] if 0 <= k < len(names) else "?" for k in info["defaults"]["joint_mode"]]
-        hold_kind = controls["orientation_hold"].get(info["name"], "none")
+        hold_kind = info["orientation_hold"]   # ViewApp adds it: native.orientation_hold(arm)
         tables = {d: device_table(controls, d) for d in DEVICES}
         self.actions = {d: action_labels(t, joint_names, controls["needs"], hold_kind) for d, t in tables.items()}
         self.hints = {d: analog_hints(t, joint_names) for d, t in tables.items()}

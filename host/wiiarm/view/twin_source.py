@@ -22,6 +22,7 @@ import threading
 import time
 from pathlib import Path
 
+from wiiarm.arm_text import ResolvedArm, resolve
 from wiiarm.cli import UserError
 from wiiarm.device import DeviceTimeout
 from wiiarm.safe_write import write_bytes_atomically
@@ -54,12 +55,16 @@ class TwinSource:
                     except OSError as err:
                         raise UserError(f"cannot read {path}: {err.strerror or err}") from err
         try:
-            self.app = native.App(arm, settings=stored.get("settings"), pairing=stored.get("pairing"))
+            self.resolved = arm if isinstance(arm, ResolvedArm) else resolve(arm, native)
+            self.app = native.App(self.resolved.native, settings=stored.get("settings"),
+                                  pairing=stored.get("pairing"))
         except ValueError as err:
             raise UserError(str(err)) from err
         self._saved = {key: stored.get(key) for key in ("settings", "pairing")}
         self._saves = self.app.saves
         self.arm = self.app.arm
+        if self.arm != self.resolved.name:   # the stored settings chose another (compiled) arm
+            self.resolved = resolve(self.arm, native)
         self.joints = self.app.joints
         self.pty = pty
         self._requests = queue.Queue()

@@ -8,6 +8,9 @@
 //   program ik-axis ARM STEPS LAMBDA X Y Z AX AY AZ Q0 .. Qn-1   pose task
 //   program batch ARM     requests "fk Q.." / "ik STEPS .." / "ik-axis STEPS .." on stdin
 //
+// ARM is a compiled arm's name or @FILE, an arm descriptor text (arm_text.h)
+// that `wiiarm fk --arm arms/so101.toml` writes of an arm file.
+//
 // LAMBDA <= 0 means the arm's default. The output is strict JSON (RFC 8259)
 // for every input: a number that is not finite, which JSON cannot carry, is
 // written as null (the solver never produces one for accepted input; a
@@ -22,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "arm_argument.h"
 #include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
 
@@ -300,11 +304,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s fk|ik|ik-axis|batch ARM ...\n", argv[0]);
     return 2;
   }
-  const ArmDescriptor* arm = findArm(argv[2]);
+  static RuntimeArm runtime;  // an arm given as @FILE (arm_argument.h)
+  std::string err;
+  const ArmDescriptor* arm = twin::armArgument(argv[2], runtime, err);
   if (arm == nullptr) {
-    std::string known;
-    for (int i = 0; i < armCount(); ++i) known += std::string(i ? ", " : "") + armAt(i).name;
-    printError(std::string("unknown arm '") + argv[2] + "' (known: " + known + ")");
+    printError(err);
     return 2;
   }
   ArmSolver solver(*arm);
