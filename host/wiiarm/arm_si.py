@@ -55,6 +55,9 @@ class DefaultsSI:
     sphere_center: tuple
     wrist_rotate: int      # -1: none
     joint_mode: tuple      # JOINT_MODE_INPUTS indices, -1: none
+    ws_on: bool            # the workspace box (WorkspaceBox)
+    ws_min: tuple
+    ws_max: tuple
 
 
 @dataclass(frozen=True)
@@ -82,8 +85,17 @@ def si_of(arm: Arm) -> ArmSI:
         gripper=gripper,
         defaults=DefaultsSI(t.lambda_, t.max_target_distance, t.linear_speed, math.radians(t.angular_speed),
                             t.prismatic_speed, tuple(t.sphere_center),
-                            -1 if t.wrist_rotate is None else arm.joint_index(t.wrist_rotate), tuple(joint_mode)),
+                            -1 if t.wrist_rotate is None else arm.joint_index(t.wrist_rotate), tuple(joint_mode),
+                            *_workspace(arm)),
         dh_hash=arm.dh_hash, source_sha256=arm.sha256, file_name=arm.path.name)
+
+
+def _workspace(arm: Arm) -> tuple:
+    """(on, min, max): the arm file's box, or off (zeros: the ws.* defaults
+    are then the firmware's widest box, teleop_config.h)."""
+    if arm.workspace is not None:
+        return True, tuple(arm.workspace.min), tuple(arm.workspace.max)
+    return False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
 
 
 def _joint(j) -> JointSI:

@@ -59,6 +59,7 @@ def render_si(a: ArmSI) -> str:
     lines.append(" ".join(["defaults", floats((d.lambda_, d.max_target_distance, d.linear_speed,
                                                 d.angular_speed, d.prismatic_speed)),
                            floats(d.sphere_center), str(d.wrist_rotate), *map(str, d.joint_mode)]))
+    lines.append(f"workspace {int(d.ws_on)} {floats(d.ws_min)} {floats(d.ws_max)}")
     lines += [f"dh_hash {a.dh_hash:08x}", f"source_sha256 {a.source_sha256}", "end"]
     return "\n".join(lines) + "\n"
 

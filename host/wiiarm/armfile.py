@@ -125,6 +125,13 @@ class Teleop:
 
 
 @dataclass(frozen=True)
+class Workspace:
+    """The box the target stays in, base frame (m); min[2] is the floor."""
+    min: tuple[float, float, float]
+    max: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
 class Arm:
     path: Path
     name: str
@@ -136,6 +143,7 @@ class Arm:
     gripper: Gripper | None
     teleop: Teleop
     sha256: str  # of the file bytes
+    workspace: Workspace | None = None  # None: no box (the ws.* parameters' defaults: off)
 
     def joint_index(self, name: str) -> int:
         return [j.name for j in self.joints].index(name)
@@ -200,13 +208,15 @@ def load_arm(path: Path, bounds=None) -> Arm:
     gripper_table = top.table("gripper", required=False)
     gripper = None if gripper_table is None else _read_gripper(gripper_table)
     teleop = _read_teleop(top.table("teleop"), joints)
+    ws_table = top.table("workspace", required=False)
+    workspace = None if ws_table is None else _read_workspace(ws_table)
     top.finish()
     _check_channels(joints, gripper, scope)
     _check_reach(joints, tool, scope)
 
     return Arm(path=path, name=name, title=title, source=source, notes=notes,
                joints=joints, tool=tool, gripper=gripper, teleop=teleop,
-               sha256=hashlib.sha256(data).hexdigest())
+               sha256=hashlib.sha256(data).hexdigest(), workspace=workspace)
 
 
 @dataclass(frozen=True)
@@ -420,6 +430,26 @@ def _read_teleop(t: _Table, joints: tuple[Joint, ...]) -> Teleop:
                   wrist_rotate=wrist_rotate, joint_mode=tuple(joint_mode))
 
 
+def _read_workspace(t: _Table) -> Workspace:
+    """workspace = { min = [x, y, z], max = [x, y, z] }: each coordinate in
+    the range of its ws.* parameter, min below max on every axis as the
+    float32 the device holds (its rule too)."""
+    corners = {}
+    for key in ("min", "max"):
+        value = t._take(key, True)
+        if not isinstance(value, list) or len(value) != 3:
+            t.fail(key, f"expected [x, y, z] in m, got {value!r}")
+        corners[key] = tuple(t.device_number_at(f"{key}[{i}]", v, t.limits.range(f"ws.{key}_{axis}"), "m")
+                             for i, (axis, v) in enumerate(zip("xyz", value)))
+    t.finish()
+    for i, axis in enumerate("xyz"):
+        lo, hi = corners["min"][i], corners["max"][i]
+        if not f32(lo) < f32(hi):
+            t.fail(f"max[{i}]", f"{axis}: {hi:g} must be above min[{i}] = {lo:g}"
+                                + (" (equal as the float32 the device stores)" if lo < hi else ""))
+    return Workspace(min=corners["min"], max=corners["max"])
+
+
 def _check_reach(joints: tuple[Joint, ...], tool, scope: _Scope) -> None:
     """An arm of revolute joints whose every length is zero is a point: the
     tool never moves (and the solver has nothing to work with)."""
@@ -503,6 +533,10 @@ class _Table:
         value = self._take(key, required)
         if value is None:
             return None
+        return self.device_number_at(key, value, rng, unit, scale)
+
+    def device_number_at(self, key, value, rng, unit, scale=1.0) -> float:
+        """device_number() of a value already taken (an element of a list)."""
         lo, hi, exclusive = rng
         self._checked_number(key, value, -math.inf, math.inf, unit, False)
         x = f32(value * scale)

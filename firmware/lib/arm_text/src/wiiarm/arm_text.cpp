@@ -54,6 +54,11 @@ void visitArm(V& v, ArmDescriptor& a) {
   v.f32(d.sphere_center[0]), v.f32(d.sphere_center[1]), v.f32(d.sphere_center[2]);
   v.joint(d.wrist_rotate, a.joints);
   for (int8_t& m : d.joint_mode) v.joint(m, a.joints);
+  WorkspaceBox& w = d.workspace;
+  v.line("workspace");
+  v.flag(w.on);
+  v.f32(w.min[0]), v.f32(w.min[1]), v.f32(w.min[2]);
+  v.f32(w.max[0]), v.f32(w.max[1]), v.f32(w.max[2]);
   v.line("dh_hash");
   v.hex32(a.dh_hash);
   v.line("source_sha256");

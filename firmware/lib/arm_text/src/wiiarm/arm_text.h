@@ -21,6 +21,7 @@
 //   gripper <present 0|1> <channel raw_open raw_closed us_open us_closed> <speed>
 //   defaults <lambda max_target_distance linear_speed angular_speed prismatic_speed>
 //            <sphere_center x y z> <wrist_rotate> <joint_mode 0..3>   (-1: none)
+//   workspace <on 0|1> <min x y z> <max x y z>
 //   dh_hash <8 hex digits>
 //   source_sha256 <64 hex digits>
 //   end

@@ -36,6 +36,14 @@ struct GripperSpec {
   float speed;                     // fraction of full travel per second
 };
 
+// A box the target stays in (base frame, m): its min z is the floor, e.g.
+// the table top. Defaults of the ws.* parameters; off: no box.
+struct WorkspaceBox {
+  bool on;
+  float min[3];
+  float max[3];
+};
+
 // Teleoperation defaults; every one is a tunable parameter on the device.
 struct TeleopDefaults {
   float lambda;               // WDLS damping
@@ -46,6 +54,7 @@ struct TeleopDefaults {
   float sphere_center[3];     // m: origin of the spherical mode
   int8_t wrist_rotate;        // joint turned by d-pad left/right, -1: none
   int8_t joint_mode[4];       // joints in joint mode: roll, pitch, d-pad up/down, 1/2; -1: none
+  WorkspaceBox workspace;     // off (and the widest box) when the arm file gives none
 };
 
 struct ArmDescriptor {

@@ -102,6 +102,11 @@ ParamError crossCheck(const Settings& s, TextOut* m) {
   // The tilt ramp needs a width; teleop's sanitized() would widen it silently.
   if (!(s.teleop.tilt_full_deg >= s.teleop.tilt_deadzone_deg + kTiltRampMin))
     return conflict(m, -1, "tilt.full", " must be at least 0.5 deg above ", "tilt.deadzone");
+  // An empty box would hold the target nowhere; teleop's sanitized() would turn it off silently.
+  static const char* const kWsMax[3] = {"ws.max_x", "ws.max_y", "ws.max_z"};
+  static const char* const kWsMin[3] = {"ws.min_x", "ws.min_y", "ws.min_z"};
+  for (int i = 0; i < 3; ++i)
+    if (!(s.teleop.ws_min[i] < s.teleop.ws_max[i])) return conflict(m, -1, kWsMax[i], " must be above ", kWsMin[i]);
   for (int j = 0; j < s.joints && j < kMaxJoints; ++j) {
     const JointSettings& js = s.joint[j];
     const bool lim = limited(s, j);

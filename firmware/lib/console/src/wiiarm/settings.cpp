@@ -217,7 +217,7 @@ LoadResult decodeSettings(const uint8_t* buf, size_t len, ArmFinder find, Settin
   if (armName(f.payload, f.plen, name) == nullptr) return LoadResult::kInvalidValue;
   const ArmDescriptor* arm = find ? find->find(name) : nullptr;
   if (arm == nullptr) return LoadResult::kUnknownArm;
-  if (f.version == 1) return settings_v1::decode(f.payload, f.plen, *arm, out, &d);
+  if (f.version < kSettingsVersion) return settings_v1::decode(f.payload, f.plen, f.version, *arm, out, &d);
   return decodeCurrent(f.payload, f.plen, *arm, out);
 }
 

@@ -32,7 +32,8 @@ namespace wiiarm {
 
 constexpr uint32_t kSettingsMagic = 0x52534157u;  // bytes "WASR"
 // 2: bt.paired moved out of the record (own record, StoreKey::kPairing).
-constexpr uint16_t kSettingsVersion = 2;
+// 3: the workspace box (ws.*).
+constexpr uint16_t kSettingsVersion = 3;
 constexpr uint32_t kPairingMagic = 0x52504157u;   // bytes "WAPR"
 constexpr uint16_t kPairingVersion = 1;
 constexpr size_t kPairingRecordSize = 16;
@@ -137,11 +138,13 @@ size_t encodePairing(bool paired, uint8_t* buf, size_t cap);
 // kOk: `paired` holds the flag; otherwise it is untouched.
 LoadResult decodePairing(const uint8_t* buf, size_t len, bool& paired);
 
-// Internal to the console library: version 1 records (settings_v1.cpp).
+// Internal to the console library: records of older versions (settings_v1.cpp).
 namespace settings_v1 {
-// payload of a framed, CRC-checked version 1 record of `arm` -> out (the
-// current table's values, defaults where v1 had none) and detail.
-LoadResult decode(const uint8_t* payload, size_t plen, const ArmDescriptor& arm, Settings& out, LoadDetail* detail);
+// payload of a framed, CRC-checked record of `version` (1 or 2) of `arm` ->
+// out (the current table's values, defaults where that version had none)
+// and detail.
+LoadResult decode(const uint8_t* payload, size_t plen, uint16_t version, const ArmDescriptor& arm, Settings& out,
+                  LoadDetail* detail);
 }  // namespace settings_v1
 
 }  // namespace wiiarm

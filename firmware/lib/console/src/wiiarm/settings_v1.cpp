@@ -1,5 +1,6 @@
-// Settings records of version 1 (firmware 0.1.0), migrated: the version 1
-// parameter list is frozen here, so the current table may change freely;
+// Settings records of version 1 (firmware 0.1.0) and 2 (1 without bt.paired,
+// before the workspace box), migrated: their parameter list is frozen here,
+// so the current table may change freely;
 // values are mapped onto it by name. What version 1 stored and this table
 // has no more (bt.paired) is handed back in LoadDetail; values version 1
 // accepted and the current rules refuse are brought in range and listed in
@@ -42,8 +43,9 @@ const V1Def kJoint[] = {{"vmax", kF}, {"q_a", kF}, {"q_b", kF}, {"raw_a", kI},
 const V1Def kGripper[] = {{"grip.raw_open", kI}, {"grip.raw_closed", kI}, {"grip.us_open", kI},
                           {"grip.us_closed", kI}};
 
+// Version 2 stored the same list but bt.paired (its own record since).
 template <typename F>
-void forEachEntry(const ArmDescriptor& arm, F f) {
+void forEachEntry(const ArmDescriptor& arm, uint16_t version, F f) {
   char name[kParamNameSize];
   auto joint = [&](int j, const V1Def& d) {
     TextOut t(name, sizeof name);
@@ -53,7 +55,8 @@ void forEachEntry(const ArmDescriptor& arm, F f) {
     t.raw(d.name);
     f(name, d.type);
   };
-  for (const V1Def& d : kGlobals) f(d.name, d.type);
+  for (const V1Def& d : kGlobals)
+    if (version == 1 || std::strcmp(d.name, "bt.paired") != 0) f(d.name, d.type);
   for (int j = 0; j < arm.joints && j < kMaxJoints; ++j) {
     if (arm.joint[j].limited)
       for (const V1Def& d : kLimit) joint(j, d);
@@ -95,12 +98,13 @@ bool adjust(const ParamTable& table, int index, const char* name, double& v) {
 
 }  // namespace
 
-LoadResult decode(const uint8_t* payload, size_t plen, const ArmDescriptor& arm, Settings& out, LoadDetail* detail) {
+LoadResult decode(const uint8_t* payload, size_t plen, uint16_t version, const ArmDescriptor& arm, Settings& out,
+                  LoadDetail* detail) {
   LoadDetail scratch;
   LoadDetail& d = detail ? *detail : scratch;
   int count = 0;
   uint32_t hash = 0;
-  forEachEntry(arm, [&](const char* name, uint8_t type) {
+  forEachEntry(arm, version, [&](const char* name, uint8_t type) {
     hash = crc::crc32(reinterpret_cast<const uint8_t*>(name), std::strlen(name) + 1, hash);
     hash = crc::crc32(&type, 1, hash);
     ++count;
@@ -114,7 +118,7 @@ LoadResult decode(const uint8_t* payload, size_t plen, const ArmDescriptor& arm,
   std::memcpy(&candidate, &table.defaults(), sizeof candidate);
   bool ok = true;
   int k = 0;
-  forEachEntry(arm, [&](const char* name, uint8_t type) {
+  forEachEntry(arm, version, [&](const char* name, uint8_t type) {
     const uint32_t bits = get32(payload + kFixed + 4 * k++);
     if (!ok) return;
     double v = param_layout::fromBits(static_cast<ParamType>(type), bits);

@@ -17,6 +17,14 @@ TeleopConfig teleopConfigFor(const ArmDescriptor& arm) {
   c.prismatic_speed = nonNegative(d.prismatic_speed, c.prismatic_speed);
   if (arm.gripper.present && std::isfinite(arm.gripper.speed) && arm.gripper.speed > 0.f)
     c.gripper_speed = arm.gripper.speed;
+  const WorkspaceBox& ws = arm.defaults.workspace;
+  if (ws.on) {
+    c.ws_on = true;
+    for (int i = 0; i < 3; ++i) {
+      c.ws_min[i] = ws.min[i];
+      c.ws_max[i] = ws.max[i];
+    }
+  }
   return sanitized(c);
 }
 
@@ -38,6 +46,8 @@ TeleopConfig sanitized(const TeleopConfig& in) {
   c.gripper_speed = nonNegative(c.gripper_speed, def.gripper_speed);
   c.home_speed = nonNegative(c.home_speed, def.home_speed);
   if (c.home_speed <= 0.f) c.home_speed = def.home_speed;  // 0 would never arrive
+  for (int i = 0; i < 3; ++i)
+    if (!(std::isfinite(c.ws_min[i]) && std::isfinite(c.ws_max[i]) && c.ws_min[i] < c.ws_max[i])) c.ws_on = false;
   return c;
 }
 

@@ -10,6 +10,10 @@
 
 namespace wiiarm {
 
+// Largest workspace coordinate (m): the range of the ws.* parameters and
+// the box of an arm file without one.
+constexpr float kWorkspaceBound = 20.f;
+
 struct TeleopConfig {
   uint16_t control_hz = 100;        // fixed control rate, independent of report arrival
   // No report for this long from a remote that reports continuously
@@ -29,6 +33,11 @@ struct TeleopConfig {
   float gripper_speed = 1.0f;       // fraction of full travel per second
   float home_speed = 0.5f;          // rad/s (m/s prismatic) cap while going home
   uint16_t rumble_ms = 200;         // pulse length when a joint reaches a limit; 0 = no rumble
+  // The workspace box (arm file `workspace`, parameters ws.*): the target is
+  // clamped inside it in the Cartesian and spherical modes. Off: no box.
+  bool ws_on = false;
+  float ws_min[3] = {-kWorkspaceBound, -kWorkspaceBound, -kWorkspaceBound};  // m; ws_min[2] is the floor
+  float ws_max[3] = {kWorkspaceBound, kWorkspaceBound, kWorkspaceBound};
 };
 
 // The control period the loop is scheduled at, in whole microseconds
@@ -47,7 +56,8 @@ TeleopConfig teleopConfigFor(const ArmDescriptor& arm);
 // A copy where every out-of-range or non-finite field is replaced by its
 // default, so a bad console value can never produce NaN or a stuck loop:
 // control_hz in 1..1000, speeds >= 0, tilt_full_deg > tilt_deadzone_deg,
-// input_timeout_ms >= kMinInputTimeoutMs.
+// input_timeout_ms >= kMinInputTimeoutMs; a workspace box that is not
+// finite or not min < max on every axis is off.
 TeleopConfig sanitized(const TeleopConfig& cfg);
 
 }  // namespace wiiarm

@@ -51,7 +51,7 @@ const char* teleopFlagName(int bit) {
   static const char* const kNames[kTeleopFlagCount] = {
       "hold",         "homing",      "input_lost", "disconnected", "no_accel", "target_clamped",
       "at_limit",     "step_limited", "ik_rejected", "ramping",     "recentred", "servo_ramping",
-      "orient_hold"};
+      "orient_hold",  "workspace"};
   return bit >= 0 && bit < kTeleopFlagCount ? kNames[bit] : "";
 }
 
@@ -214,6 +214,9 @@ bool TeleopController::motionRequested(const OperatorIntent& it) const {
 }
 
 const TeleopOutput& TeleopController::tick(const InputSample& in, uint32_t now_ms) {
+  // Whether the target was on the box last tick (out_.flags is part of the
+  // state snapshot, so a replay knows it too): the rumble is for reaching it.
+  ws_was_clamped_ = (out_.flags & kFlagWorkspace) != 0;
   out_.flags = 0;
   out_.rumble_ms = 0;
   out_.ik = StepReport{};
@@ -324,6 +327,11 @@ void TeleopController::driveTarget(const OperatorIntent& it) {
   }
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(target_[i])) target_[i] = ee_[i];
+  // The box first: pulled toward an end effector inside it, the target stays inside.
+  if (clampToWorkspace()) {
+    out_.flags |= kFlagWorkspace;
+    if (!ws_was_clamped_ && cfg_.rumble_ms > 0) out_.rumble_ms = cfg_.rumble_ms;
+  }
   forwardEe();
   if (clampTargetToReach(target_, ee_, ik_.max_target_distance)) out_.flags |= kFlagTargetClamped;
   if (orientationActive()) {
@@ -340,6 +348,17 @@ void TeleopController::driveTarget(const OperatorIntent& it) {
   if (out_.ik.flags & kTargetClamped) out_.flags |= kFlagTargetClamped;
   if (out_.ik.flags & kStepLimited) out_.flags |= kFlagStepLimited;
   if (out_.ik.flags & kRejectedInput) out_.flags |= kFlagIkRejected;
+}
+
+bool TeleopController::clampToWorkspace() {
+  if (!cfg_.ws_on) return false;
+  bool clamped = false;
+  for (int i = 0; i < 3; ++i) {
+    const float v = clampf(target_[i], cfg_.ws_min[i], cfg_.ws_max[i]);
+    clamped |= v != target_[i];
+    target_[i] = v;
+  }
+  return clamped;
 }
 
 void TeleopController::driveJoints(const OperatorIntent& it) {

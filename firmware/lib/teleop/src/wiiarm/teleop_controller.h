@@ -58,8 +58,9 @@ enum TeleopFlag : uint16_t {
   // change, another arm, a load (servo_output.h). Set together with kFlagRamping.
   kFlagServoRamping = 1u << 11,
   kFlagOrientHold = 1u << 12,    // the tool axis is held (orientation hold on, in a mode that steers a target)
+  kFlagWorkspace = 1u << 13,     // the target was clamped into the workspace box (ws.*)
 };
-constexpr int kTeleopFlagCount = 13;
+constexpr int kTeleopFlagCount = 14;
 // "hold", "homing", ... for bit i < kTeleopFlagCount (telemetry dictionary).
 const char* teleopFlagName(int bit);
 
@@ -153,6 +154,8 @@ class TeleopController {
   void moveJoint(int j, float command, float speed);
   void driveWrist(const OperatorIntent& it);
   void driveTarget(const OperatorIntent& it);
+  // The target into the workspace box (cfg_.ws_*); true: it was outside.
+  bool clampToWorkspace();
   void driveJoints(const OperatorIntent& it);
   // End of a tick: NaN guard, FK, limits and rumble, flags, then publish().
   void finish(bool operator_driving, const JointArray& q_before);
@@ -177,6 +180,7 @@ class TeleopController {
   bool was_held_ = false;
   bool faulted_ = true;  // no device yet: the first good tick resumes like a reconnection
   bool recentred_ = false;  // recenter(true) since the last tick's flags: kFlagRecentred
+  bool ws_was_clamped_ = false;  // the last tick's kFlagWorkspace (set at the start of tick())
 
   bool homing_ = false;
   JointArray home_from_{};

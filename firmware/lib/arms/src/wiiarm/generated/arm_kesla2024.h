@@ -37,9 +37,11 @@ inline constexpr ArmDescriptor kArmKesla2024 = {
     {0.0f, 0.0f, 2.7f},  // tool, m
     {},  // gripper: none
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.8f, 1.0f, 0.5f, 0.17453292f, 0.2f,
-     {0.0f, 0.0f, 2.29f}, -1, {0, 1, 2, 3}},
+     {0.0f, 0.0f, 2.29f}, -1, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0x5EC6B230u,  // dh_hash: CRC-32 of the canonical DH text
     "29693d5db7cf7aeecdaff4d478daa36764c38fe9d6c58798d70a8b57a3d78bf6",  // source_sha256
 };

@@ -41,9 +41,11 @@ inline constexpr ArmDescriptor kArmLynx6 = {
     {0.0f, 0.0f, 0.146f},  // tool, m
     {true, 5, 60, 120, 972, 1445, 1.0f},  // gripper: present, channel, raw_open, raw_closed, us_open, us_closed, speed
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.05f, 0.05f, 0.05f, 0.5235988f, 0.0f,
-     {0.0f, 0.0f, 0.05f}, 4, {0, 1, 2, 3}},
+     {0.0f, 0.0f, 0.05f}, 4, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0x0055E36Eu,  // dh_hash: CRC-32 of the canonical DH text
     "2bdb9577864c3a751332f65a04b4197218bf2dafc89f480c31d0ae5414bac87b",  // source_sha256
 };

@@ -41,9 +41,11 @@ inline constexpr ArmDescriptor kArmWorkpartner = {
     {0.0f, 0.0f, 0.0f},  // tool, m
     {},  // gripper: none
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.1f, 0.1f, 0.1f, 0.5235988f, 0.0f,
-     {0.2f, 0.0f, 0.0f}, 4, {0, 1, 2, 3}},
+     {0.2f, 0.0f, 0.0f}, 4, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0x3B1A8DE3u,  // dh_hash: CRC-32 of the canonical DH text
     "224320d06ee2dd0826af6150393b5c6976bba738093cee5cd4133c8eca016f07",  // source_sha256
 };
