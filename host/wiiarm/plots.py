@@ -51,7 +51,8 @@ RECORDED, OTHER, LIMIT = "0.1", "tab:orange", "tab:red"
 # Track colours by flag name; a flag this table does not know gets grey.
 FLAG_COLORS = {"hold": "#b2182b", "homing": "#762a83", "input_lost": "#e08214",
                "disconnected": "0.35", "no_accel": "#8c510a", "target_clamped": "#2166ac",
-               "at_limit": "#d6604d", "step_limited": "#1b7837", "ik_rejected": "#c51b7d"}
+               "at_limit": "#d6604d", "step_limited": "#1b7837", "ik_rejected": "#c51b7d",
+               "workspace": "#01665e"}
 TOP_IN = 1.15                      # title and legend strip
 MAX_EVENT_LABELS = 12              # more parameter changes than this: markers only
 
@@ -238,6 +239,31 @@ def _limit_steps(arm, i, joint, params, t0_ms, end):
     return ts, lo, hi
 
 
+def _workspace_steps(arm, params, t0_ms, end):
+    """([t], {"min_x": [..], ...}) of the workspace box in force over the run,
+    NaN where it is off: from the parameters in effect (ws.*) when given,
+    else the arm file's box. None: never on."""
+    keys = [f"{side}_{axis}" for side in ("min", "max") for axis in "xyz"]
+    steps = []
+    for t_ms, values in params or ():
+        if not all(isinstance(values.get(f"ws.{k}"), (int, float)) for k in keys):
+            steps = []
+            break
+        on = values.get("ws.on") is True
+        t = max(0.0, (t_ms - t0_ms) / 1000.0) if math.isfinite(t_ms) else 0.0
+        steps.append((min(t, end), {k: float(values[f"ws.{k}"]) if on else math.nan for k in keys}))
+    if not steps:
+        box = getattr(arm, "workspace", None)
+        if box is None:
+            return None
+        corner = {"min": box.min, "max": box.max}
+        steps = [(0.0, {k: float(corner[k[:3]]["xyz".index(k[-1])]) for k in keys})]
+    if all(math.isnan(v) for _, box in steps for v in box.values()):
+        return None
+    ts = [t for t, _ in steps] + [end]
+    return ts, {k: [box[k] for _, box in steps] + [steps[-1][1][k]] for k in keys}
+
+
 # --- drawing --------------------------------------------------------------------
 
 def _bands(ax, s: Session, held_until=None):
@@ -363,8 +389,19 @@ def session_figure(ticks, arm, title, other=None, other_label="replay", *, event
         for k, name in enumerate("xyz"):
             _line(ax, s.t, s.target[:, k], ls="--", color=XYZ_COLORS[k], lw=1.1, label=f"target {name}")
             _line(ax, s.t, s.ee[:, k], ls="-", color=XYZ_COLORS[k], lw=1.6, label=f"end effector {name}")
+        box = _workspace_steps(arm, params, s.t0_ms, end)
+        if box is not None:
+            # The workspace box the target is held in: each axis's bounds in
+            # its colour (the floor is min z), thin and dotted.
+            ts, bounds = box
+            for k, name in enumerate("xyz"):
+                for side in ("min", "max"):
+                    line = ax.step(ts, bounds[f"{side}_{name}"], where="post", color=XYZ_COLORS[k], lw=0.9,
+                                   ls=":", label=f"workspace {name}" if side == "min" else None)[0]
+                    line.set_gid(f"workspace {side} {name}")
         ax.set_ylabel("position (m)")
-        ax.set_title("target (dashed) and end effector (solid)", loc="left")
+        ax.set_title("target (dashed) and end effector (solid)"
+                     + ("; dotted: the workspace box, its min z the floor" if box is not None else ""), loc="left")
 
         ax = fig.add_subplot(gs[1, :], sharex=time_axes[0])
         ax.set_label("tracking error")

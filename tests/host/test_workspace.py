@@ -120,3 +120,24 @@ def test_the_box_travels_in_the_runtime_descriptor(tmp_path):
     assert "workspace 1 " in resolved.text
     rows = {e["name"]: e for e in twin.param_entries(resolved.native)}
     assert math.isclose(rows["ws.min_z"]["default"], FLOOR, rel_tol=1e-6) and rows["ws.on"]["default"] is True
+
+
+def test_the_plots_draw_the_box(tmp_path):
+    from wiiarm import plots
+    from wiiarm.logfile import params_over_time, read_log
+    arm = _arm(tmp_path)
+    run = _run(tmp_path, arm, extra="0.0 console set ws.min_z 0.13\n")
+    log = tmp_path / "box.ndjson"
+    twin.write_log(run, log)
+    header, ticks, events = read_log(log)
+    fig = plots.session_figure(ticks, load_arm(arm), "box", params=params_over_time(header, events))
+    ax = next(a for a in fig.axes if a.get_label() == "position")
+    floor = next(line for line in ax.get_lines() if line.get_gid() == "workspace min z")
+    assert np.allclose(floor.get_ydata(), 0.13)   # the value in force, not the file's 0.12
+    # from the arm file alone (no parameters: the demo)
+    fig = plots.session_figure(run.ticks, load_arm(arm), "box")
+    ax = next(a for a in fig.axes if a.get_label() == "position")
+    assert np.allclose(next(line for line in ax.get_lines() if line.get_gid() == "workspace min z").get_ydata(), FLOOR)
+    fig = plots.session_figure(run.ticks, load_arm(ARMS_DIR / "lynx6.toml"), "no box")
+    ax = next(a for a in fig.axes if a.get_label() == "position")
+    assert not [line for line in ax.get_lines() if str(line.get_gid()).startswith("workspace")]
