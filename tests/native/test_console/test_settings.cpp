@@ -285,5 +285,51 @@ TEST(SettingsRecord, EveryResultHasANameAndAWarning) {
   }
 }
 
+// A version 2 record (before the workspace box) as that firmware wrote it:
+// the current record without the ws.* values, its hash over the names left.
+Blob asVersion2(const ParamTable& t, const Settings& s) {
+  const Blob now = encode(s);
+  Blob b(now.begin(), now.begin() + kSettingsHeaderSize + kArmNameSize + 4);
+  uint32_t hash = 0;
+  for (int i = 0; i < t.count(); ++i) {
+    ParamInfo info{};
+    EXPECT_TRUE(t.info(i, info));
+    if (info.device_state || std::strncmp(info.name, "ws.", 3) == 0) continue;
+    hash = crc::crc32(reinterpret_cast<const uint8_t*>(info.name), std::strlen(info.name) + 1, hash);
+    const uint8_t type = static_cast<uint8_t>(info.type);
+    hash = crc::crc32(&type, 1, hash);
+    const size_t at = valueAt(t, info.name);
+    b.insert(b.end(), now.begin() + at, now.begin() + at + 4);
+  }
+  put32(b, kSettingsHeaderSize + kArmNameSize, hash);
+  b.resize(b.size() + 4);
+  b[4] = 2;  // version, u16 little-endian
+  b[5] = 0;
+  const size_t plen = b.size() - kSettingsHeaderSize - 4;
+  b[6] = static_cast<uint8_t>(plen);
+  b[7] = static_cast<uint8_t>(plen >> 8);
+  reseal(b);
+  return b;
+}
+
+TEST(Settings, Version2RecordsAreMigratedWithTheWorkspaceDefaults) {
+  for (int a = 0; a < armCount(); ++a) {
+    const ArmDescriptor& arm = armAt(a);
+    const ParamTable t(arm);
+    const Settings s = tuned(arm);
+    const Blob v2 = asVersion2(t, s);
+    ASSERT_LT(v2.size(), encode(s).size()) << "the ws.* values are gone";
+    Settings out;
+    LoadDetail d;
+    ASSERT_EQ(decodeSettings(v2.data(), v2.size(), &compiledArms(), out, &d), LoadResult::kMigrated) << arm.name;
+    EXPECT_EQ(d.version, 2);
+    expectSameValues(t, s, out);  // the tuning kept, ws.* at the arm's defaults (tuned() left them)
+    Blob wrong = v2;
+    put32(wrong, kSettingsHeaderSize + kArmNameSize, 0x12345678u);
+    reseal(wrong);
+    EXPECT_EQ(decodeSettings(wrong.data(), wrong.size(), &compiledArms(), out), LoadResult::kOldVersion);
+  }
+}
+
 }  // namespace
 }  // namespace wiiarm
