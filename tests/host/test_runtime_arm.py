@@ -319,3 +319,19 @@ def test_cli_refusals_name_the_file(tmp_path, capsys, new_arms):
     assert main(["fk", "--arm", str(two), "--q", "0", "0"]) == 2
     assert "3 to 6 joints" in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_view_twin_runs_an_arm_file(new_arms):
+    """`wiiarm view --twin --arm FILE`: the twin source and the view's arm
+    (info, drawing solver, remote panel's hold kind) all from the file."""
+    from view_fixtures import make_twin_source
+    from wiiarm.view.app import ViewApp
+    source = make_twin_source(str(new_arms["rtsix"]), pty=False)
+    assert source.arm == "rtsix" and source.resolved.runtime and source.joints == 6
+    app = ViewApp(source, native.extension(), port=0)
+    try:
+        assert app.info["name"] == "rtsix" and app.arm.name == "rtsix"
+        assert app.info["orientation_hold"] == native.extension().orientation_hold(source.resolved.native)
+        assert app.info["dh_hash"] == f"{load_arm(new_arms['rtsix']).dh_hash:08x}"
+    finally:
+        app.stop()
