@@ -86,10 +86,23 @@ class ResolvedArm:
         return self.text is not None
 
 
-def resolve(spec: str, native=None) -> ResolvedArm:
+def resolve(spec: str, native=None, *, file_only=False) -> ResolvedArm:
     """A compiled arm's name or an arm file's path, loaded and checked
-    (ArmFileError naming the file and field; UserError for an unknown name)."""
+    (ArmFileError naming the file and field; UserError for an unknown name).
+    A name of arms/ that the extension was built without (a file added
+    since) is loaded at run time too. file_only: only the arm file is
+    wanted (`native` is then the name or None; the extension is not built)."""
     from wiiarm.paths import ARMS_DIR
+    if file_only:
+        path = Path(spec) if is_path(spec) else ARMS_DIR / f"{spec}.toml"
+        if not is_path(spec) and not path.is_file():
+            raise UserError(_unknown(spec))
+        arm = load_arm(path)
+        return ResolvedArm(arm.name, arm, None, None)
+    if not is_path(spec) and (ARMS_DIR / f"{spec}.toml").is_file():
+        native = native or _extension()
+        if spec not in native.arm_names():
+            return resolve(str(ARMS_DIR / f"{spec}.toml"), native)
     if is_path(spec):
         arm = load_arm(Path(spec))
         text = render(arm)
@@ -102,10 +115,14 @@ def resolve(spec: str, native=None) -> ResolvedArm:
         return ResolvedArm(arm.name, arm, data, text)
     path = ARMS_DIR / f"{spec}.toml"
     if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in ARMS_DIR.glob("*.toml")))
-        raise UserError(f"unknown arm {spec!r} (known: {known}; or give the path of an arm file, "
-                        f"e.g. --arm ./{spec}.toml)")
+        raise UserError(_unknown(spec))
     return ResolvedArm(spec, load_arm(path), spec, None)
+
+
+def _unknown(spec: str) -> str:
+    from wiiarm.paths import ARMS_DIR
+    known = ", ".join(sorted(p.stem for p in ARMS_DIR.glob("*.toml")))
+    return f"unknown arm {spec!r} (known: {known}; or give the path of an arm file, e.g. --arm ./{spec}.toml)"
 
 
 def native_arm(arm, native=None):

@@ -335,3 +335,14 @@ def test_view_twin_runs_an_arm_file(new_arms):
         assert app.info["dh_hash"] == f"{load_arm(new_arms['rtsix']).dh_hash:08x}"
     finally:
         app.stop()
+
+
+def test_a_name_in_arms_that_is_not_compiled_in_loads_at_run_time(monkeypatch, arms_dir, new_arms):
+    """A file added to arms/ since the package was built runs by its name."""
+    from wiiarm import paths
+    (arms_dir / "rtthree.toml").write_bytes(new_arms["rtthree"].read_bytes())
+    monkeypatch.setattr(paths, "ARMS_DIR", arms_dir)
+    resolved = arm_text.resolve("rtthree")
+    assert resolved.runtime and resolved.name == "rtthree"
+    assert not arm_text.resolve("lynx6").runtime, "a compiled arm stays the compiled one"
+    assert arm_text.resolve("rtthree", file_only=True).native is None

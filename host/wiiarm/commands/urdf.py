@@ -19,13 +19,10 @@ def _write_atomically(path: Path, text: str) -> None:
 
 
 def _run(args):
-    from wiiarm.arm_text import is_path, resolve
-    from wiiarm.armfile import load_arm
+    from wiiarm.arm_text import resolve
     from wiiarm.urdf import to_urdf
 
-    # A URDF needs the arm file only, not the extension.
-    arm = load_arm(Path(args.arm)) if is_path(args.arm) else resolve(args.arm).file
-    text = to_urdf(arm)
+    text = to_urdf(resolve(args.arm, file_only=True).file)   # the arm file only: no extension needed
     if args.output in (None, "-"):
         sys.stdout.write(text)
     else:
