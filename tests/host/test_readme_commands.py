@@ -68,6 +68,7 @@ PLACEHOLDERS = {
     "FILE": ["session.ndjson"],     # `wiiarm view --log FILE`: a recorded log
     "NAME": ARMS,                   # `--arm NAME`: every arm
     "S.wiis": ["twin.wiis"],        # the twin's script
+    "ARMFILE": [str(REPO / "arms" / "lynx6.toml")],   # `--arm ARMFILE`: an arm file loaded at run time
 }
 
 # Programs whose inline `code` spans are commands (a span starting with any
