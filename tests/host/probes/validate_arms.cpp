@@ -19,11 +19,8 @@ using namespace wiiarm;
 
 namespace {
 
-const ArmDescriptor* findArm(const char* name) {
-  for (int i = 0; i < kArmCount; ++i)
-    if (std::strcmp(kAllArms[i]->name, name) == 0) return kAllArms[i];
-  return nullptr;
-}
+// The arms of the generated all_arms.h the probe is built with.
+const ArmRegistry kProbeArms(kAllArms, kArmCount);
 
 bool same(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -78,7 +75,7 @@ int main() {
       std::snprintf(msg, sizeof msg, "defaults do not hold the arm file's value");
     } else if ((n = encodeSettings(s, buf, sizeof buf)) == 0) {
       why = "encode";
-    } else if ((r = decodeSettings(buf, n, findArm, back)) != LoadResult::kOk) {
+    } else if ((r = decodeSettings(buf, n, &kProbeArms, back)) != LoadResult::kOk) {
       why = loadResultName(r);
       std::snprintf(msg, sizeof msg, "a saved record of the defaults is refused at boot");
     } else if (!sameValues(table, back, s)) {

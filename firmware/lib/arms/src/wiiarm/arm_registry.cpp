@@ -2,10 +2,13 @@
 
 #include <cstring>
 
+#include "wiiarm/generated/all_arms.h"
+
 namespace wiiarm {
 
 namespace {
 
+static_assert(kArmCount + 4 <= ArmRegistry::kCapacity, "no room for run-time arms beside the compiled ones");
 constexpr ArmRegistry kCompiled(kAllArms, kArmCount);
 
 }  // namespace

@@ -5,14 +5,15 @@
 #pragma once
 
 #include "wiiarm/arm_descriptor.h"
-#include "wiiarm/generated/all_arms.h"
 
 namespace wiiarm {
 
 class ArmRegistry {
  public:
-  // Room for every compiled arm and a few read at run time.
-  static constexpr int kCapacity = kArmCount + 4;
+  // Room for every compiled arm and a few read at run time (arm_registry.cpp
+  // checks the compiled ones leave room). Not taken from the generated
+  // headers, so the class is the same in every build that includes it.
+  static constexpr int kCapacity = 16;
 
   // Empty (tests and host tools fill their own).
   constexpr ArmRegistry() = default;
