@@ -319,7 +319,7 @@ TEST(Settings, DefaultsComeFromTheArm) {
 TEST(Settings, TeleopConfigFieldsAreAllMapped) {
   // Tripwire: a field added to TeleopConfig changes its size. Map the field
   // in param_table.cpp (kDefs), bump kSettingsVersion, then update this.
-  EXPECT_EQ(sizeof(TeleopConfig), 48u);
+  EXPECT_EQ(sizeof(TeleopConfig), 72u);  // 3: the workspace box (ws.*)
 }
 
 }  // namespace

@@ -110,6 +110,10 @@ TEST(SettingsV1, EveryRecordOfThePreviousFirmwareLoadsWithEveryValue) {
       ParamInfo info{};
       t.info(i, info);
       if (info.device_state) continue;
+      if (std::strncmp(info.name, "ws.", 3) == 0) {  // after version 1: the arm file's default
+        EXPECT_EQ(t.value(s, i), t.value(t.defaults(), i)) << info.name;
+        continue;
+      }
       ASSERT_TRUE(expected.count(info.name)) << info.name;
       const auto adj = v.adjusted.find(info.name);
       const std::string want = adj != v.adjusted.end() ? adj->second : expected[info.name];
