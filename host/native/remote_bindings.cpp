@@ -6,11 +6,14 @@
 // (scripted_remote.h). A virtual remote on the host (wiiarm view) labels
 // its controls and builds its samples with these, never with a copy.
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
 
 #include <cmath>
 
 #include "array_io.h"
 #include "bindings.h"
+#include "controls_table.h"
 #include "scripted_remote.h"
 #include "arm_ref.h"
 #include "wiiarm/arm_model.h"
@@ -91,7 +94,12 @@ const char* holdKindOf(const ArmDescriptor& arm) {
 }  // namespace
 
 void bindRemote(nb::module_& m) {
-  m.def("controls", [] {
+  m.def("controls", [](nb::handle arm_obj) {
+    // a compiled arm's name or an ArmData (an arm file read at run time): armRef
+    // refuses an unknown name naming the known arms
+    ArmRef ref;
+    if (!arm_obj.is_none()) ref = armRef(arm_obj);
+    const ArmDescriptor* arm = ref.arm;
     size_t count = 0;
     const DeviceMapping* const* all = deviceMappings(&count);
     nb::list devices;
@@ -110,6 +118,12 @@ void bindRemote(nb::module_& m) {
       d["rows"] = rows;
       d["buttons"] = buttonsOf(dm.device);
       d["axes"] = axesOf(dm.device);
+      if (arm != nullptr) {
+        nb::list arm_rows;
+        for (const twin::ArmControlRow& r : twin::controlRowsFor(dm, *arm))
+          arm_rows.append(nb::make_tuple(r.control, r.cartesian, r.spherical, r.joint, r.needs));
+        d["arm_rows"] = arm_rows;
+      }
       devices.append(d);
     }
     size_t n = 0;
@@ -139,14 +153,23 @@ void bindRemote(nb::module_& m) {
     d["axis_full_scale"] = static_cast<int>(kAxisFullScale);
     d["orientation_hold"] = hold;
     d["orientation_hold_flag"] = static_cast<int>(kFlagOrientHold);
+    if (arm != nullptr) {
+      nb::list lacks;
+      for (const std::string& s : twin::armLacks(*arm)) lacks.append(s);
+      d["arm"] = arm->name;
+      d["arm_lacks"] = lacks;
+    }
     return d;
-  }, "The operator's tables (firmware/lib/input). 'devices': per input device (README order)\n"
+  }, "arm"_a = nb::none(), "The operator's tables (firmware/lib/input). 'devices': per input device (README order)\n"
      "name, id (InputDevice), title, uses_tilt, rows [(control, cartesian, spherical, joint,\n"
      "needs)], buttons {name: bit} and the axes it fills; 'needs': the bits of a row's needs\n"
      "(wrist, tool_yaw); 'leds': (state, mask, text) per row, mask bit0 = LED1; 'lightbar': {mask:\n"
      "(r, g, b)} a light-bar pad shows for a row's mask, 'lightbar_other' for any other; 'axes': {name:\n"
      "index} of a sample's axes, full scale 'axis_full_scale'; 'orientation_hold': {arm: none |\n"
-     "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis.");
+     "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis. With an arm\n"
+     "(a compiled arm's name or an ArmData): each device also has 'arm_rows', its rows as they apply to\n"
+     "that arm (joint names, rows it cannot do left out: firmware/src/twin/controls_table.h), and\n"
+     "'arm_lacks' says what for.");
   m.def("orientation_hold", [](nb::handle arm) { return holdKindOf(*armRef(arm).arm); }, "arm"_a,
         "What orientation hold does on an arm (a compiled arm's name or an ArmData): none,\n"
         "approach or free (tool_axis_hold.h).");

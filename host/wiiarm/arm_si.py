@@ -66,6 +66,9 @@ class ArmSI:
     title: str
     joints: tuple          # JointSI
     tool: tuple            # m, in the last joint frame
+    tool_rpy: tuple        # rad: the tool frame's roll, pitch, yaw (URDF's fixed axes)
+    base_xyz: tuple        # m: the first joint frame in the world
+    base_rpy: tuple        # rad
     gripper: GripperSI
     defaults: DefaultsSI
     dh_hash: int
@@ -82,6 +85,8 @@ def si_of(arm: Arm) -> ArmSI:
         True, g.channel, g.open.raw, g.closed.raw, g.open.us, g.closed.us, g.speed)
     return ArmSI(
         name=arm.name, title=arm.title, joints=tuple(_joint(j) for j in arm.joints), tool=tuple(arm.tool),
+        tool_rpy=tuple(math.radians(v) for v in arm.tool_frame.rpy),
+        base_xyz=tuple(arm.base.xyz), base_rpy=tuple(math.radians(v) for v in arm.base.rpy),
         gripper=gripper,
         defaults=DefaultsSI(t.lambda_, t.max_target_distance, t.linear_speed, math.radians(t.angular_speed),
                             t.prismatic_speed, tuple(t.sphere_center),

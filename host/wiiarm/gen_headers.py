@@ -88,6 +88,9 @@ def render_arm(arm: Arm) -> str:
     lines += [
         "    },",
         f"    {{{cpp_floats(a.tool)}}},  // tool, m",
+        f"    {{{cpp_floats(a.tool_rpy)}}},  // tool_rpy, rad",
+        f"    {{{cpp_floats(a.base_xyz)}}},  // base_xyz, m",
+        f"    {{{cpp_floats(a.base_rpy)}}},  // base_rpy, rad",
         _gripper_line(a.gripper),
         "    // defaults: lambda, max_target_distance, linear_speed, angular_speed,",
         "    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,",

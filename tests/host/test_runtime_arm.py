@@ -26,6 +26,8 @@ from wiiarm.cli import main
 from wiiarm.logfile import read_log
 from wiiarm.paths import ARMS_DIR, DATA_DIR
 
+DEMO_SCRIPT = DATA_DIR / "demo_lynx6.wiis"
+
 from arm_samples import random_q
 
 SHIPPED = sorted(p.stem for p in ARMS_DIR.glob("*.toml"))
@@ -267,7 +269,8 @@ def test_an_edited_shipped_arm_runs_its_edit(script, tmp_path, arms_dir):
 
 def test_the_demo_urdf_and_view_parts_take_a_file(tmp_path, new_arms, capsys):
     out = tmp_path / "demo.png"
-    assert main(["demo", "--arm", str(new_arms["rtsix"]), "--out", str(out)]) == 0
+    # no session is written for rtsix: the Lynx 6's (six joints too), given by --script
+    assert main(["demo", "--arm", str(new_arms["rtsix"]), "--script", str(DEMO_SCRIPT), "--out", str(out)]) == 0
     assert out.stat().st_size > 10_000 and "Test arm rtsix" not in capsys.readouterr().err
     assert main(["urdf", "--arm", str(new_arms["rtthree"])]) == 0
     assert '<robot name="rtthree"' in capsys.readouterr().out
@@ -288,7 +291,7 @@ def test_bad_descriptor_text_is_refused_naming_the_line(ext):
     good = ext.arm_text("lynx6")
     cases = {
         "": "ends before",
-        "hello\n": "line 1: expected 'wiiarm-arm-v1'",
+        "hello\n": "line 1: expected 'wiiarm-arm-v2'",
         _with(good, "joints 5", "joints 2"): "3 to 6 joints",
         _with(good, "joints 5", "joints 7"): "3 to 6 joints",
         _with(good, " 3d4ccccd 00000000 1 ", " 7fc00000 00000000 1 "): "not finite",   # NaN d of joint 0

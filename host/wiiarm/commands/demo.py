@@ -1,11 +1,13 @@
 """`wiiarm demo`: the main job without hardware. Runs the firmware's own
-application loop in this process (the native twin, wiiarm._native) on the
-Lynx 6 (or --arm: a compiled arm or any arm file, loaded at run time) with a
-bundled scripted Wii Remote session (data/demo_<arm>.wiis where one is
-written for the arm, else the Lynx 6's), decodes the Mini SSC II byte stream
-it sent, and writes a plot of the target against the end-effector path and
-of the joints against their limits."""
+application loop in this process (the native twin, wiiarm._native) on an arm
+(the Lynx 6 unless --arm says otherwise: a compiled arm or any arm file, loaded
+at run time) with its bundled scripted Wii Remote session
+(data/demo_<arm>.wiis, or --script), decodes the Mini SSC II byte stream it
+sent (where the session drives one; the SO-101's bus servos have no output
+yet, so its joints are read from telemetry), and writes a plot of the target
+against the end-effector path and of the joints against their limits."""
 
+import math
 from pathlib import Path
 
 from wiiarm import progress, ssc_decoder, twin
@@ -16,6 +18,10 @@ from wiiarm.paths import DATA_DIR
 SCRIPT = DATA_DIR / "demo_lynx6.wiis"
 
 
+def bundled_script(arm_name: str) -> Path:
+    return DATA_DIR / f"demo_{arm_name}.wiis"
+
+
 def summarize(run, arm):
     ticks = run.ticks
     commands, errors = ssc_decoder.decode(run.ssc)
@@ -24,6 +30,12 @@ def summarize(run, arm):
     raws = {}
     for c in commands:
         raws.setdefault(c.servo, []).append(c.position)
+    if not commands:   # no servo output in this session: the joints as the firmware held them
+        q = [t["q"] for t in ticks]
+        for i, j in enumerate(arm.joints):
+            lo, hi = (min(r[i] for r in q), max(r[i] for r in q))
+            to = (lambda v: v) if j.prismatic else math.degrees
+            lines.append(f"  {j.name:13s} (telemetry): {to(lo):7.1f}..{to(hi):7.1f} (limits {j.min}..{j.max})")
     for j in arm.joints:
         seen = raws.get(j.servo.channel, [])
         if seen:
@@ -36,10 +48,13 @@ def summarize(run, arm):
 
 
 def _run(args):
-    resolved = resolve(args.arm)
+    resolved = resolve(args.arm)   # a compiled arm's name or an arm file's path
     arm = resolved.file
-    bundled = DATA_DIR / f"demo_{arm.name}.wiis"
-    script = Path(args.script) if args.script else bundled if bundled.is_file() else SCRIPT
+    script = Path(args.script) if args.script else bundled_script(arm.name)
+    if not script.is_file():
+        sessions = ", ".join(sorted(p.stem[5:] for p in DATA_DIR.glob("demo_*.wiis")))
+        raise UserError(f"--arm {args.arm}: no bundled session (there are for: {sessions}); "
+                        "give one with --script")
     out = Path(args.out)
     from wiiarm import plots  # matplotlib: only when the command runs
     plots.check_output(out)   # a missing directory is an error before the run, not after
@@ -64,5 +79,5 @@ def register(sub):
                        description=__doc__)
     p.add_argument("--out", default="wiiarm-demo.png", help="plot file (default wiiarm-demo.png)")
     p.add_argument("--script", help="another scripted session (default: the bundled one)")
-    p.add_argument("--arm", default="lynx6", help=ARM_HELP + "; default lynx6")
+    p.add_argument("--arm", default="lynx6", help=ARM_HELP + "; default lynx6 (a bundled session exists for lynx6 and so101)")
     p.set_defaults(func=_run)

@@ -11,7 +11,7 @@ namespace wiiarm {
 
 namespace {
 
-constexpr const char* kMagic = "wiiarm-arm-v1";
+constexpr const char* kMagic = "wiiarm-arm-v2";
 
 // The one list of the descriptor's fields, in the text's order. A reader and
 // a writer walk it alike; adding a field to ArmDescriptor is one more call
@@ -41,6 +41,11 @@ void visitArm(V& v, ArmDescriptor& a) {
   }
   v.line("tool");
   v.f32(a.tool[0]), v.f32(a.tool[1]), v.f32(a.tool[2]);
+  v.line("tool_rpy");
+  v.f32(a.tool_rpy[0]), v.f32(a.tool_rpy[1]), v.f32(a.tool_rpy[2]);
+  v.line("base");
+  v.f32(a.base_xyz[0]), v.f32(a.base_xyz[1]), v.f32(a.base_xyz[2]);
+  v.f32(a.base_rpy[0]), v.f32(a.base_rpy[1]), v.f32(a.base_rpy[2]);
   GripperSpec& g = a.gripper;
   v.line("gripper");
   v.flag(g.present);
