@@ -42,7 +42,7 @@ browser  | always       | chromium                                           | t
 bench    | if-available | valgrind                                           | wiiarm bench (instruction counts)
 fuzz     | if-available | clang libclang-rt-dev                              | tests/fuzz/run.sh (libFuzzer, ASan, UBSan)
 xtensa   | if-available | clang-22 llvm-22 libc++-22-dev picolibc-xtensa-lx106-elf | the ESP32 (Xtensa) compile of firmware/lib: firmware/target_checks/xtensa_lib_check.py
-xtexec   | if-available | qemu-system-misc binutils-xtensa-lx106 newlib-source | the ESP32 executed cost on QEMU's de233_fpu core: firmware/target_checks/xtensa_exec.py
+xtexec   | if-available | qemu-system-misc binutils-xtensa-lx106 newlib-source | the ESP32 executed cost on the de233_fpu core of QEMU: firmware/target_checks/xtensa_exec.py
 '
 # A group is also met by a program already on PATH (chromium from a snap).
 group_program() { case "$1" in browser) echo chromium ;; esac; }

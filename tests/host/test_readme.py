@@ -46,4 +46,4 @@ def test_controls_per_arm_name_its_joints_and_leave_out_what_it_cannot_do():
         assert kept in lynx, kept
     assert "tool yaw: left +" not in lynx and "no tool yaw of its own (the waist sets it)" in lynx
     r = subprocess.run([str(twin_binary()), "--print-controls", "--arm", "nosuch"], capture_output=True, text=True)
-    assert r.returncode == 2 and "--print-controls [--arm NAME]" in r.stderr
+    assert r.returncode == 2 and "--print-controls [--arm NAME|@FILE]" in r.stderr

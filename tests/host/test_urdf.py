@@ -68,7 +68,7 @@ def test_urdf_carries_the_arm_file_limits(name, tmp_path):
 
 def test_urdf_refuses_an_unknown_arm_and_a_missing_directory(tmp_path, capsys):
     assert main(["urdf", "--arm", "nosuch"]) == 2
-    assert "no such arm" in capsys.readouterr().err
+    assert "unknown arm 'nosuch'" in capsys.readouterr().err
     assert main(["urdf", "--arm", "lynx6", "-o", str(tmp_path / "missing" / "x.urdf")]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert not (tmp_path / "missing").exists()

@@ -343,10 +343,11 @@ void runVirtual(Application& app, TwinClock& clock, ScriptedRemote& remote, Inje
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "--print-controls") == 0) {
     if (argc == 2) return printControls(nullptr);
-    std::string why = "--print-controls [--arm NAME|@FILE]";
+    const std::string form = "--print-controls [--arm NAME|@FILE]";
+    std::string why = form;
     const ArmDescriptor* arm =
         argc == 4 && std::strcmp(argv[2], "--arm") == 0 ? armArgument(argv[3], g_runtime_arm, why) : nullptr;
-    if (arm == nullptr) return usage(why.c_str());
+    if (arm == nullptr) return usage((why == form ? why : why + "; " + form).c_str());  // what was wrong, and the form
     return printControls(arm);
   }
   Options opt;
