@@ -213,7 +213,7 @@ def test_button_labels_come_from_the_firmwares_control_table():
     assert "roll" not in hints and "stick up" in hints["ly"] and "stick left" in hints["lx"]
     pad = remote_panel.analog_hints(device_table(k, "gamepad"))
     assert "rx" not in pad and "l2" not in pad and "joint: boom + / -" in pad["ry"], pad
-    with pytest.raises(ValueError, match="no arm 'nosuch'"):
+    with pytest.raises(ValueError, match="unknown arm 'nosuch'"):
         native.controls("nosuch")
 
 
