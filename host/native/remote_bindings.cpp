@@ -15,6 +15,7 @@
 #include "bindings.h"
 #include "controls_table.h"
 #include "scripted_remote.h"
+#include "arm_ref.h"
 #include "wiiarm/arm_model.h"
 #include "wiiarm/arm_registry.h"
 #include "wiiarm/bluepad32_gamepad_map.h"
@@ -85,13 +86,20 @@ const char* holdKindName(AxisHoldKind k) {
   }
   return "none";
 }
+
+const char* holdKindOf(const ArmDescriptor& arm) {
+  ArmSolver solver(arm);
+  return holdKindName(axisHoldGeometry(arm, solver.engine(), ikActiveMask(arm)).kind);
+}
 }  // namespace
 
 void bindRemote(nb::module_& m) {
-  m.def("controls", [](std::optional<std::string> arm_name) {
-    const ArmDescriptor* arm = nullptr;
-    if (arm_name && (arm = findArm(arm_name->c_str())) == nullptr)
-      throw nb::value_error(("controls: no arm '" + *arm_name + "'").c_str());
+  m.def("controls", [](nb::handle arm_obj) {
+    // a compiled arm's name or an ArmData (an arm file read at run time): armRef
+    // refuses an unknown name naming the known arms
+    ArmRef ref;
+    if (!arm_obj.is_none()) ref = armRef(arm_obj);
+    const ArmDescriptor* arm = ref.arm;
     size_t count = 0;
     const DeviceMapping* const* all = deviceMappings(&count);
     nb::list devices;
@@ -134,11 +142,7 @@ void bindRemote(nb::module_& m) {
     nb::dict axes;
     for (const NamedBit& a : kAxes) axes[a.name] = a.bit;
     nb::dict hold;
-    for (int i = 0; i < armCount(); ++i) {
-      const ArmDescriptor& arm = armAt(i);
-      ArmSolver solver(arm);
-      hold[arm.name] = holdKindName(axisHoldGeometry(arm, solver.engine(), ikActiveMask(arm)).kind);
-    }
+    for (int i = 0; i < armCount(); ++i) hold[armAt(i).name] = holdKindOf(armAt(i));
     nb::dict d;
     d["devices"] = devices;
     d["leds"] = led_rows;
@@ -163,8 +167,12 @@ void bindRemote(nb::module_& m) {
      "(r, g, b)} a light-bar pad shows for a row's mask, 'lightbar_other' for any other; 'axes': {name:\n"
      "index} of a sample's axes, full scale 'axis_full_scale'; 'orientation_hold': {arm: none |\n"
      "approach | free}; 'orientation_hold_flag': the TeleopFlag bit of a held tool axis. With an arm\n"
-     "name: each device also has 'arm_rows', its rows as they apply to that arm (joint names, rows\n"
-     "it cannot do left out: firmware/src/twin/controls_table.h), and 'arm_lacks' says what for.");
+     "(a compiled arm's name or an ArmData): each device also has 'arm_rows', its rows as they apply to\n"
+     "that arm (joint names, rows it cannot do left out: firmware/src/twin/controls_table.h), and\n"
+     "'arm_lacks' says what for.");
+  m.def("orientation_hold", [](nb::handle arm) { return holdKindOf(*armRef(arm).arm); }, "arm"_a,
+        "What orientation hold does on an arm (a compiled arm's name or an ArmData): none,\n"
+        "approach or free (tool_axis_hold.h).");
   m.def("accel_for_tilt", [](float pitch_deg, float roll_deg, float g_counts) {
     if (!(std::isfinite(pitch_deg) && std::isfinite(roll_deg) && std::isfinite(g_counts)))
       throw nb::value_error("accel_for_tilt: pitch, roll and gravity must be finite");

@@ -154,6 +154,6 @@ def test_demo_on_the_so101_drives_it_from_telemetry(tmp_path, wiiarm, demo_run):
 
 def test_demo_names_the_arms_with_a_session(tmp_path, wiiarm):
     r = wiiarm("demo", "--arm", "nosuch", "--out", tmp_path / "x.png")
-    assert r.code == 2 and "no such arm" in r.err
+    assert r.code == 2 and "unknown arm 'nosuch'" in r.err
     r = wiiarm("demo", "--arm", "kesla2024", "--out", tmp_path / "x.png")
     assert r.code == 2 and "no bundled session (there are for: lynx6, so101)" in r.err

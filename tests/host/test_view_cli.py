@@ -119,7 +119,6 @@ def test_a_suite_started_with_sigint_ignored_starts_its_programs_with_it_restore
     (["--twin", "--arm", "nosuch"], "nosuch"),
     (["--port", "/dev/no-such-port"], "cannot open /dev/no-such-port"),
     (["--twin", "--fps", "0"], "--fps 0"),
-    (["--port", "loop://", "--arm", "lynx6"], "--arm is for --twin"),
     (["--twin", "--http", "70000"], "70000: a port number is 0..65535"),
     (["--twin", "--http", "-1"], "-1: a port number is 0..65535"),
 ])

@@ -1,18 +1,19 @@
 """`wiiarm demo`: the main job without hardware. Runs the firmware's own
 application loop in this process (the native twin, wiiarm._native) on an arm
-(the Lynx 6 unless --arm says otherwise) with its bundled scripted Wii Remote
-session (data/demo_<arm>.wiis), decodes the Mini SSC II byte stream it sent
-(where the session drives one; the SO-101's bus servos have no output yet, so
-its joints are read from telemetry), and writes a plot of the target against
-the end-effector path and of the joints against their limits."""
+(the Lynx 6 unless --arm says otherwise: a compiled arm or any arm file, loaded
+at run time) with its bundled scripted Wii Remote session
+(data/demo_<arm>.wiis, or --script), decodes the Mini SSC II byte stream it
+sent (where the session drives one; the SO-101's bus servos have no output
+yet, so its joints are read from telemetry), and writes a plot of the target
+against the end-effector path and of the joints against their limits."""
 
 import math
 from pathlib import Path
 
 from wiiarm import progress, ssc_decoder, twin
-from wiiarm.armfile import load_arm
+from wiiarm.arm_text import ARM_HELP, resolve
 from wiiarm.cli import UserError
-from wiiarm.paths import ARMS_DIR, DATA_DIR
+from wiiarm.paths import DATA_DIR
 from wiiarm.safe_write import note_input
 
 SCRIPT = DATA_DIR / "demo_lynx6.wiis"
@@ -48,15 +49,12 @@ def summarize(run, arm):
 
 
 def _run(args):
-    path = ARMS_DIR / f"{args.arm}.toml"
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in ARMS_DIR.glob("*.toml")))
-        raise UserError(f"--arm {args.arm}: no such arm (known: {known})")
-    arm = load_arm(path)
+    resolved = resolve(args.arm)   # a compiled arm's name or an arm file's path
+    arm = resolved.file
     script = Path(args.script) if args.script else bundled_script(arm.name)
     if not script.is_file():
         sessions = ", ".join(sorted(p.stem[5:] for p in DATA_DIR.glob("demo_*.wiis")))
-        raise UserError(f"--arm {arm.name}: no bundled session (there are for: {sessions}); "
+        raise UserError(f"--arm {args.arm}: no bundled session (there are for: {sessions}); "
                         "give one with --script")
     note_input(script)   # the plot never replaces the script (safe_write)
     out = Path(args.out)
@@ -64,7 +62,7 @@ def _run(args):
     plots.check_output(out)   # a missing directory is an error before the run, not after
     with progress.task(f"WiiArm demo: the firmware's loop on {script.name}, then the plot") as bar:
         bar.update(note="running the session")
-        run = twin.run_script(arm.name, script)
+        run = twin.run_script(resolved, script)
         if not run.ticks:
             raise UserError("the twin produced no telemetry (does the script say 'console telemetry on'?)")
         bar.update(note="plotting")
@@ -82,6 +80,6 @@ def register(sub):
     p = sub.add_parser("demo", help="run the firmware twin on a scripted session and plot it",
                        description=__doc__)
     p.add_argument("--out", default="wiiarm-demo.png", help="plot file (default wiiarm-demo.png)")
-    p.add_argument("--arm", default="lynx6", help="arm (default lynx6; a bundled session exists for lynx6 and so101)")
     p.add_argument("--script", help="another scripted session (default: the bundled one)")
+    p.add_argument("--arm", default="lynx6", help=ARM_HELP + "; default lynx6 (a bundled session exists for lynx6 and so101)")
     p.set_defaults(func=_run)

@@ -39,11 +39,17 @@ class ViewApp:
         self.native = native
         self.fps = fps
         self.remote = getattr(source, "remote", None)   # the twin's virtual remote
+        resolved = getattr(source, "resolved", None)   # the twin's arm, or the file --arm gave
+        if resolved is not None and resolved.name != source.arm:
+            raise UserError(f"{source.describe()} has arm {source.arm}, --arm {resolved.file.path} is "
+                            f"arm {resolved.name}")
         try:
-            self.info = native.arm_info(source.arm)
+            arm_ref = resolved.native if resolved is not None else source.arm
+            self.info = native.arm_info(arm_ref)
         except (ValueError, KeyError) as err:
-            raise UserError(f"this host's native core has no arm {source.arm!r} ({err}): "
-                            f"it knows {', '.join(native.arm_names())}") from err
+            raise UserError(f"this host's native core has no arm {source.arm!r} ({err}): it knows "
+                            f"{', '.join(native.arm_names())}; give its arm file with --arm FILE") from err
+        self.info["orientation_hold"] = native.orientation_hold(arm_ref)
         theirs = getattr(source, "dh_hash", None)
         if theirs and theirs != self.info["dh_hash"]:
             raise UserError(f"{source.describe()} has arm {source.arm} with DH hash {theirs}, this host's "
@@ -52,8 +58,8 @@ class ViewApp:
         if len(self.info["joints"]) != source.joints:
             raise UserError(f"{source.describe()} reports {source.joints} joints, arm {source.arm} has "
                             f"{len(self.info['joints'])}")
-        self.arm = load_arm(ARMS_DIR / f"{source.arm}.toml")
-        self.controls = native.controls(source.arm)   # the tables as they apply to this arm, too
+        self.arm = resolved.file if resolved is not None else load_arm(ARMS_DIR / f"{source.arm}.toml")
+        self.controls = native.controls(arm_ref)   # the tables as they apply to this arm, too
         panels.ORIENTATION_FLAG = self.controls["orientation_hold_flag"]
         panels.LIGHTBAR = self.controls["lightbar"]
         panels.LIGHTBAR_OTHER = self.controls["lightbar_other"]
@@ -69,7 +75,7 @@ class ViewApp:
         shown = socket.gethostname() if self.gate.wildcard else host
         self.url = f"http://{guard.url_host(shown)}:{self.server.get_port()}/" + (
             f"?{guard.TOKEN_PARAM}={self.gate.token}" if self.gate.token else "")
-        self.scene = ArmScene(self.server, native.Solver(source.arm), self.arm, self.info)
+        self.scene = ArmScene(self.server, native.Solver(arm_ref), self.arm, self.info)
         self.scene.set_camera()
         self._stop = threading.Event()
         self._thread = None

@@ -25,7 +25,7 @@ Blob encode(const Settings& s) {
   return b;
 }
 
-LoadResult decode(const Blob& b, Settings& out) { return decodeSettings(b.data(), b.size(), &findArm, out); }
+LoadResult decode(const Blob& b, Settings& out) { return decodeSettings(b.data(), b.size(), &compiledArms(), out); }
 
 uint32_t get32(const Blob& b, size_t at) {
   return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 | uint32_t(b[at + 3]) << 24;
@@ -115,7 +115,7 @@ TEST(SettingsRecord, CorruptRecordGivesDefaultsAndAWarning) {
   Settings out;
   const ArmDescriptor* arm = nullptr;
   const ArmDescriptor& fallback = *findArm("workpartner");
-  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &findArm, fallback, out, arm), LoadResult::kBadCrc);
+  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &compiledArms(), fallback, out, arm), LoadResult::kBadCrc);
   ASSERT_EQ(arm, &fallback);
   // By value: padding inside TeleopConfig is not part of the contract.
   expectSameValues(ParamTable(fallback), out, defaultSettings(fallback));
@@ -132,7 +132,7 @@ TEST(SettingsRecord, InvalidButReadableRecordKeepsItsArm) {
   reseal(b);
   Settings out;
   const ArmDescriptor* arm = nullptr;
-  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &findArm, test::lynx(), out, arm), LoadResult::kInvalidValue);
+  EXPECT_EQ(loadOrDefaults(b.data(), b.size(), &compiledArms(), test::lynx(), out, arm), LoadResult::kInvalidValue);
   EXPECT_STREQ(arm->name, "kesla2024");  // the servos wired are the Kesla's
   EXPECT_STREQ(out.arm, "kesla2024");
 }
@@ -140,9 +140,9 @@ TEST(SettingsRecord, InvalidButReadableRecordKeepsItsArm) {
 TEST(SettingsRecord, Truncated) {
   const Blob good = encode(defaultSettings(test::lynx()));
   Settings out;
-  EXPECT_EQ(decodeSettings(good.data(), 0, &findArm, out), LoadResult::kEmpty);
+  EXPECT_EQ(decodeSettings(good.data(), 0, &compiledArms(), out), LoadResult::kEmpty);
   for (size_t n = 1; n < good.size(); ++n)
-    EXPECT_EQ(decodeSettings(good.data(), n, &findArm, out), LoadResult::kTruncated) << n;
+    EXPECT_EQ(decodeSettings(good.data(), n, &compiledArms(), out), LoadResult::kTruncated) << n;
   // Trailing bytes (a store handing back its whole buffer) are ignored.
   Blob longer = good;
   longer.resize(good.size() + 17, 0xEE);
@@ -282,6 +282,52 @@ TEST(SettingsRecord, EveryResultHasANameAndAWarning) {
     if (lr != LoadResult::kOk) {
       EXPECT_GT(std::strlen(loadResultWarning(lr)), 10u);
     }
+  }
+}
+
+// A version 2 record (before the workspace box) as that firmware wrote it:
+// the current record without the ws.* values, its hash over the names left.
+Blob asVersion2(const ParamTable& t, const Settings& s) {
+  const Blob now = encode(s);
+  Blob b(now.begin(), now.begin() + kSettingsHeaderSize + kArmNameSize + 4);
+  uint32_t hash = 0;
+  for (int i = 0; i < t.count(); ++i) {
+    ParamInfo info{};
+    EXPECT_TRUE(t.info(i, info));
+    if (info.device_state || std::strncmp(info.name, "ws.", 3) == 0) continue;
+    hash = crc::crc32(reinterpret_cast<const uint8_t*>(info.name), std::strlen(info.name) + 1, hash);
+    const uint8_t type = static_cast<uint8_t>(info.type);
+    hash = crc::crc32(&type, 1, hash);
+    const size_t at = valueAt(t, info.name);
+    b.insert(b.end(), now.begin() + at, now.begin() + at + 4);
+  }
+  put32(b, kSettingsHeaderSize + kArmNameSize, hash);
+  b.resize(b.size() + 4);
+  b[4] = 2;  // version, u16 little-endian
+  b[5] = 0;
+  const size_t plen = b.size() - kSettingsHeaderSize - 4;
+  b[6] = static_cast<uint8_t>(plen);
+  b[7] = static_cast<uint8_t>(plen >> 8);
+  reseal(b);
+  return b;
+}
+
+TEST(Settings, Version2RecordsAreMigratedWithTheWorkspaceDefaults) {
+  for (int a = 0; a < armCount(); ++a) {
+    const ArmDescriptor& arm = armAt(a);
+    const ParamTable t(arm);
+    const Settings s = tuned(arm);
+    const Blob v2 = asVersion2(t, s);
+    ASSERT_LT(v2.size(), encode(s).size()) << "the ws.* values are gone";
+    Settings out;
+    LoadDetail d;
+    ASSERT_EQ(decodeSettings(v2.data(), v2.size(), &compiledArms(), out, &d), LoadResult::kMigrated) << arm.name;
+    EXPECT_EQ(d.version, 2);
+    expectSameValues(t, s, out);  // the tuning kept, ws.* at the arm's defaults (tuned() left them)
+    Blob wrong = v2;
+    put32(wrong, kSettingsHeaderSize + kArmNameSize, 0x12345678u);
+    reseal(wrong);
+    EXPECT_EQ(decodeSettings(wrong.data(), wrong.size(), &compiledArms(), out), LoadResult::kOldVersion);
   }
 }
 

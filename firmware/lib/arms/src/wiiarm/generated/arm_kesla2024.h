@@ -40,9 +40,11 @@ inline constexpr ArmDescriptor kArmKesla2024 = {
     {0.0f, 0.0f, 0.0f},  // base_rpy, rad
     {},  // gripper: none
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.8f, 1.0f, 0.5f, 0.17453292f, 0.2f,
-     {0.0f, 0.0f, 2.29f}, -1, {0, 1, 2, 3}},
+     {0.0f, 0.0f, 2.29f}, -1, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0x5EC6B230u,  // dh_hash: CRC-32 of the canonical DH text
     "4ccbeb0f1dcf0f85d5247d5be4c6554c26c0d577c6e3c114a66a95cc185166db",  // source_sha256
 };

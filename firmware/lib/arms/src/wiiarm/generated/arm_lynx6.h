@@ -44,9 +44,11 @@ inline constexpr ArmDescriptor kArmLynx6 = {
     {0.0f, 0.0f, 0.0f},  // base_rpy, rad
     {true, 5, 60, 120, 972, 1445, 1.0f},  // gripper: present, channel, raw_open, raw_closed, us_open, us_closed, speed
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.05f, 0.05f, 0.05f, 0.5235988f, 0.0f,
-     {0.0f, 0.0f, 0.05f}, 4, {0, 1, 2, 3}},
+     {0.0f, 0.0f, 0.05f}, 4, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0x0055E36Eu,  // dh_hash: CRC-32 of the canonical DH text
     "171627c73002956e40163e9b8830e04f5794b9febb980b9335de3bb30775a302",  // source_sha256
 };

@@ -44,9 +44,11 @@ inline constexpr ArmDescriptor kArmSo100 = {
     {0.0f, -0.000006326801f, -1.5707964f},  // base_rpy, rad
     {true, 6, 254, 0, 2500, 500, 1.0f},  // gripper: present, channel, raw_open, raw_closed, us_open, us_closed, speed
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.039f, 0.039f, 0.039f, 0.5235988f, 0.0f,
-     {0.0f, -0.075799f, 0.119f}, -1, {0, 1, 2, 3}},
+     {0.0f, -0.075799f, 0.119f}, -1, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0xCD1D28E3u,  // dh_hash: CRC-32 of the canonical DH text
     "f5f2f73f9c4841ab1819946596aa7e918541578766f2fe1cefefce560f291b3e",  // source_sha256
 };

@@ -44,9 +44,11 @@ inline constexpr ArmDescriptor kArmSo101 = {
     {-3.14159f, -0.000000000017453292f, 0.000006326801f},  // base_rpy, rad
     {true, 6, 254, 0, 2500, 500, 1.0f},  // gripper: present, channel, raw_open, raw_closed, us_open, us_closed, speed
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.0503f, 0.0503f, 0.0503f, 0.5235988f, 0.0f,
-     {0.069234f, 0.0f, 0.1166f}, 4, {0, 1, 2, 3}},
+     {0.069234f, 0.0f, 0.1166f}, 4, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0xD94E0E71u,  // dh_hash: CRC-32 of the canonical DH text
     "6075466b119a25f60fa70cc4773943f9996ceadc4cfc1e7edb8e8b01ccdc5c2e",  // source_sha256
 };

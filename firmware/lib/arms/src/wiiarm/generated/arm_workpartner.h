@@ -44,9 +44,11 @@ inline constexpr ArmDescriptor kArmWorkpartner = {
     {0.0f, 0.0f, 0.0f},  // base_rpy, rad
     {},  // gripper: none
     // defaults: lambda, max_target_distance, linear_speed, angular_speed,
-    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode
+    //           prismatic_speed, sphere_center, wrist_rotate, joint_mode,
+    //           workspace: on, min, max
     {0.1f, 0.1f, 0.1f, 0.5235988f, 0.0f,
-     {0.2f, 0.0f, 0.0f}, 4, {0, 1, 2, 3}},
+     {0.2f, 0.0f, 0.0f}, 4, {0, 1, 2, 3},
+     {false, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}}},
     0x3B1A8DE3u,  // dh_hash: CRC-32 of the canonical DH text
     "8f5df4bf7e3bc6bb184d36999c018ba607f3a5e161fd5a1da7af58141507ba06",  // source_sha256
 };
