@@ -268,7 +268,11 @@ def run(lib_root, build_dir, jobs, json_out, policy_path):
             if got[k] > budget[k]:
                 violations.append(f"library {name}: {k} {got[k]} bytes > budget {budget[k]} "
                                   f"({policy_path.name}: raise it only with a reason)")
-    total = {k: sum(v[k] for v in report["libraries"].values()) for k in ("code", "rodata", "ram", "flash")}
+    # The total is what the ESP32 image may carry: libraries it never links
+    # (policy "not_in_image": the twin's simulated servos) are checked like the
+    # others but not counted in it.
+    in_image = {n: v for n, v in report["libraries"].items() if n not in policy.get("not_in_image", ())}
+    total = {k: sum(v[k] for v in in_image.values()) for k in ("code", "rodata", "ram", "flash")}
     report["total"] = total
     for k in ("flash", "ram"):
         if total[k] > budgets["total"][k]:
