@@ -136,9 +136,9 @@ class Device:
         self._ser = None
         self._port_lock = None
         try:
-            timeout_seconds(timeout)
+            timeout_seconds(self.timeout)
         except ValueError as err:
-            raise UserError(f"timeout {timeout!r}: {err}") from None
+            raise UserError(f"timeout {self.timeout!r}: {err}") from None
         # One client per port (wiiarm/port_lock.py): a second one would take
         # the first one's replies and telemetry.
         self._port_lock = PortLock.acquire(port)

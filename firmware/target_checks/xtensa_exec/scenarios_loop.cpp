@@ -69,9 +69,11 @@ void teleopTick(Mode mode, bool orient, const char* name) {
   c.setMode(mode);
   if (orient) c.setOrientationHold(true);
   uint32_t now = 0;
-  for (int i = 0; i < 30; ++i) c.tick(tiltedRemote(now += 10), now);  // the filter settles, the target moves
+  // A remote that streams, connected: the link the governor reports for it
+  // (safety_governor.h observe()), so teleop moves the target.
+  for (int i = 0; i < 30; ++i) c.tick(tiltedRemote(now += 10), LinkState::kOk);  // the filter settles, the target moves
   g_in = tiltedRemote(now += 10);
-  measure(name, [&] { g_out = &c.tick(g_in, now); });
+  measure(name, [&] { g_out = &c.tick(g_in, LinkState::kOk); });
   printOutput(*g_out, arm.joints);
 }
 
