@@ -52,7 +52,7 @@ def test_view_log_on_another_address_does_not_claim_it_moves_the_arm(session_log
     proc, lines = start_view("--log", str(session_log), "--http", "0", "--host", "0.0.0.0")
     proc.send_signal(signal.SIGINT)
     _, err = (b.decode() for b in proc.communicate(timeout=60))
-    assert "anyone who can reach it can see the recording" in err and "move the arm" not in err, err
+    assert "can see the recording" in err and "move the arm" not in err and "drive the arm" not in err, err
 
 
 def test_set_prints_nothing_until_every_value_is_set(twin_factory, wiiarm):

@@ -147,11 +147,16 @@ def test_negative_numbers_in_exponent_form_are_values(capsys):
     assert strict_json(out)["q"][0] == pytest.approx(-1e-3)
 
 
-def test_error_strings_are_escaped_json(capsys):
-    from wiiarm.commands.kin import _run_kin
-    from wiiarm.cli import UserError
-    with pytest.raises(UserError, match='unknown arm \'a"b\\\\'):
-        _run_kin(["fk", 'a"b\\', "0"])
+def test_error_strings_are_escaped_json():
+    """The kin program's error names what it was given, as valid JSON even
+    with quotes and backslashes in it (the host resolves arm names before it
+    runs the program, so this asks the program itself)."""
+    import subprocess
+    from wiiarm.native import ensure_built
+    out = subprocess.run([str(ensure_built("kin")), "fk", 'a"b\\', "0"], capture_output=True,
+                         text=True).stdout
+    reply = strict_json(out.strip().splitlines()[-1])
+    assert 'a"b\\' in reply["error"], reply
 
 
 # ---- The solver against KDL's ChainIkSolverVel_wdls, both tasks ----
