@@ -27,7 +27,7 @@ def test_backup_restore_round_trip(twin_factory, tmp_path, capsys):
             dev.set(name, value)
         tuned = dev.values()
     assert main(["backup", str(backup), "--port", t.port]) == 0
-    assert "backed up 72 parameters of lynx6" in capsys.readouterr().out
+    assert "backed up 79 parameters of lynx6" in capsys.readouterr().out
     data = json.loads(backup.read_text())
     assert data["format"] == "wiiarm-backup" and data["id"]["arm"] == "lynx6"
     assert data["params"] == tuned
@@ -40,7 +40,7 @@ def test_backup_restore_round_trip(twin_factory, tmp_path, capsys):
         assert dev.values() != tuned
     assert main(["restore", str(backup), "--port", t.port, "--save"]) == 0
     out = capsys.readouterr().out
-    assert "restored 9 parameters (62 already equal)" in out and "saved" in out and "FAILED" not in out
+    assert "restored 9 parameters (69 already equal)" in out and "saved" in out and "FAILED" not in out
     with Device(t.port) as dev:
         assert dev.values() == tuned
         assert not [w for w in dev.status()["warnings"] if "settings" in w]

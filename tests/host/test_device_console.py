@@ -229,7 +229,7 @@ def test_cli_commands(twin_factory, capsys, monkeypatch):
     assert out.splitlines()[1].split()[:7] == ["name", "type", "unit", "min", "max", "value", "description"]
     assert any(line.split()[:2] == ["ik.lambda", "float"] for line in out.splitlines())
     code, out, _ = run("params", "--json", "--compact")
-    assert json.loads(out)["count"] == 72
+    assert json.loads(out)["count"] == 79  # 72 + ws.on and the six ws.* bounds of the workspace box
     code, out, _ = run("params", "j0.*", "--brief")
     assert sum(1 for line in out.splitlines() if line.startswith("j0.")) == 9
     assert run("get", "ik.lambda", "ctl.hz")[1] == "ik.lambda 0.05\nctl.hz 100\n"
@@ -251,7 +251,7 @@ def test_cli_commands(twin_factory, capsys, monkeypatch):
     assert run("hold", "on")[1] == "hold on\n"
     assert run("hold")[1] == "on\n"
     assert run("hold", "off")[1] == "hold off\n"
-    assert run("save")[1] == "saved 316 bytes\n"
+    assert run("save")[1] == "saved 344 bytes\n"
     assert run("status", "--check")[0] == 0
     assert run("load")[1] == "loaded lynx6\n"
     assert run("defaults")[1] == "defaults lynx6 (not saved)\n"

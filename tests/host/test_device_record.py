@@ -71,7 +71,7 @@ def test_header(recorded):
     for key in ("firmware", "arm", "dh_hash", "joints", "id", "params", "recorded_at"):
         assert key in header
     assert header["arm"] == "lynx6" and header["joints"] == 5 and header["dh_hash"] == "0055e36e"
-    assert header["id"]["param_count"] == len(header["params"]) == 72
+    assert header["id"]["param_count"] == len(header["params"]) == 79  # 72 + ws.on and the six ws.* bounds
     assert header["params"]["ik.lambda"] == 0.05
     assert header["telemetry_hz"] == 100 and header["ctl_hz"] == 100 and header["version"] == 2
     assert header["recorded_at"].endswith("+00:00")

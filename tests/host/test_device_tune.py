@@ -46,7 +46,7 @@ def test_tune_driven_by_stdin(twin_factory, tmp_path):
     assert any(line.startswith(f"recording {log}") for line in out)
     assert any(line.startswith(f"recorded {log}: ") for line in out)
     assert any(line.startswith("WARNING   no saved settings") for line in out)
-    assert "ok saved 316" in out
+    assert "ok saved 344" in out
     assert "> get ik.sigma" not in out
     _, ticks, events = read_log(log)
     assert ticks and ("ik.sigma", 0.03) in [(e.get("param"), e.get("value")) for e in events]
