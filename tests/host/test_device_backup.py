@@ -46,7 +46,7 @@ def test_backup_restore_round_trip(twin_factory, tmp_path, capsys):
         assert not [w for w in dev.status()["warnings"] if "settings" in w]
     # again: nothing to do
     assert main(["restore", str(backup), "--port", t.port]) == 0
-    assert "restored 0 parameters (71 already equal)" in capsys.readouterr().out
+    assert "restored 0 parameters (78 already equal)" in capsys.readouterr().out
 
 
 def test_restore_refuses_another_arm(twin_factory, tmp_path, capsys):
