@@ -64,7 +64,7 @@ def firmware_verdicts(arms, archive, work) -> dict:
     for name, text in gen_headers.render(arms).items():
         (out / name).write_text(text)
     binary = work / "validate_arms"
-    subprocess.run(_flags(f"-I{include}", str(PROBE), str(LIB / "arms/src/wiiarm/arm_registry.cpp"),
+    subprocess.run(_flags(f"-I{include}", "-DWIIARM_ARM_PROBE", str(PROBE), str(LIB / "arms/src/wiiarm/arm_registry.cpp"),
                           str(archive), "-o", str(binary)), check=True, timeout=600)
     run = subprocess.run([str(binary)], capture_output=True, text=True, timeout=60)
     verdicts = dict(line.split(" ", 1) for line in run.stdout.splitlines())

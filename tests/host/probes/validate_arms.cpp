@@ -19,8 +19,6 @@ using namespace wiiarm;
 
 namespace {
 
-// The arms of the generated all_arms.h the probe is built with.
-const ArmRegistry kProbeArms(kAllArms, kArmCount);
 
 bool same(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -58,6 +56,7 @@ int main() {
   int failed = 0;
   for (int i = 0; i < kArmCount; ++i) {
     const ArmDescriptor& arm = *kAllArms[i];
+    const ArmRegistry one(&kAllArms[i], 1);  // the settings record names its arm: find this one
     const ParamTable table(arm);
     const Settings& s = table.defaults();
     char msg[160] = "";
@@ -75,7 +74,7 @@ int main() {
       std::snprintf(msg, sizeof msg, "defaults do not hold the arm file's value");
     } else if ((n = encodeSettings(s, buf, sizeof buf)) == 0) {
       why = "encode";
-    } else if ((r = decodeSettings(buf, n, &kProbeArms, back)) != LoadResult::kOk) {
+    } else if ((r = decodeSettings(buf, n, &one, back)) != LoadResult::kOk) {
       why = loadResultName(r);
       std::snprintf(msg, sizeof msg, "a saved record of the defaults is refused at boot");
     } else if (!sameValues(table, back, s)) {

@@ -8,7 +8,12 @@ namespace wiiarm {
 
 namespace {
 
+// The host's arm-file probe (tests/host/probes/validate_arms.cpp) compiles
+// hundreds of fuzzed arms to check each on its own registry of one; it is
+// the one build allowed more arms than a registry holds.
+#ifndef WIIARM_ARM_PROBE
 static_assert(kArmCount + 4 <= ArmRegistry::kCapacity, "no room for run-time arms beside the compiled ones");
+#endif
 constexpr ArmRegistry kCompiled(kAllArms, kArmCount);
 
 }  // namespace
